@@ -1,0 +1,203 @@
+"""Benchmark of the LTL → GBA → LDBA translation against Spot and Seminator.
+
+For every formula of ``../shared/ref/index.tsv`` (the formulas.txt set, with sizes.csv's ids):
+our reduced GBA and LDBA state counts and translation time beside Spot's ``ba_states``
+(``ltl2tgba -B``) and Seminator's ``sdba_states``; language agreement with Spot's automaton
+(``../shared/ref/hoa/ID.hoa``, read with ``ltlsynth.automata.hoa.from_hoa``) on random
+lassos; then the sequential family F(t1 & F(t2 & … F tn)) with exclusive propositions.
+
+Run: ``.venv/bin/python bench/automata.py [--lassos N] [--limit K]``. Writes
+``bench/results/automata.json``. Timings are wall-clock on a shared machine: noisy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import random
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from ltlsynth.automata.analysis import accepts  # noqa: E402
+from ltlsynth.automata.translate import translate  # noqa: E402
+from ltlsynth.errors import LtlsynthError  # noqa: E402
+from ltlsynth.logic.parser import parse  # noqa: E402
+from ltlsynth.logic.semantics import Lasso  # noqa: E402
+
+REF = ROOT.parent / "shared" / "ref"
+OUT = ROOT / "bench" / "results" / "automata.json"
+
+
+def _lassos(aps: list[str], count: int, seed: int) -> list[Lasso]:
+    rng = random.Random(seed)
+    out = []
+    for _ in range(count):
+        letter = lambda: frozenset(a for a in aps if rng.random() < 0.5)  # noqa: E731
+        prefix = [letter() for _ in range(rng.randrange(5))]
+        loop = [letter() for _ in range(rng.randrange(1, 5))]
+        out.append(Lasso.of(prefix, loop))
+    return out
+
+
+def _from_hoa():
+    try:
+        from ltlsynth.automata.hoa import from_hoa
+    except ImportError:
+        return None
+    return from_hoa
+
+
+def _sequential(n: int) -> str:
+    text = f"t{n}"
+    for i in range(n - 1, 0, -1):
+        text = f"t{i} & F({text})"
+    return f"F({text})"
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark, print the table and the summary, write the JSON."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--lassos", type=int, default=100, help="random lassos per formula")
+    ap.add_argument("--limit", type=int, default=0, help="only the first K formulas")
+    args = ap.parse_args(argv)
+
+    sizes = {}
+    with (REF / "sizes.csv").open(newline="") as fh:
+        for row in csv.DictReader(fh):
+            sizes[row["id"]] = row
+    formulas = []
+    for line in (REF / "index.tsv").read_text().splitlines():
+        ident, _, _, text = line.split("\t", 3)
+        formulas.append((ident, text))
+    if args.limit:
+        formulas = formulas[: args.limit]
+    from_hoa = _from_hoa()
+    if from_hoa is None:
+        print("ltlsynth.automata.hoa.from_hoa is not available: language column skipped")
+
+    rows = []
+    print(
+        f"{'id':>4} {'gba':>5} {'ldba':>5} {'spot':>5} {'sdba':>5} {'sec':>7} {'lang':>5}  formula"
+    )
+    for i, (ident, text) in enumerate(formulas, start=1):
+        ref = sizes.get(ident, {})
+        row = {"id": ident, "formula": text, "family": ref.get("family", "")}
+        try:
+            f = parse(text)
+            t0 = time.perf_counter()
+            tr = translate(f)
+            row["seconds"] = time.perf_counter() - t0
+            row["gba_states"] = tr.gba.num_states
+            row["ldba_states"] = tr.ldba.num_states
+            row["epsilon"] = len(tr.ldba.automaton.epsilon)
+            row["acc_sets"] = len(tr.ldba.acceptance)
+        except LtlsynthError as exc:
+            row["error"] = str(exc)
+            rows.append(row)
+            print(f"{ident:>4} error: {exc}")
+            continue
+        row["spot_ba_states"] = int(ref["ba_states"]) if ref else None
+        row["sdba_states"] = int(ref["sdba_states"]) if ref else None
+        row["spot_seconds"] = float(ref["ba_seconds"]) if ref else None
+        hoa = REF / "hoa" / f"{ident}.hoa"
+        if from_hoa is not None and hoa.is_file():
+            spot = from_hoa(hoa.read_text(), str(hoa))
+            spot = getattr(spot, "automaton", spot)
+            words = _lassos(sorted(f.atoms), args.lassos, seed=i)
+            bad = [w for w in words if accepts(spot, w) != accepts(tr.ldba.automaton, w)]
+            row["language_agrees"] = not bad
+            if bad:
+                row["counterexample"] = repr(bad[0])
+        lang = {True: "ok", False: "DIFF", None: "-"}[row.get("language_agrees")]
+        print(
+            f"{ident:>4} {row['gba_states']:>5} {row['ldba_states']:>5} "
+            f"{row['spot_ba_states']!s:>5} {row['sdba_states']!s:>5} {row['seconds']:>7.3f} "
+            f"{lang:>5}  {text[:60]}"
+        )
+        rows.append(row)
+
+    done = [r for r in rows if "ldba_states" in r and r.get("sdba_states") is not None]
+    target = [r["sdba_states"] + 1 for r in done]
+    smaller = sum(r["ldba_states"] < t for r, t in zip(done, target, strict=True))
+    equal = sum(r["ldba_states"] == t for r, t in zip(done, target, strict=True))
+    larger = sum(r["ldba_states"] > t for r, t in zip(done, target, strict=True))
+    twice = sum(r["ldba_states"] > 2 * t for r, t in zip(done, target, strict=True))
+    ratios = [(r["ldba_states"] / t, r["id"]) for r, t in zip(done, target, strict=True)]
+    worst_ratio, worst_id = max(ratios, default=(0.0, None))
+    times = [r["seconds"] for r in rows if "seconds" in r]
+    checked = [r for r in rows if "language_agrees" in r]
+    summary = {
+        "formulas": len(rows),
+        "translated": len(times),
+        "errors": len(rows) - len(times),
+        "vs_sdba_plus_sink": {"smaller": smaller, "equal": equal, "larger": larger},
+        "within_target_percent": 100.0 * (smaller + equal) / max(1, len(done)),
+        "more_than_twice": twice,
+        "worst_ratio": worst_ratio,
+        "worst_ratio_id": worst_id,
+        "median_seconds": statistics.median(times) if times else None,
+        "worst_seconds": max(times) if times else None,
+        "language_checked": len(checked),
+        "language_agrees": sum(r["language_agrees"] for r in checked),
+    }
+    print()
+    print(
+        f"LDBA vs Seminator sdba_states+1 on {len(done)} formulas: smaller {smaller}, "
+        f"equal {equal}, larger {larger} ({summary['within_target_percent']:.1f}% within; "
+        f"{twice} more than twice; worst ratio {worst_ratio:.2f} at {worst_id}); "
+        f"time median {summary['median_seconds']:.4f} s, "
+        f"worst {summary['worst_seconds']:.3f} s; language agrees with Spot on "
+        f"{summary['language_agrees']}/{len(checked)}"
+    )
+
+    family = []
+    print("\nsequential family F(t1 & F(t2 & ... F tn)), exclusive propositions")
+    for n in (4, 8, 12, 20, 30, 40):
+        f = parse(_sequential(n))
+        t0 = time.perf_counter()
+        tr = translate(f, exclusive="all")
+        sec = time.perf_counter() - t0
+        family.append({"n": n, "ldba_states": tr.ldba.num_states, "seconds": sec})
+        print(f"  n={n:>2}: {tr.ldba.num_states:>3} states, {sec:.3f} s")
+    victoria = parse(
+        "F(t1 & F(t2 & F(t3 & F(t4 & F(t5 & F(t6 & F(t7 & F(t8 & F(t9 & F(t10 & F(t11 & F t12)"
+        ")))))))))) & G(t12 -> G t12) & G(u -> G u)"
+    )
+    t0 = time.perf_counter()
+    vic = translate(victoria, exclusive="all")
+    vic_sec = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    vic_free = translate(victoria)
+    vic_free_sec = time.perf_counter() - t0
+    print(
+        f"  victoria: {vic.ldba.num_states} states in {vic_sec:.3f} s exclusive; "
+        f"{vic_free.ldba.num_states} states in {vic_free_sec:.3f} s without exclusivity"
+    )
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(
+        json.dumps(
+            {
+                "summary": summary,
+                "formulas": rows,
+                "sequential": family,
+                "victoria": {
+                    "exclusive": {"states": vic.ldba.num_states, "seconds": vic_sec},
+                    "free": {"states": vic_free.ldba.num_states, "seconds": vic_free_sec},
+                },
+                "note": "wall-clock times on a shared 2-core machine; noisy",
+            },
+            indent=1,
+        )
+    )
+    print(f"\nwrote {OUT.relative_to(ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

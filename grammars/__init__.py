@@ -1,0 +1,1 @@
+"""The Lark grammars shipped inside the package (this folder is ``ltlsynth.grammars``)."""

@@ -1,0 +1,5 @@
+"""``python -m ltlsynth`` runs the CLI."""
+
+from ltlsynth.cli.main import main
+
+raise SystemExit(main())

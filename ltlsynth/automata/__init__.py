@@ -1,0 +1,1 @@
+"""automata layer of ltlsynth (see DESIGN.md: imports point down only)."""

@@ -1,0 +1,125 @@
+"""State-based generalized Büchi automata (paper, Def. 3) with guarded edges and ε-jumps.
+
+One frozen class holds every automaton of the pipeline — tableau GBA, reduced GBA,
+LDBA — so constructions are pure functions ``Automaton -> Automaton``. States are
+0..n-1; edges carry guards (see ``alphabet``), at most one edge per (src, dst) pair.
+ε-edges are the LDBA's explicit non-deterministic jumps from Q_N into Q_D (Def. 4):
+they read no letter, and an agent following the automaton chooses whether to take one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+from ltlsynth.automata.alphabet import Alphabet, Guard
+from ltlsynth.errors import AutomatonError
+
+__all__ = ["Edge", "Automaton"]
+
+
+@dataclass(frozen=True, slots=True, order=True)
+class Edge:
+    """A labelled transition ``src --guard--> dst``."""
+
+    src: int
+    dst: int
+    guard: Guard
+
+
+@dataclass(frozen=True)
+class Automaton:
+    """A (generalized) Büchi automaton with state-based acceptance sets F_1..F_f."""
+
+    alphabet: Alphabet
+    num_states: int
+    initial: frozenset[int]
+    edges: tuple[Edge, ...]
+    acceptance: tuple[frozenset[int], ...]
+    epsilon: tuple[tuple[int, int], ...] = ()
+    names: tuple[str, ...] = ()
+    _out: tuple[tuple[Edge, ...], ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        n = self.num_states
+        if not self.initial:
+            raise AutomatonError("an automaton needs at least one initial state")
+        bad = [q for q in self.initial if not 0 <= q < n]
+        bad += [q for e in self.edges for q in (e.src, e.dst) if not 0 <= q < n]
+        bad += [q for f in self.acceptance for q in f if not 0 <= q < n]
+        bad += [q for e in self.epsilon for q in e if not 0 <= q < n]
+        if bad:
+            raise AutomatonError(f"state {bad[0]} out of range 0..{n - 1}")
+        if self.names and len(self.names) != n:
+            raise AutomatonError(f"{len(self.names)} state names for {n} states")
+        pairs = [(e.src, e.dst) for e in self.edges]
+        if len(set(pairs)) != len(pairs):
+            raise AutomatonError("two edges share a (source, target) pair; merge their guards")
+        if any(e.guard == 0 for e in self.edges):
+            raise AutomatonError("an edge with an unsatisfiable guard")
+        out: list[list[Edge]] = [[] for _ in range(n)]
+        for e in sorted(self.edges):
+            out[e.src].append(e)
+        object.__setattr__(self, "_out", tuple(tuple(es) for es in out))
+
+    @classmethod
+    def build(
+        cls,
+        alphabet: Alphabet,
+        num_states: int,
+        initial: Iterable[int],
+        edges: Iterable[tuple[int, int, Guard]],
+        acceptance: Iterable[Iterable[int]],
+        epsilon: Iterable[tuple[int, int]] = (),
+        names: Iterable[str] = (),
+    ) -> Automaton:
+        """Make an automaton from raw triples, merging parallel edges and dropping empty ones."""
+        merged: dict[tuple[int, int], Guard] = {}
+        for src, dst, guard in edges:
+            merged[src, dst] = merged.get((src, dst), 0) | guard
+        return cls(
+            alphabet=alphabet,
+            num_states=num_states,
+            initial=frozenset(initial),
+            edges=tuple(Edge(s, d, g) for (s, d), g in sorted(merged.items()) if g),
+            acceptance=tuple(frozenset(f) for f in acceptance),
+            epsilon=tuple(sorted(set(epsilon))),
+            names=tuple(names),
+        )
+
+    def out(self, q: int) -> tuple[Edge, ...]:
+        """Outgoing labelled edges of state q, sorted by target."""
+        return self._out[q]
+
+    def successors(self, q: int, letter: int) -> tuple[int, ...]:
+        """Targets of the labelled edges of q that letter (an alphabet index) satisfies."""
+        return tuple(e.dst for e in self._out[q] if e.guard >> letter & 1)
+
+    def epsilon_targets(self, q: int) -> tuple[int, ...]:
+        """Targets of the ε-jumps leaving q."""
+        return tuple(d for s, d in self.epsilon if s == q)
+
+    @property
+    def is_deterministic(self) -> bool:
+        """One initial state, no ε-edges, and pairwise disjoint guards out of every state."""
+        if len(self.initial) != 1 or self.epsilon:
+            return False
+        for es in self._out:
+            seen = 0
+            for e in es:
+                if seen & e.guard:
+                    return False
+                seen |= e.guard
+        return True
+
+    @property
+    def is_complete(self) -> bool:
+        """Every state has a labelled move on every letter."""
+        full = self.alphabet.true
+        for es in self._out:
+            g = 0
+            for e in es:
+                g |= e.guard
+            if g != full:
+                return False
+        return True

@@ -1,0 +1,168 @@
+"""Pictures of automata: Graphviz DOT text and rendering to SVG / PNG / PDF.
+
+The picture shows states as q0, q1, … (state names, when the automaton has them, as
+SVG tooltips), the initial arrow, accepting states double-circled and filled with
+the colour of their accepting set (a legend when there are several sets), an LDBA's
+Q_N and Q_D as two clusters, sink states in grey, ε-jumps dashed and labelled ε, and
+guards printed compactly (``guards.format_guard``). The text is deterministic, so it
+can be kept in golden files.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+
+from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.guards import format_guard
+from ltlsynth.automata.ldba import LDBA
+from ltlsynth.errors import AutomatonError
+
+__all__ = ["FORMATS", "PALETTE", "render", "to_dot", "write_atomic"]
+
+PALETTE = ("#a6cee3", "#b2df8a", "#fdbf6f", "#cab2d6", "#fb9a99", "#ffff99", "#8dd3c7", "#bebada")
+"""Fill colours of accepting sets F1, F2, … (repeating after eight)."""
+
+FORMATS = ("svg", "png", "pdf")
+"""Formats ``render`` writes, chosen by the file extension."""
+
+_SINK_FILL = "#d9d9d9"
+_SINK_LINE = "#7f7f7f"
+
+
+def _q(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+
+
+def _attrs(items: dict[str, str]) -> str:
+    return "[" + ", ".join(f"{k}={v}" for k, v in items.items()) + "]"
+
+
+def to_dot(
+    aut_or_ldba: Automaton | LDBA,
+    *,
+    sinks: Iterable[int] | None = None,
+    style: str = "spot",
+    name: str | None = None,
+) -> str:
+    """DOT text of an automaton or LDBA; ``sinks`` defaults to the LDBA's sink set N.
+
+    ``style`` is the guard syntax: ``"spot"`` (``!a & b``) or ``"unicode"`` (¬a ∧ b).
+    """
+    ldba = aut_or_ldba if isinstance(aut_or_ldba, LDBA) else None
+    aut = ldba.automaton if ldba is not None else aut_or_ldba
+    sink_set = frozenset(sinks if sinks is not None else (ldba.sinks if ldba else ()))
+    alph = aut.alphabet
+    f = len(aut.acceptance)
+    lines = [
+        f"digraph {_q(name or 'automaton')} {{",
+        "  rankdir=LR;",
+        '  graph [fontname="Helvetica", fontsize=12];',
+        '  node [shape=circle, fontname="Helvetica", fontsize=12];',
+        '  edge [fontname="Helvetica", fontsize=10];',
+    ]
+    if name:
+        lines += [f"  label={_q(name)};", '  labelloc="t";']
+
+    def node(q: int) -> str:
+        sets = [j for j, fj in enumerate(aut.acceptance) if q in fj]
+        label = f"q{q}"
+        attrs: dict[str, str] = {}
+        if sets and f > 1:
+            label += "\n" + ",".join(f"F{j + 1}" for j in sets)
+        attrs["label"] = _q(label)
+        if aut.names and aut.names[q]:
+            attrs["tooltip"] = _q(aut.names[q])  # shown on hover in SVG
+        if sets:
+            attrs["shape"] = "doublecircle"
+            colours = [PALETTE[j % len(PALETTE)] for j in sets]
+            attrs["style"] = '"filled"' if len(colours) == 1 else '"wedged"'
+            attrs["fillcolor"] = _q(":".join(colours))
+        elif q in sink_set:
+            attrs["style"] = '"filled"'
+            attrs["fillcolor"] = _q(_SINK_FILL)
+            attrs["color"] = _q(_SINK_LINE)
+            attrs["fontcolor"] = _q(_SINK_LINE)
+        return f"  {q} {_attrs(attrs)};"
+
+    if ldba is not None:
+        for title, part, key in (("Q_N", ldba.q_n, "qn"), ("Q_D", ldba.q_d, "qd")):
+            if not part:
+                continue
+            lines.append(f"  subgraph cluster_{key} {{")
+            lines += [
+                f"    label={_q(title)};",
+                '    style="rounded,dashed";',
+                '    color="#999999";',
+            ]
+            lines += ["  " + node(q) for q in sorted(part)]
+            lines.append("  }")
+    else:
+        lines += [node(q) for q in range(aut.num_states)]
+
+    for i, q in enumerate(sorted(aut.initial)):
+        lines.append(f'  __init{i} [shape=point, width=0.08, label=""];')
+        lines.append(f"  __init{i} -> {q};")
+    for e in aut.edges:
+        label = format_guard(e.guard, alph, style)
+        attrs = {"label": _q(label)}
+        if e.dst in sink_set and e.src not in sink_set:
+            attrs["color"] = _q(_SINK_LINE)
+        lines.append(f"  {e.src} -> {e.dst} {_attrs(attrs)};")
+    for src, dst in aut.epsilon:
+        lines.append(f'  {src} -> {dst} [label="ε", style=dashed];')
+
+    if f > 1:
+        lines.append("  subgraph cluster_legend {")
+        lines += ['    label="accepting sets";', '    style="rounded";', '    color="#999999";']
+        for j in range(f):
+            colour = _q(PALETTE[j % len(PALETTE)])
+            lines.append(
+                f'    __F{j + 1} [shape=box, style="filled", fillcolor={colour}, label="F{j + 1}"];'
+            )
+        lines.append("  }")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
+def render(dot_text: str, path: str | os.PathLike[str]) -> Path:
+    """Render DOT text to ``path`` (.svg, .png or .pdf) with Graphviz, atomically."""
+    target = Path(path)
+    fmt = target.suffix.lower().lstrip(".")
+    if fmt not in FORMATS:
+        raise AutomatonError(
+            f"cannot render {str(target)!r}: unknown picture format {target.suffix!r} "
+            f"(use one of {', '.join('.' + x for x in FORMATS)})"
+        )
+    import graphviz  # a light import, but only needed here
+
+    try:
+        data = graphviz.Source(dot_text).pipe(format=fmt)
+    except graphviz.ExecutableNotFound:
+        raise AutomatonError(
+            "the Graphviz 'dot' program is not installed or not on PATH; install Graphviz "
+            "(e.g. 'apt-get install graphviz') or write a .dot file instead"
+        ) from None
+    except graphviz.CalledProcessError as exc:
+        detail = (exc.stderr or b"").decode(errors="replace").strip()
+        raise AutomatonError(f"Graphviz could not render {str(target)!r}: {detail}") from None
+    write_atomic(target, data)
+    return target
+
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` via a temporary file and a rename, so no half file is left."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise

@@ -1,0 +1,132 @@
+"""Exact language inclusions between automaton states, used to redirect the LDBA's ε-jumps.
+
+* ``deterministic_inclusions`` — for the deterministic, ε-free part D of an automaton:
+  all pairs (t, d) of D states with L(t) ⊆ L(d). With d deterministic, a word of L(t) \\ L(d)
+  is a run of the pair automaton (t's runs × d's unique run, a missing move of d going to a
+  rejecting ⊥) that ends in an SCC meeting every accepting set on t's side while avoiding
+  some set F_j on d's side. One pair graph over D × (D ∪ {⊥}) answers every pair at once
+  (backward reachability from those SCCs).
+* ``intersection_empty`` — L(a) ∩ L(b) = ∅ for two generalized Büchi automata (``a`` may
+  have ε-edges): product emptiness, an SCC that reads a letter and meets every set of both.
+
+Both are the standard product constructions for inclusion/emptiness (e.g. Baier & Katoen,
+*Principles of Model Checking*, 2008, §4.4 and §5.2); they are exact, not simulations.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+
+import networkx as nx
+
+from ltlsynth.automata.automaton import Automaton
+
+__all__ = ["deterministic_inclusions", "intersection_empty"]
+
+_BOTTOM = -1
+
+
+def _moves(aut: Automaton, y: int, guard: int) -> list[tuple[int, int]]:
+    """(guard part, successor) of deterministic state y on ``guard``; ⊥ for missing moves."""
+    if y == _BOTTOM:
+        return [(guard, _BOTTOM)]
+    out = []
+    rest = guard
+    for e in aut.out(y):
+        g = guard & e.guard
+        if g:
+            out.append((g, e.dst))
+            rest &= ~e.guard
+    if rest:
+        out.append((rest, _BOTTOM))
+    return out
+
+
+def _bad_sccs(
+    g: nx.DiGraph, left: Iterable[frozenset[int]], ok: Callable[[tuple[int, int]], bool]
+) -> list[frozenset]:
+    """Non-trivial SCCs of ``g`` restricted to nodes passing ``ok`` that meet every ``left``
+    set on the first component."""
+    sub = g.subgraph([v for v in g.nodes if ok(v)])
+    found = []
+    sets = list(left)
+    for comp in nx.strongly_connected_components(sub):
+        if len(comp) == 1:
+            (v,) = comp
+            if not sub.has_edge(v, v):
+                continue
+        if all(any(x in f for x, _ in comp) for f in sets):
+            found.append(frozenset(comp))
+    return found
+
+
+def deterministic_inclusions(
+    aut: Automaton, det: frozenset[int], left: Iterable[int] | None = None
+) -> dict[int, frozenset[int]]:
+    """``incl[t]`` = the states d of ``det`` with L(t) ⊆ L(d), for t in ``left`` (default:
+    ``det``; any states, ε-free from there on). ``det`` must be closed under successors,
+    ε-free and deterministic."""
+    g = nx.DiGraph()
+    left = sorted(det if left is None else left)
+    for t in left:
+        for d in det:
+            g.add_node((t, d))
+    todo = list(g.nodes)
+    seen = set(todo)
+    while todo:
+        x, y = node = todo.pop()
+        for e in aut.out(x):
+            for _, y2 in _moves(aut, y, e.guard):
+                nxt = (e.dst, y2)
+                g.add_edge(node, nxt)
+                if nxt not in seen:
+                    seen.add(nxt)
+                    todo.append(nxt)
+    bad: set = set()
+    for f in aut.acceptance:
+        for comp in _bad_sccs(g, aut.acceptance, lambda v, f=f: v[1] not in f):
+            bad |= comp
+    rev = g.reverse(copy=False)
+    stack = list(bad)
+    while stack:
+        v = stack.pop()
+        for u in rev.successors(v):
+            if u not in bad:
+                bad.add(u)
+                stack.append(u)
+    return {t: frozenset(d for d in det if (t, d) not in bad) for t in left}
+
+
+def intersection_empty(a: Automaton, b: Automaton) -> bool:
+    """Is L(a) ∩ L(b) empty? ``a`` may have ε-edges (they move a alone), ``b`` has none.
+
+    The product is accepting on an SCC that reads a letter and meets every set of both."""
+    g = nx.DiGraph()
+    start = [(x, y) for x in a.initial for y in b.initial]
+    g.add_nodes_from(start)
+    todo = list(start)
+    seen = set(todo)
+    eps: dict[int, list[int]] = {}
+    for s, d in a.epsilon:
+        eps.setdefault(s, []).append(d)
+    while todo:
+        x, y = node = todo.pop()
+        nexts = [((x2, y), True) for x2 in eps.get(x, ())]
+        for e in a.out(x):
+            for h in b.out(y):
+                if e.guard & h.guard:
+                    nexts.append(((e.dst, h.dst), False))
+        for nxt, is_eps in nexts:
+            if not g.has_edge(node, nxt) or not is_eps:
+                g.add_edge(node, nxt, eps=is_eps)
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    for comp in nx.strongly_connected_components(g):
+        if not all(any(x in f for x, _ in comp) for f in a.acceptance):
+            continue
+        if not all(any(y in f for _, y in comp) for f in b.acceptance):
+            continue
+        if any(not data["eps"] and v in comp for u in comp for v, data in g.adj[u].items()):
+            return False
+    return True

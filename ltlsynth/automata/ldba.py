@@ -1,0 +1,92 @@
+"""Limit-deterministic Büchi automata (paper, Def. 4) in the form the learner needs.
+
+The labelled part is deterministic and complete — every state has exactly one
+successor per letter, ``delta(q, letter)`` — and the only non-determinism left is
+explicit ε-jumps from Q_N into Q_D, which the agent chooses to take. The set N of
+non-accepting sink components (Def. 5) is stored with it, because the reward (eq. 6)
+and episode termination read it on every step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ltlsynth.automata.alphabet import Alphabet
+from ltlsynth.automata.automaton import Automaton
+from ltlsynth.errors import AutomatonError
+
+__all__ = ["LDBA"]
+
+
+@dataclass(frozen=True)
+class LDBA:
+    """An automaton with its Q_N / Q_D partition and its sink set N, validated on construction."""
+
+    automaton: Automaton
+    q_n: frozenset[int]
+    q_d: frozenset[int]
+    sinks: frozenset[int]
+    _table: tuple[tuple[int, ...], ...] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        aut = self.automaton
+        if len(aut.initial) != 1:
+            raise AutomatonError("an LDBA has exactly one initial state")
+        if self.q_n & self.q_d or (self.q_n | self.q_d) != frozenset(range(aut.num_states)):
+            raise AutomatonError("Q_N and Q_D must partition the states")
+        for j, f in enumerate(aut.acceptance):
+            if not f <= self.q_d:
+                raise AutomatonError(f"accepting set F{j + 1} has states outside Q_D")
+        for src, dst in aut.epsilon:
+            if src not in self.q_n or dst not in self.q_d:
+                raise AutomatonError(f"ε-edge {src} -> {dst} does not jump from Q_N into Q_D")
+        table = []
+        for q in range(aut.num_states):
+            row = [-1] * aut.alphabet.size
+            for e in aut.out(q):
+                for k in aut.alphabet.letters_in(e.guard):
+                    if row[k] != -1:
+                        letter = sorted(aut.alphabet.letter_aps(k))
+                        raise AutomatonError(f"state {q} has two moves on letter {letter}")
+                    row[k] = e.dst
+                if q in self.q_d and e.dst not in self.q_d:
+                    raise AutomatonError(f"edge {q} -> {e.dst} leaves Q_D")
+            if -1 in row:
+                k = row.index(-1)
+                raise AutomatonError(
+                    f"state {q} has no move on letter {sorted(aut.alphabet.letter_aps(k))}"
+                )
+            table.append(tuple(row))
+        object.__setattr__(self, "_table", tuple(table))
+
+    @property
+    def alphabet(self) -> Alphabet:
+        """The letters the automaton reads."""
+        return self.automaton.alphabet
+
+    @property
+    def num_states(self) -> int:
+        """Number of states, sink included."""
+        return self.automaton.num_states
+
+    @property
+    def initial(self) -> int:
+        """The initial state q_0."""
+        return next(iter(self.automaton.initial))
+
+    @property
+    def acceptance(self) -> tuple[frozenset[int], ...]:
+        """The accepting sets F_1..F_f (state-based, all inside Q_D)."""
+        return self.automaton.acceptance
+
+    def delta(self, q: int, letter: int) -> int:
+        """The unique labelled successor of q on letter (an alphabet index)."""
+        return self._table[q][letter]
+
+    def transition_table(self) -> tuple[tuple[int, ...], ...]:
+        """``table[q][letter]`` = successor: the whole labelled transition function."""
+        return self._table
+
+    def epsilon_targets(self, q: int) -> tuple[int, ...]:
+        """States that q may jump to without reading a letter, ascending."""
+        return self.automaton.epsilon_targets(q)

@@ -1,0 +1,254 @@
+"""Language-preserving reductions of state-based generalized Büchi automata (without ε-edges).
+
+* ``trim`` — keep the states that are reachable from the initial state and can reach an
+  accepting cycle (SCC analysis with networkx; standard, e.g. Etessami & Holzmann,
+  CONCUR 2000, and Somenzi & Bloem, CAV 2000, "remove states that cannot reach a fair SCC").
+* ``clean_acceptance`` — a state outside every accepting SCC is visited finitely often on
+  every run, so it is taken out of all accepting sets; then a set that contains every state
+  of every accepting SCC, or that contains another set, is redundant and dropped (at least one
+  set is kept). This is the SCC-based acceptance simplification of Somenzi & Bloem (2000).
+* ``simulation_reduce`` — direct simulation (Etessami & Holzmann 2000; Somenzi & Bloem
+  2000): p simulates q when p is in every accepting set q is in and every move of q on a
+  letter is matched by a move of p on that letter to a state simulating q's target. States
+  that simulate each other are merged (quotient), and an edge s→q is removed on the letters
+  where s also moves to a state p that strictly simulates q ("little brothers"). Both
+  preserve the language of (generalized) Büchi automata under direct simulation.
+* ``renumber`` — states 0..n-1 in breadth-first order from the initial state, edges explored
+  in order of their lowest letter, so equal inputs give byte-identical automata.
+
+``reduce`` applies them until nothing changes. Parallel edges are merged by
+``Automaton.build`` (one guard per (source, target) pair).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+import networkx as nx
+
+from ltlsynth.automata.analysis import accepting_sccs, graph, productive, reachable
+from ltlsynth.automata.automaton import Automaton
+from ltlsynth.errors import AutomatonError
+
+__all__ = [
+    "SIMULATION_LIMIT",
+    "clean_acceptance",
+    "reduce",
+    "renumber",
+    "simulation_reduce",
+    "trim",
+]
+
+SIMULATION_LIMIT = 1500
+"""Above this many states the (quadratic) simulation step is skipped; the rest still runs."""
+
+
+def _subautomaton(aut: Automaton, keep: list[int], acceptance=None) -> Automaton:
+    """The automaton restricted to ``keep``, states numbered in that order."""
+    new = {q: i for i, q in enumerate(keep)}
+    edges = [(new[e.src], new[e.dst], e.guard) for e in aut.edges if e.src in new and e.dst in new]
+    acc = aut.acceptance if acceptance is None else acceptance
+    names = [aut.names[q] for q in keep] if aut.names else []
+    return Automaton.build(
+        aut.alphabet,
+        len(keep),
+        [new[q] for q in aut.initial if q in new],
+        edges,
+        [[new[q] for q in f if q in new] for f in acc],
+        epsilon=[(new[s], new[d]) for s, d in aut.epsilon if s in new and d in new],
+        names=names,
+    )
+
+
+def empty_automaton(aut: Automaton) -> Automaton:
+    """The one-state automaton with no edges: the empty language over ``aut``'s alphabet."""
+    return Automaton.build(aut.alphabet, 1, [0], [], [[] for _ in aut.acceptance] or [[]])
+
+
+def trim(aut: Automaton) -> Automaton:
+    """Keep only states that are reachable and can reach an accepting cycle."""
+    useful = reachable(aut) & productive(aut)
+    if not useful & aut.initial:
+        return empty_automaton(aut)
+    if len(useful) == aut.num_states:
+        return aut
+    return _subautomaton(aut, sorted(aut.initial & useful) + sorted(useful - aut.initial))
+
+
+def clean_acceptance(aut: Automaton) -> Automaton:
+    """Remove transient states from the accepting sets and drop redundant sets."""
+    sccs = accepting_sccs(aut)
+    inside = frozenset().union(*sccs) if sccs else frozenset()
+    sets = [f & inside for f in aut.acceptance]
+    kept: list[frozenset[int]] = []
+    for j, f in enumerate(sets):
+        if f >= inside and len(sets) > 1:
+            continue
+        if any(
+            g < f or (g == f and i < j) for i, g in enumerate(sets) if i != j and not g >= inside
+        ):
+            continue
+        kept.append(f)
+    if not kept:
+        kept = [inside]
+    if tuple(kept) == aut.acceptance:
+        return aut
+    return Automaton.build(
+        aut.alphabet,
+        aut.num_states,
+        aut.initial,
+        [(e.src, e.dst, e.guard) for e in aut.edges],
+        kept,
+        names=aut.names,
+    )
+
+
+def transient_states(aut: Automaton) -> frozenset[int]:
+    """States on no cycle: every run visits each of them at most once, so their marks are moot."""
+    g = graph(aut)
+    result = set()
+    for comp in nx.strongly_connected_components(g):
+        if len(comp) == 1:
+            (q,) = comp
+            if not g.has_edge(q, q):
+                result.add(q)
+    return frozenset(result)
+
+
+def direct_simulation(aut: Automaton) -> list[int]:
+    """``sim[q]`` = bitset of the states that directly simulate q (q itself included).
+
+    Greatest fixpoint by refinement with a worklist: when a pair (q', p') is dropped, only
+    the pairs (q, p) with edges q → q' and p → p' are checked again.
+    """
+    n = aut.num_states
+    marks = [frozenset(j for j, f in enumerate(aut.acceptance) if q in f) for q in range(n)]
+    outs = [[(e.guard, e.dst) for e in aut.out(q)] for q in range(n)]
+    support = [0] * n
+    pred: list[set[int]] = [set() for _ in range(n)]
+    for q in range(n):
+        for g, d in outs[q]:
+            support[q] |= g
+            pred[d].add(q)
+    sim = [0] * n
+    for q in range(n):
+        for p in range(n):
+            if marks[q] <= marks[p] and not support[q] & ~support[p]:
+                sim[q] |= 1 << p
+
+    def holds(q: int, p: int) -> bool:
+        for g, q2 in outs[q]:
+            targets = sim[q2]
+            covered = 0
+            for g2, p2 in outs[p]:
+                if targets >> p2 & 1:
+                    covered |= g2
+            if g & ~covered:
+                return False
+        return True
+
+    todo = [(q, p) for q in range(n) for p in range(n) if p != q and sim[q] >> p & 1]
+    while todo:
+        removed = []
+        for q, p in todo:
+            if sim[q] >> p & 1 and not holds(q, p):
+                sim[q] &= ~(1 << p)
+                removed.append((q, p))
+        todo = []
+        seen: set[tuple[int, int]] = set()
+        for q2, p2 in removed:
+            for q in pred[q2]:
+                row = sim[q]
+                for p in pred[p2]:
+                    if p != q and row >> p & 1 and (q, p) not in seen:
+                        seen.add((q, p))
+                        todo.append((q, p))
+    return sim
+
+
+def simulation_reduce(aut: Automaton) -> Automaton:
+    """Quotient by mutual direct simulation, then prune edges to strictly simulated targets."""
+    if aut.epsilon:
+        raise AutomatonError("simulation reduction expects an automaton without ε-edges")
+    n = aut.num_states
+    if n > SIMULATION_LIMIT:
+        return aut
+    sim = direct_simulation(aut)
+    cls = [-1] * n
+    reps: list[int] = []
+    for q in range(n):
+        if cls[q] != -1:
+            continue
+        cls[q] = len(reps)
+        for p in range(q + 1, n):
+            if cls[p] == -1 and sim[q] >> p & 1 and sim[p] >> q & 1:
+                cls[p] = len(reps)
+        reps.append(q)
+    m = len(reps)
+    # strictly-simulates relation on classes, via representatives
+    better = [0] * m
+    for c, q in enumerate(reps):
+        bits = sim[q]
+        for d, p in enumerate(reps):
+            if d != c and bits >> p & 1:
+                better[c] |= 1 << d
+    merged: dict[tuple[int, int], int] = {}
+    for e in aut.edges:
+        key = (cls[e.src], cls[e.dst])
+        merged[key] = merged.get(key, 0) | e.guard
+    by_src: dict[int, list[tuple[int, int]]] = {}
+    for (s, d), g in merged.items():
+        by_src.setdefault(s, []).append((d, g))
+    edges = []
+    for s, outs in by_src.items():
+        for d, g in outs:
+            for d2, g2 in outs:
+                if d2 != d and better[d] >> d2 & 1:
+                    g &= ~g2
+            if g:
+                edges.append((s, d, g))
+    # members of a class simulate each other, so they lie in the same accepting sets
+    acceptance = [{c for c in range(m) if reps[c] in f} for f in aut.acceptance]
+    names = [aut.names[q] for q in reps] if aut.names else []
+    return Automaton.build(
+        aut.alphabet, m, {cls[q] for q in aut.initial}, edges, acceptance, names=names
+    )
+
+
+def renumber(aut: Automaton) -> Automaton:
+    """States in breadth-first order from the initial states; unreachable states are dropped."""
+    order: list[int] = []
+    seen: set[int] = set()
+    todo = deque(sorted(aut.initial))
+    seen.update(todo)
+    eps: dict[int, list[int]] = {}
+    for s, d in aut.epsilon:
+        eps.setdefault(s, []).append(d)
+    while todo:
+        q = todo.popleft()
+        order.append(q)
+        nexts = sorted(aut.out(q), key=lambda e: ((e.guard & -e.guard).bit_length(), e.dst))
+        for d in [e.dst for e in nexts] + sorted(eps.get(q, [])):
+            if d not in seen:
+                seen.add(d)
+                todo.append(d)
+    if order == list(range(aut.num_states)):
+        return aut
+    return _subautomaton(aut, order)
+
+
+def _size(aut: Automaton) -> tuple:
+    return (aut.num_states, len(aut.edges), tuple(sorted(map(len, aut.acceptance))), aut.edges)
+
+
+def reduce(aut: Automaton, *, simulation: bool = True) -> Automaton:
+    """All reductions above, repeated to a fixpoint, then ``renumber``."""
+    for _ in range(20):
+        before = _size(aut)
+        aut = clean_acceptance(trim(aut))
+        if simulation and not aut.epsilon:
+            aut = simulation_reduce(aut)
+        aut = renumber(aut)
+        if _size(aut) == before:
+            break
+    return aut

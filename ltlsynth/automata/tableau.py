@@ -1,0 +1,552 @@
+"""On-the-fly tableau: LTL (negation normal form) to a state-based generalized Büchi automaton.
+
+The construction follows the "X-normal form" tableaux of Gerth, Peled, Vardi & Wolper
+(PSTV 1995) and Couvreur (FM 1999), with the transition and state simplifications of
+Gastin & Oddoux's LTL2BA (CAV 2001) and Babiak et al. (TACAS 2012):
+
+* A state is a canonical set N of NNF formulas (its obligations: the word read from here
+  on must satisfy ∧N) together with a set P of *postponed eventualities* (below).
+* The state's outgoing edges come from expanding ∧N into a disjunction of *covers*
+  ``(guard, next, postponed)``: a letter condition, the obligations for the next position,
+  and the eventualities (U, F, M subformulas) whose fulfilment this step put off, using
+  a U b ≡ b ∨ (a ∧ X(a U b)), a R b ≡ b ∧ (a ∨ X(a R b)), F b ≡ b ∨ X F b,
+  G b ≡ b ∧ X G b, a W b ≡ b ∨ (a ∧ X(a W b)), a M b ≡ b ∧ (a ∨ X(a M b)).
+  Guards are letter sets of the alphabet (``alphabet.ap``, ``&``, ``|``, ``negate``), so
+  exclusive propositions prune covers at once.
+* Acceptance is state-based: one set F_u per eventuality u that is ever postponed,
+  F_u = {(N, P) | u ∉ P} — the edge into the state did not put u off (Couvreur's
+  transition marks, moved onto the target state). With no eventualities at all there is
+  one accepting set holding every state (every infinite run accepts).
+* Simplifications (language-preserving): a cover is dropped on the letters where another
+  cover is at least as good — its next obligations are implied by ours and it postpones
+  no more (LTL2BA's transition simplification); a state's obligation set drops every
+  formula without eventualities that is implied by another member (dropping an
+  eventuality would also drop the marks that track it, e.g. in G(¬a U (F a ∨ a)) ∧ F a).
+  Implication is the syntactic check of Somenzi & Bloem (CAV 2000), made exact for
+  purely propositional formulas by comparing guards, so
+  it knows the exclusivity of the alphabet (e.g. G t2 ⇒ G(¬u ∨ G u) when t2, u exclude
+  each other).
+* ``degeneralize=True`` replaces P by a level counter over the eventualities (the standard
+  degeneralization of the transition marks): one Büchi set; ``translate`` keeps it when it
+  is clearly smaller (GF a & GF b & GF c ...).
+
+The result is not reduced; see ``reduce``. The construction is pure and deterministic.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Iterable
+
+from ltlsynth.automata.alphabet import Alphabet, Guard
+from ltlsynth.automata.automaton import Automaton
+from ltlsynth.errors import AutomatonError, TooManyStatesError
+from ltlsynth.logic.formula import (
+    FALSE,
+    TRUE,
+    And,
+    Atom,
+    Const,
+    Equiv,
+    Finally,
+    Formula,
+    Globally,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
+)
+from ltlsynth.logic.printer import to_string
+
+__all__ = ["EVENTUALITIES", "Expander", "Implication", "tableau", "to_nnf"]
+
+Cover = tuple[Guard, frozenset[Formula], frozenset[Formula]]
+
+
+def _and(a: Formula, b: Formula) -> Formula:
+    if a is FALSE or b is FALSE:
+        return FALSE
+    if a is TRUE:
+        return b
+    if b is TRUE or a is b:
+        return a
+    return And(a, b)
+
+
+def _or(a: Formula, b: Formula) -> Formula:
+    if a is TRUE or b is TRUE:
+        return TRUE
+    if a is FALSE:
+        return b
+    if b is FALSE or a is b:
+        return a
+    return Or(a, b)
+
+
+def _next(a: Formula) -> Formula:
+    return a if isinstance(a, Const) else Next(a)
+
+
+def _finally(a: Formula) -> Formula:
+    if isinstance(a, Const | Finally):
+        return a
+    return Finally(a)
+
+
+def _globally(a: Formula) -> Formula:
+    if isinstance(a, Const | Globally):
+        return a
+    return Globally(a)
+
+
+def _until(a: Formula, b: Formula) -> Formula:
+    if isinstance(b, Const) or a is FALSE or a is b:
+        return b
+    if a is TRUE:
+        return _finally(b)
+    return Until(a, b)
+
+
+def _release(a: Formula, b: Formula) -> Formula:
+    if isinstance(b, Const) or a is TRUE or a is b:
+        return b
+    if a is FALSE:
+        return _globally(b)
+    return Release(a, b)
+
+
+def _weak_until(a: Formula, b: Formula) -> Formula:
+    if b is TRUE or a is TRUE:
+        return TRUE
+    if a is FALSE or a is b:
+        return b
+    if b is FALSE:
+        return _globally(a)
+    return WeakUntil(a, b)
+
+
+def _strong_release(a: Formula, b: Formula) -> Formula:
+    if b is FALSE or a is FALSE:
+        return FALSE
+    if b is TRUE:
+        return _finally(a)
+    if a is TRUE or a is b:
+        return b
+    return StrongRelease(a, b)
+
+
+def to_nnf(formula: Formula) -> Formula:
+    """Negation normal form (¬ only on atoms) of any formula, with constant folding.
+
+    Idempotent on already normalized formulas, so the tableau accepts any input.
+    """
+    memo: dict[tuple[Formula, bool], Formula] = {}
+
+    def go(f: Formula, neg: bool) -> Formula:
+        key = (f, neg)
+        if key in memo:
+            return memo[key]
+        match f:
+            case Const(value):
+                r: Formula = Const(value != neg)
+            case Atom():
+                r = Not(f) if neg else f
+            case Not(a):
+                r = go(a, not neg)
+            case Next(a):
+                r = _next(go(a, neg))
+            case Finally(a):
+                r = _globally(go(a, True)) if neg else _finally(go(a, False))
+            case Globally(a):
+                r = _finally(go(a, True)) if neg else _globally(go(a, False))
+            case And(a, b):
+                r = _or(go(a, True), go(b, True)) if neg else _and(go(a, False), go(b, False))
+            case Or(a, b):
+                r = _and(go(a, True), go(b, True)) if neg else _or(go(a, False), go(b, False))
+            case Implies(a, b):
+                r = _and(go(a, False), go(b, True)) if neg else _or(go(a, True), go(b, False))
+            case Equiv(a, b) | Xor(a, b):
+                same = isinstance(f, Equiv) != neg
+                if same:
+                    r = _or(_and(go(a, False), go(b, False)), _and(go(a, True), go(b, True)))
+                else:
+                    r = _or(_and(go(a, False), go(b, True)), _and(go(a, True), go(b, False)))
+            case Until(a, b):
+                r = (
+                    _release(go(a, True), go(b, True))
+                    if neg
+                    else _until(go(a, False), go(b, False))
+                )
+            case Release(a, b):
+                r = (
+                    _until(go(a, True), go(b, True))
+                    if neg
+                    else _release(go(a, False), go(b, False))
+                )
+            case WeakUntil(a, b):
+                r = (
+                    _strong_release(go(a, True), go(b, True))
+                    if neg
+                    else _weak_until(go(a, False), go(b, False))
+                )
+            case StrongRelease(a, b):
+                r = (
+                    _weak_until(go(a, True), go(b, True))
+                    if neg
+                    else _strong_release(go(a, False), go(b, False))
+                )
+            case _:
+                raise AutomatonError(f"unsupported formula node {type(f).__name__}")
+        memo[key] = r
+        return r
+
+    return go(formula, False)
+
+
+_TEMPORAL = (Next, Finally, Globally, Until, Release, WeakUntil, StrongRelease)
+EVENTUALITIES = (Until, Finally, StrongRelease)
+
+
+class Implication:
+    """Syntactic implication f ⇒ g (Somenzi & Bloem 2000), exact on propositional formulas."""
+
+    def __init__(self, alphabet: Alphabet, *, next_eventual: bool = False) -> None:
+        self.alphabet = alphabet
+        self.next_eventual = next_eventual
+        self._guards: dict[Formula, Guard | None] = {}
+        self._memo: dict[tuple[Formula, Formula], bool] = {}
+
+    def guard(self, f: Formula) -> Guard | None:
+        """The letters satisfying a propositional NNF formula, or None if f is temporal."""
+        if f in self._guards:
+            return self._guards[f]
+        g: Guard | None
+        match f:
+            case Const(value):
+                g = self.alphabet.true if value else 0
+            case Atom(name):
+                g = self.alphabet.ap(name)
+            case Not(Atom(name)):
+                g = self.alphabet.negate(self.alphabet.ap(name))
+            case And(a, b) | Or(a, b):
+                ga, gb = self.guard(a), self.guard(b)
+                both = ga is not None and gb is not None
+                g = (ga & gb if isinstance(f, And) else ga | gb) if both else None
+            case _:
+                g = None
+        self._guards[f] = g
+        return g
+
+    def __call__(self, f: Formula, g: Formula) -> bool:
+        """Is f ⇒ g provable by the syntactic rules?"""
+        if f is g or g is TRUE or f is FALSE:
+            return True
+        key = (f, g)
+        hit = self._memo.get(key)
+        if hit is None:
+            hit = self._implies(f, g)
+            self._memo[key] = hit
+        return hit
+
+    def _implies(self, f: Formula, g: Formula) -> bool:
+        gf, gg = self.guard(f), self.guard(g)
+        if gf is not None and gg is not None:
+            return gf & ~gg == 0
+        imp = self
+        if isinstance(g, And):
+            return imp(f, g.left) and imp(f, g.right)
+        if isinstance(f, Or):
+            return imp(f.left, g) and imp(f.right, g)
+        if isinstance(f, And) and (imp(f.left, g) or imp(f.right, g)):
+            return True
+        if isinstance(g, Or) and (imp(f, g.left) or imp(f, g.right)):
+            return True
+        if isinstance(f, Next) and isinstance(g, Next) and imp(f.arg, g.arg):
+            return True
+        match g:
+            case Finally(b):
+                if imp(f, b):
+                    return True
+                if self.next_eventual and isinstance(f, Next) and imp(f.arg, g):
+                    return True
+                match f:
+                    case Finally(a) | Until(_, a) | StrongRelease(_, a):
+                        if imp(a, g):
+                            return True
+                    case Globally(a):
+                        if imp(a, g):
+                            return True
+            case Globally(b):
+                if isinstance(f, Globally) and imp(f, b):
+                    return True
+                if isinstance(f, Release) and f.left is FALSE and imp(f.right, b):
+                    return True
+            case Until(a, b) | WeakUntil(a, b):
+                if imp(f, b):
+                    return True
+                same = isinstance(f, Until | WeakUntil) and imp(f.left, a) and imp(f.right, b)
+                if same and (isinstance(g, WeakUntil) or isinstance(f, Until)):
+                    return True
+                if isinstance(g, WeakUntil) and isinstance(f, Globally) and imp(f.arg, a):
+                    return True
+            case Release(a, b) | StrongRelease(a, b):
+                if imp(f, a) and imp(f, b):
+                    return True
+                same = isinstance(f, Release | StrongRelease) and imp(f.left, a) and imp(f.right, b)
+                if same and (isinstance(g, Release) or isinstance(f, StrongRelease)):
+                    return True
+                if isinstance(g, Release) and isinstance(f, Globally) and imp(f.arg, b):
+                    return True
+        match f:
+            case Globally(a):
+                return imp(a, g)
+            case Until(a, b) | WeakUntil(a, b):
+                return imp(a, g) and imp(b, g)
+            case Release(_, b) | StrongRelease(_, b):
+                return imp(b, g)
+        return False
+
+
+class Expander:
+    """Covers of formulas and obligation sets, memoized for one tableau run."""
+
+    def __init__(self, alphabet: Alphabet) -> None:
+        self.alphabet = alphabet
+        self.implies = Implication(alphabet)
+        # cover subsumption may also use X a ⇒ F b (where a ⇒ F b): it only compares the
+        # next obligations of two covers, it never drops an obligation from a state
+        self.covering = Implication(alphabet, next_eventual=True)
+        self._memo: dict[Formula, list[Cover]] = {}
+        self._order: dict[Formula, tuple[int, str]] = {}
+        self._simple: dict[frozenset[Formula], frozenset[Formula]] = {}
+        self._eventual: dict[Formula, bool] = {}
+
+    def order(self, f: Formula) -> tuple[int, str]:
+        """A total, deterministic order on formulas (size, then structure)."""
+        key = self._order.get(f)
+        if key is None:
+            key = (f.size, repr(f))
+            self._order[f] = key
+        return key
+
+    def expand(self, f: Formula) -> list[Cover]:
+        """Covers of one formula: letter condition, next obligations, postponed eventualities."""
+        hit = self._memo.get(f)
+        if hit is not None:
+            return hit
+        full = self.alphabet.true
+        none: frozenset[Formula] = frozenset()
+        g = self.implies.guard(f)
+        covers: list[Cover]
+        if g is not None:
+            covers = [(g, none, none)] if g else []
+        else:
+            match f:
+                case And(a, b):
+                    covers = self.product(self.expand(a), self.expand(b))
+                case Or(a, b):
+                    covers = self.merge(self.expand(a) + self.expand(b))
+                case Next(a):
+                    covers = [(full, frozenset((a,)), none)]
+                case Finally(b):
+                    covers = self.merge([*self.expand(b), (full, frozenset((f,)), frozenset((f,)))])
+                case Globally(b):
+                    covers = self.later(self.expand(b), f, False)
+                case Until(a, b):
+                    covers = self.merge(self.expand(b) + self.later(self.expand(a), f, True))
+                case WeakUntil(a, b):
+                    covers = self.merge(self.expand(b) + self.later(self.expand(a), f, False))
+                case Release(a, b):
+                    eb = self.expand(b)
+                    covers = self.merge(self.product(eb, self.expand(a)) + self.later(eb, f, False))
+                case StrongRelease(a, b):
+                    eb = self.expand(b)
+                    covers = self.merge(self.product(eb, self.expand(a)) + self.later(eb, f, True))
+                case _:
+                    raise AutomatonError(f"formula not in negation normal form: {f!r}")
+        covers = self.subsume(covers)
+        self._memo[f] = covers
+        return covers
+
+    @staticmethod
+    def later(covers: list[Cover], f: Formula, postpone: bool) -> list[Cover]:
+        """Each cover with f added to the next obligations (and to the postponed set)."""
+        one = frozenset((f,))
+        return [(g, n | one, p | one if postpone else p) for g, n, p in covers]
+
+    def product(self, xs: list[Cover], ys: list[Cover]) -> list[Cover]:
+        """Covers of a conjunction: pairwise intersections, empty ones dropped."""
+        out = []
+        for gx, nx_, px in xs:
+            for gy, ny, py in ys:
+                g = gx & gy
+                if g:
+                    out.append((g, nx_ | ny, px | py))
+        return self.merge(out)
+
+    def merge(self, covers: Iterable[Cover]) -> list[Cover]:
+        """Join covers with equal obligations and postponements (or of guards), sorted."""
+        joined: dict[tuple[frozenset[Formula], frozenset[Formula]], Guard] = {}
+        for g, n, p in covers:
+            n = self.simplify(n)
+            if FALSE in n:
+                continue
+            joined[n, p] = joined.get((n, p), 0) | g
+        return sorted(
+            ((g, n, p) for (n, p), g in joined.items() if g),
+            key=lambda c: (self.set_key(c[1]), self.set_key(c[2])),
+        )
+
+    def set_key(self, s: frozenset[Formula]) -> tuple:
+        return tuple(sorted(self.order(f) for f in s))
+
+    def simplify(self, n: frozenset[Formula]) -> frozenset[Formula]:
+        """Drop every obligation implied by another one (ties: keep the least in ``order``)."""
+        hit = self._simple.get(n)
+        if hit is not None:
+            return hit
+        flat: set[Formula] = set()
+        todo = list(n)
+        while todo:
+            f = todo.pop()
+            if isinstance(f, And):
+                todo += [f.left, f.right]
+            elif f is not TRUE:
+                flat.add(f)
+        items = sorted(flat, key=self.order)
+        keep: list[Formula] = []
+        for i, f in enumerate(items):
+            implied = False
+            if self.has_eventuality(f):
+                keep.append(f)
+                continue
+            for j, h in enumerate(items):
+                if i != j and self.implies(h, f) and (j < i or not self.implies(f, h)):
+                    implied = True
+                    break
+            if not implied:
+                keep.append(f)
+        result = frozenset((FALSE,)) if FALSE in flat else frozenset(keep)
+        self._simple[n] = result
+        return result
+
+    def has_eventuality(self, f: Formula) -> bool:
+        """Does f contain a U, F or M subformula? Such formulas are never dropped from a state:
+        their acceptance marks must come from their own expansion."""
+        hit = self._eventual.get(f)
+        if hit is None:
+            hit = isinstance(f, EVENTUALITIES) or any(map(self.has_eventuality, f.children))
+            self._eventual[f] = hit
+        return hit
+
+    def set_implies(self, stronger: frozenset[Formula], weaker: frozenset[Formula]) -> bool:
+        """∧stronger ⇒ ∧weaker, member by member."""
+        return all(f in stronger or any(self.covering(h, f) for h in stronger) for f in weaker)
+
+    def subsume(self, covers: list[Cover]) -> list[Cover]:
+        """Remove from each cover the letters on which a better cover exists (LTL2BA)."""
+        if len(covers) < 2:
+            return covers
+        guards = [c[0] for c in covers]
+        for i, (_, ni, pi) in enumerate(covers):
+            for j, (gj, nj, pj) in enumerate(covers):
+                if i == j or not guards[i] & gj or not pj <= pi:
+                    continue
+                if not self.set_implies(ni, nj):
+                    continue
+                if pj == pi and self.set_implies(nj, ni) and j > i:
+                    continue
+                guards[i] &= ~gj
+                if not guards[i]:
+                    break
+        return [(g, n, p) for g, (_, n, p) in zip(guards, covers, strict=True) if g]
+
+    def covers_of(self, state: frozenset[Formula]) -> list[Cover]:
+        """Covers of a whole obligation set (conjunction of its members)."""
+        covers: list[Cover] = [(self.alphabet.true, frozenset(), frozenset())]
+        for f in sorted(state, key=self.order):
+            covers = self.product(covers, self.expand(f))
+            if not covers:
+                break
+        return self.subsume(covers)
+
+
+def tableau(
+    formula: Formula, alphabet: Alphabet, *, max_states: int = 10_000, degeneralize: bool = False
+) -> Automaton:
+    """Translate ``formula`` (any LTL; put in NNF here) into a state-based GBA over ``alphabet``.
+
+    With ``degeneralize`` the states are (N, level) instead of (N, P): the standard counter
+    degeneralization of the transition marks (one Büchi set, the states where the level
+    wrapped), which is much smaller for conjunctions of recurrences like GF a & GF b & GF c.
+    Raises ``TooManyStatesError`` naming the formula size when more than ``max_states``
+    states are needed. The loop only does pure work, so Ctrl-C (KeyboardInterrupt)
+    propagates at once and leaves nothing behind.
+    """
+    missing = formula.atoms - set(alphabet.aps)
+    if missing:
+        raise AutomatonError(f"propositions {sorted(missing)} are not in the alphabet")
+    phi = to_nnf(formula)
+    ex = Expander(alphabet)
+    start = (ex.simplify(frozenset() if phi is TRUE else frozenset((phi,))), frozenset())
+    if phi is FALSE:
+        return Automaton.build(alphabet, 1, [0], [], [[]], names=["false"])
+    events = sorted({u for u in phi.subformulas() if isinstance(u, EVENTUALITIES)}, key=ex.order)
+    k = len(events)
+    if degeneralize:
+        start = (start[0], 0)
+    index = {start: 0}
+    states = [start]
+    edges: list[tuple[int, int, Guard]] = []
+    todo = deque([start])
+    while todo:
+        state = todo.popleft()
+        src = index[state]
+        for guard, nxt, postponed in ex.covers_of(state[0]):
+            if degeneralize:
+                level = 0 if state[1] == k else state[1]
+                while level < k and events[level] not in postponed:
+                    level += 1
+                target = (nxt, level)
+            else:
+                target = (nxt, postponed)
+            dst = index.get(target)
+            if dst is None:
+                if len(states) >= max_states:
+                    raise TooManyStatesError(
+                        f"the tableau of the formula ({formula.size} nodes, "
+                        f"{len(formula.atoms)} propositions) needs more than {max_states:,} "
+                        "states; raise --max-states or simplify the formula"
+                    )
+                dst = len(states)
+                index[target] = dst
+                states.append(target)
+                todo.append(target)
+            edges.append((src, dst, guard))
+    if degeneralize:
+        accepting = [q for q, (_, level) in enumerate(states) if level == k]
+        names = [_state_name(n, frozenset(), ex) + f"  [level {lv}]" for n, lv in states]
+        return Automaton.build(alphabet, len(states), [0], edges, [accepting], names=names)
+    eventualities = sorted({u for _, p in states for u in p}, key=ex.order)
+    if eventualities:
+        acceptance = [[q for q, (_, p) in enumerate(states) if u not in p] for u in eventualities]
+    else:
+        acceptance = [list(range(len(states)))]
+    names = [_state_name(n, p, ex) for n, p in states]
+    return Automaton.build(alphabet, len(states), [0], edges, acceptance, names=names)
+
+
+def _state_name(n: frozenset[Formula], p: frozenset[Formula], ex: Expander) -> str:
+    members = sorted(n, key=ex.order)
+    conj = members[0] if members else TRUE
+    for f in members[1:]:
+        conj = And(conj, f)
+    body = to_string(conj)
+    if p:
+        body += "  [postponed: " + ", ".join(to_string(f) for f in sorted(p, key=ex.order)) + "]"
+    return body

@@ -1,0 +1,154 @@
+"""The translation pipeline: formula → simplified NNF → tableau GBA → reduced GBA → LDBA.
+
+This is what ``ltlsynth compile``, the environment and the learner call. The alphabet is
+built over the formula's propositions (sorted) before anything else, so exclusive
+propositions prune the tableau itself, ahead of every reduction.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
+from ltlsynth.automata.alphabet import Alphabet
+from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.reduce import reduce
+from ltlsynth.automata.tableau import tableau, to_nnf
+from ltlsynth.automata.to_ldba import to_ldba
+from ltlsynth.errors import AutomatonError, TooManyStatesError
+from ltlsynth.logic.formula import Formula, Not
+from ltlsynth.logic.simplify import ALTERNATIVE, normalize
+
+__all__ = ["Translation", "exclusive_aps", "translate"]
+
+
+@dataclass(frozen=True)
+class Translation:
+    """Everything one translation produced, with the seconds each phase took."""
+
+    formula: Formula
+    normalized: Formula
+    alphabet: Alphabet
+    gba: Automaton
+    ldba: LDBA
+    sinks: frozenset[int]
+    timings: Mapping[str, float]
+
+    @property
+    def total_seconds(self) -> float:
+        """Time of all phases together."""
+        return sum(self.timings.values())
+
+
+def exclusive_aps(exclusive: str | Iterable[str], aps: Iterable[str]) -> frozenset[str]:
+    """The exclusive propositions: ``"all"`` or a list (or a comma string), checked."""
+    names = frozenset(aps)
+    if isinstance(exclusive, str):
+        if exclusive == "all":
+            return names
+        exclusive = [x.strip() for x in exclusive.split(",") if x.strip()]
+    chosen = frozenset(exclusive)
+    unknown = chosen - names
+    if unknown:
+        raise AutomatonError(
+            f"exclusive propositions {sorted(unknown)} do not occur in the formula "
+            f"(its propositions: {sorted(names)})"
+        )
+    return chosen
+
+
+def translate(
+    formula: Formula,
+    *,
+    exclusive: str | Iterable[str] = (),
+    max_states: int = 10_000,
+    simplify: bool = True,
+) -> Translation:
+    """Translate ``formula`` into a reduced GBA and a complete LDBA (see ``docs/automata.md``).
+
+    ``exclusive`` lists propositions of which at most one holds at a time (or ``"all"``);
+    ``simplify=False`` skips the formula rewriting and the automaton reductions (the
+    LDBA is still trimmed and completed). Raises ``TooManyStatesError`` beyond ``max_states``.
+    """
+    timings: dict[str, float] = {}
+    clock = time.perf_counter()
+
+    def lap(name: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        timings[name] = timings.get(name, 0.0) + now - clock
+        clock = now
+
+    alphabet = Alphabet.of(formula.atoms, exclusive_aps(exclusive, formula.atoms))
+    normalized = normalize(formula) if simplify else to_nnf(formula)
+    forms = [normalized]
+    if simplify:
+        # some rewrites help the tableau on some formulas and hurt it on others: both forms
+        other = normalize(formula, skip=ALTERNATIVE)
+        if other is not normalized:
+            forms.append(other)
+    lap("normalize")
+    candidates: list[tuple[Formula, Automaton]] = []
+    for form in forms:
+        raw = tableau(form, alphabet, max_states=max_states)
+        lap("tableau")
+        gba = reduce(raw, simulation=simplify)
+        lap("reduce")
+        candidates.append((form, gba))
+        if len(gba.acceptance) > 1:
+            # the counter-degeneralized tableau (one Büchi set) is often far smaller for
+            # GF a & GF b & GF c ...; it is kept only when it saves two states or more, since
+            # the learner's accepting frontier (Def. 7) gives finer rewards with several sets
+            raw = tableau(form, alphabet, max_states=max_states, degeneralize=True)
+            lap("tableau")
+            candidates.append((form, reduce(raw, simulation=simplify)))
+            lap("reduce")
+    negation = None
+    if not all(c.is_deterministic for _, c in candidates):
+        negated = normalize(Not(formula)) if simplify else to_nnf(Not(formula))
+        negation = reduce(tableau(negated, alphabet, max_states=max_states), simulation=simplify)
+        lap("negation")
+    smallest = min(c.num_states for _, c in candidates)
+    results: list[tuple[Formula, Automaton, LDBA]] = []
+    failure: TooManyStatesError | None = None
+    for form, cand in candidates:
+        if cand.num_states > 2 * smallest + 2:
+            continue  # far bigger GBA: its LDBA will not win, skip the work
+        try:
+            results.append((form, cand, to_ldba(cand, max_states=max_states, negation=negation)))
+        except TooManyStatesError as exc:
+            failure = failure or exc
+    lap("ldba")
+    if not results:
+        assert failure is not None
+        raise failure
+    normalized, gba, ldba = _choose(results)
+    return Translation(
+        formula=formula,
+        normalized=normalized,
+        alphabet=alphabet,
+        gba=gba,
+        ldba=ldba,
+        sinks=ldba.sinks,
+        timings=MappingProxyType(timings),
+    )
+
+
+def _choose(
+    results: list[tuple[Formula, Automaton, LDBA]],
+) -> tuple[Formula, Automaton, LDBA]:
+    """The smallest LDBA (first on ties); one with several accepting sets is preferred
+    unless a one-set LDBA has at least two states fewer (the frontier gives finer rewards)."""
+    multi = [r for r in results if len(r[2].acceptance) > 1]
+    single = [r for r in results if len(r[2].acceptance) <= 1]
+    best_multi = min(multi, key=lambda r: r[2].num_states, default=None)
+    best_single = min(single, key=lambda r: r[2].num_states, default=None)
+    if best_multi is None:
+        assert best_single is not None
+        return best_single
+    if best_single is not None and best_single[2].num_states + 1 < best_multi[2].num_states:
+        return best_single
+    return best_multi

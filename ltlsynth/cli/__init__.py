@@ -1,0 +1,1 @@
+"""cli layer of ltlsynth (see DESIGN.md: imports point down only)."""

@@ -1,0 +1,155 @@
+"""``ltlsynth compile``: an LTL mission to its LDBA, with a summary, pictures, HOA and JSON.
+
+Prints the summary table (or one JSON object with ``--json``) and writes each ``-o``
+file as soon as it is ready, atomically (temporary file + rename), so an error later
+on loses nothing already written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ltlsynth.automata.alphabet import natural_key
+
+__all__ = ["OUTPUT_FORMATS", "add_parser", "run"]
+
+OUTPUT_FORMATS = ("svg", "png", "pdf", "dot", "hoa", "json")
+"""File extensions ``-o`` accepts."""
+
+
+def _output_path(text: str) -> Path:
+    path = Path(text)
+    ext = path.suffix.lower().lstrip(".")
+    if ext not in OUTPUT_FORMATS:
+        shown = path.suffix or "no extension"
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: unknown output format ({shown}); the extension must be one of "
+            + ", ".join("." + x for x in OUTPUT_FORMATS)
+        )
+    return path
+
+
+def _max_states(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``compile`` and its options."""
+    p = subparsers.add_parser(
+        "compile",
+        help="translate an LTL mission to an LDBA; print its summary, write pictures/HOA/JSON",
+        description="Translate an LTL mission (a .ltl file or -e FORMULA, Spot syntax) to a "
+        "limit-deterministic Büchi automaton and print a summary: states, edges, accepting "
+        "sets, Q_N/Q_D, ε-edges, sink states, the sub-tasks the learner trains, and timings.",
+    )
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument(
+        "spec", nargs="?", metavar="SPEC", help="a .ltl mission file ('-' reads stdin)"
+    )
+    src.add_argument("-e", "--formula", metavar="FORMULA", help="the formula itself")
+    p.add_argument(
+        "--exclusive",
+        metavar="AP,AP|all",
+        help="mutually exclusive propositions (at most one true at a time, e.g. map labels), "
+        "comma-separated, or 'all'",
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        action="append",
+        default=[],
+        type=_output_path,
+        metavar="FILE",
+        help="write FILE; the extension picks the format: "
+        + ", ".join("." + x for x in OUTPUT_FORMATS)
+        + " (repeatable)",
+    )
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument(
+        "--max-states",
+        type=_max_states,
+        default=10_000,
+        metavar="N",
+        help="stop when the automaton would exceed N states (default: 10000)",
+    )
+    p.add_argument(
+        "--no-simplify", action="store_true", help="translate the formula without simplifying it"
+    )
+    p.add_argument("--unicode", action="store_true", help="print guards with ¬ ∧ ∨ ⊤ ⊥")
+    p.set_defaults(handler=run)
+
+
+def _exclusive(option: str | None, atoms: frozenset[str]) -> tuple[str, ...]:
+    from ltlsynth.errors import ConfigError
+
+    if option is None:
+        return ()
+    if option.strip() == "all":
+        return tuple(sorted(atoms))
+    names = [n.strip() for n in option.split(",") if n.strip()]
+    if not names:
+        raise ConfigError("--exclusive needs proposition names separated by commas, or 'all'")
+    unknown = [n for n in names if n not in atoms]
+    if unknown:
+        known = ", ".join(sorted(atoms, key=natural_key)) or "none"
+        raise ConfigError(
+            f"--exclusive names {', '.join(unknown)}, not a proposition of the formula "
+            f"(its propositions: {known})"
+        )
+    return tuple(dict.fromkeys(names))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Translate, print the summary, write the requested files; returns the exit code."""
+    from ltlsynth.automata.dot import render, to_dot, write_atomic
+    from ltlsynth.automata.hoa import to_hoa
+    from ltlsynth.automata.summary import summarize
+    from ltlsynth.automata.translate import translate
+    from ltlsynth.logic.parser import parse, parse_file
+    from ltlsynth.logic.printer import to_string
+
+    if args.formula is not None:
+        formula = parse(args.formula, "<-e>")
+    elif args.spec == "-":
+        formula = parse(sys.stdin.read(), "<stdin>")
+    else:
+        formula = parse_file(args.spec)
+    exclusive = _exclusive(args.exclusive, formula.atoms)
+    translation = translate(
+        formula, exclusive=exclusive, max_states=args.max_states, simplify=not args.no_simplify
+    )
+    style = "unicode" if args.unicode else "spot"
+    summary = summarize(translation, style=style)
+    title = to_string(formula, unicode=args.unicode)
+    dot_text: str | None = None
+    written = []
+    for path in args.output:
+        ext = path.suffix.lower().lstrip(".")
+        if ext == "hoa":
+            data = to_hoa(translation.ldba, name=to_string(formula)).encode()
+            write_atomic(path, data)
+        elif ext == "json":
+            write_atomic(path, (summary.to_json() + "\n").encode())
+        else:
+            if dot_text is None:
+                dot_text = to_dot(translation.ldba, style=style, name=title)
+            if ext == "dot":
+                write_atomic(path, dot_text.encode())
+            else:
+                render(dot_text, path)
+        written.append(str(path))
+    if args.json:
+        print(summary.to_json())
+    else:
+        sys.stdout.write(summary.to_text(unicode=args.unicode))
+    for path in written:
+        print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)
+    return 0

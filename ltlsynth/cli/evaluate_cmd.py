@@ -1,0 +1,80 @@
+"""``ltlsynth evaluate``: success / fail / time-out rates of a trained policy (greedy, no noise)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``evaluate`` with its options."""
+    p = subparsers.add_parser(
+        "evaluate",
+        help="success/fail/time-out rates of a run's policy over start positions",
+        description="Roll out the run's deployed policy (greedy, SWA weights where active) from "
+        "every safe start on a grid (the paper's protocol), N random starts, or a fixed X,Y "
+        "repeated --runs times, in one batched rollout; writes RUN_DIR/eval.json.",
+    )
+    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument(
+        "--starts",
+        default="grid",
+        metavar="grid|random:N|X,Y",
+        help="start protocol (default grid; X,Y in the map's unit)",
+    )
+    p.add_argument("--runs", type=int, default=200, metavar="N", help="runs from a fixed X,Y")
+    p.add_argument(
+        "--grid-size",
+        type=int,
+        default=4000,
+        metavar="N",
+        help="at most about N grid starts (default 4000: seconds; 20000 ≈ every pixel of "
+        "Melas, the paper's 18,202-landing-point protocol)",
+    )
+    p.add_argument("--checkpoint", choices=("last", "best"), default="last")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.set_defaults(handler=run)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    """Evaluate and write eval.json."""
+    import torch
+
+    from ltlsynth.env.maps import load_map
+    from ltlsynth.errors import ConfigError
+    from ltlsynth.learn.evaluate import evaluate
+    from ltlsynth.learn.run import load_policy
+
+    if args.grid_size < 1:
+        raise ConfigError(f"--grid-size must be at least 1, got {args.grid_size}")
+    if args.runs < 1:
+        raise ConfigError(f"--runs must be at least 1, got {args.runs}")
+    torch.set_num_threads(1)
+    loaded = load_policy(args.run_dir, args.checkpoint, args.device)
+    lmap = load_map(loaded.map_path)
+    result = evaluate(
+        loaded.policy,
+        loaded.ldba,
+        lmap,
+        starts=args.starts,
+        runs=args.runs,
+        env_config=loaded.env_config,
+        seed=args.seed,
+        max_grid=args.grid_size,
+    )
+    result["checkpoint"] = args.checkpoint
+    loaded.run.write_json(loaded.run.eval, result)
+    if args.json:
+        print(json.dumps(result, indent=2, sort_keys=True))
+    else:
+        print(
+            f"{result['trials']} trials ({args.starts}): success {result['success_rate']:.1%}, "
+            f"fail {result['fail_rate']:.1%}, time-out {result['timeout_rate']:.1%} "
+            f"in {result['wall_s']:.1f} s; wrote {loaded.run.eval}"
+        )
+    return 0

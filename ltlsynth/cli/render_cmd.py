@@ -1,0 +1,73 @@
+"""``ltlsynth render``: the generated paths drawn over the map, coloured by automaton state."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["add_parser", "run"]
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``render`` with its options."""
+    p = subparsers.add_parser(
+        "render",
+        help="draw the policy's paths from given starts over the map (png; mp4 with --video)",
+        description="Roll out the run's deployed policy from each --start and draw the paths "
+        "over the map, each step coloured by its automaton state; labelled areas are outlined.",
+    )
+    p.add_argument("run_dir", metavar="RUN_DIR")
+    p.add_argument(
+        "--start",
+        action="append",
+        required=True,
+        metavar="X,Y",
+        help="a start in the map's unit (repeatable)",
+    )
+    p.add_argument("-o", "--output", type=Path, default=Path("paths.png"), metavar="FILE.png")
+    p.add_argument("--video", type=Path, metavar="OUT.mp4", help="also write an animation")
+    p.add_argument("--checkpoint", choices=("last", "best"), default="last")
+    p.add_argument("--seed", type=int, default=0)
+    p.set_defaults(handler=run)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    """Roll out, draw, write."""
+    import torch
+
+    from ltlsynth.env.maps import load_map
+    from ltlsynth.learn.evaluate import parse_point, rollout
+    from ltlsynth.learn.render import draw_paths, legend, map_canvas, write_image, write_video
+    from ltlsynth.learn.run import load_policy
+
+    torch.set_num_threads(1)
+    loaded = load_policy(args.run_dir, args.checkpoint, "cpu")
+    lmap = load_map(loaded.map_path)
+    import numpy as np
+
+    starts = np.stack([parse_point(s, lmap) for s in args.start])
+    res = rollout(
+        loaded.policy,
+        loaded.ldba,
+        lmap,
+        starts,
+        env_config=loaded.env_config,
+        seed=args.seed,
+        record=True,
+    )
+    assert res.positions is not None and res.states is not None
+    sinks = loaded.layout.sinks
+    canvas, ppm = map_canvas(lmap)
+    img = legend(
+        draw_paths(canvas, ppm, res.positions, res.states, sinks), loaded.ldba.num_states, sinks
+    )
+    write_image(args.output, img)
+    names = ("success", "fail", "time-out")
+    for s, o, n in zip(args.start, res.outcome, res.steps, strict=True):
+        print(f"start {s}: {names[int(o)]} after {int(n)} steps")
+    print(f"wrote {args.output}")
+    if args.video:
+        write_video(args.video, canvas, ppm, res.positions, res.states, sinks)
+        print(f"wrote {args.video}")
+    return 0

@@ -1,0 +1,132 @@
+"""``ltlsynth synthesize``: train a modular (or standard) DDPG policy for a mission on a map."""
+
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+from pathlib import Path
+
+__all__ = ["add_parser", "parse_duration", "run"]
+
+_DURATION = re.compile(r"(\d+(?:\.\d+)?)\s*(s|m|h)?\Z")
+
+
+def parse_duration(text: str) -> float:
+    """'90', '90s', '10m', '1.5h' → seconds; ConfigError otherwise."""
+    from ltlsynth.errors import ConfigError
+
+    m = _DURATION.match(text.strip())
+    if not m:
+        raise ConfigError(f"--time {text!r}: expected a duration like 90s, 10m or 1h")
+    return float(m.group(1)) * {"s": 1, "m": 60, "h": 3600, None: 1}[m.group(2)]
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register ``synthesize`` with its options."""
+    p = subparsers.add_parser(
+        "synthesize",
+        help="train a policy that satisfies an LTL mission on a labelled map",
+        description="Translate SPEC to an LDBA (the map's labels are mutually exclusive), then "
+        "train modular DDPG (Algorithm 1: one actor/critic per automaton state) or the "
+        "standard DDPG baseline on the product of the rover and the automaton. Writes a run "
+        "folder with the spec, LDBA, resolved config, metrics.csv and checkpoints.",
+    )
+    p.add_argument("spec", metavar="SPEC", help="the mission, a .ltl file")
+    p.add_argument("--map", required=True, metavar="MAP.toml", help="the map legend")
+    p.add_argument("--out", metavar="RUN_DIR", help="run folder (default runs/<spec name>)")
+    budget = p.add_mutually_exclusive_group()
+    budget.add_argument("--episodes", type=int, metavar="N", help="total episodes")
+    budget.add_argument("--steps", type=int, metavar="N", help="total rover-steps")
+    budget.add_argument("--time", metavar="DURATION", help="wall time, e.g. 10m (default 5m)")
+    p.add_argument("--algo", choices=("modular", "standard"), help="default: modular")
+    p.add_argument("--config", metavar="FILE.toml", help="DDPG hyperparameters (DDPGConfig keys)")
+    p.add_argument("--seed", type=int, help="seed of every random generator (default 0)")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue RUN_DIR bit-for-bit from its last checkpoint (its own config; the budget "
+        "given here counts episodes/steps in total, time for this call)",
+    )
+    p.add_argument("--threads", type=int, help="torch threads (default 1: fastest on 2 cores)")
+    p.add_argument("--device", choices=("auto", "cpu", "cuda"), help="default auto")
+    p.add_argument("--num-envs", type=int, metavar="N", help="rovers stepped at once")
+    p.add_argument(
+        "--hidden",
+        metavar="W,W",
+        help="hidden layer widths of actors and critics (default 400,400 as the paper; 64,64 "
+        "trains about 7× more gradient steps per second on one CPU core)",
+    )
+    p.add_argument(
+        "--max-states",
+        type=int,
+        default=1000,
+        metavar="N",
+        help="stop when the automaton would exceed N states",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(handler=run)
+    return p
+
+
+def run(args: argparse.Namespace) -> int:
+    """Compile the spec, build the environment, train, print a summary."""
+    from ltlsynth.automata.translate import translate
+    from ltlsynth.env.maps import load_map
+    from ltlsynth.errors import ConfigError
+    from ltlsynth.learn.config import DDPGConfig, load_config
+    from ltlsynth.learn.modular_ddpg import Budget
+    from ltlsynth.learn.run import synthesize
+    from ltlsynth.logic.parser import parse_file
+
+    for name in ("episodes", "steps"):
+        v = getattr(args, name)
+        if v is not None and v < 1:
+            raise ConfigError(f"--{name} must be at least 1, got {v}")
+    seconds = parse_duration(args.time) if args.time else None
+    spec = Path(args.spec)
+    formula = parse_file(spec)
+    lmap = load_map(args.map)
+    atoms = set(formula.atoms)
+    lmap.check_propositions(sorted(atoms))  # MapError naming a proposition the map lacks
+    exclusive = tuple(name for name in lmap.propositions if name in atoms)
+    ldba = translate(formula, exclusive=exclusive, max_states=args.max_states).ldba
+    cfg = load_config(args.config) if args.config else DDPGConfig()
+    hidden = None
+    if args.hidden is not None:
+        try:
+            hidden = tuple(int(w) for w in args.hidden.split(","))
+        except ValueError:
+            raise ConfigError(f"--hidden {args.hidden!r}: expected widths like 64,64") from None
+    overrides = {
+        "algo": args.algo,
+        "seed": args.seed,
+        "threads": args.threads,
+        "device": args.device,
+        "num_envs": args.num_envs,
+        "hidden": hidden,
+    }
+    cfg = cfg.replace(**{k: v for k, v in overrides.items() if v is not None})
+    if args.episodes is None and args.steps is None and seconds is None:
+        seconds = 300.0
+    budget = Budget(episodes=args.episodes, steps=args.steps, seconds=seconds)
+    out = Path(args.out) if args.out else Path("runs") / spec.stem
+    summary = synthesize(
+        spec_text=spec.read_text(encoding="utf-8"),
+        ldba=ldba,
+        lmap=lmap,
+        map_path=args.map,
+        out=out,
+        config=cfg,
+        budget=budget,
+        resume=args.resume,
+        progress=not args.no_progress and sys.stderr.isatty(),
+    )
+    print(
+        f"trained {summary['episodes']} episodes, {summary['env_steps']:,} rover-steps, "
+        f"{summary['grad_steps']:,} gradient steps in {summary['wall_s']:.1f} s; "
+        f"success over the last 100 episodes {summary['success_rate_last_100']:.1%}, "
+        f"furthest automaton state q{summary['furthest_state']}"
+    )
+    print(f"run folder: {out}  (next: ltlsynth evaluate {out})")
+    return 0

@@ -1,0 +1,1 @@
+"""env layer of ltlsynth (see DESIGN.md: imports point down only)."""

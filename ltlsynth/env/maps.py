@@ -1,0 +1,349 @@
+"""Labelled maps: an image plus a TOML legend that binds each proposition to colours.
+
+A map is the paper's "satellite image as the MDP": its area is the state space and
+the colour of the pixel under the rover gives the label L(s). The legend names the
+physical size of the image, the step length D, the start rule and the episode limit.
+Labels are mutually exclusive: every pixel matches at most one proposition (checked
+on load), so a label is one integer class per pixel — 0 = unlabelled, k = the k-th
+proposition of the legend.
+
+Coordinates are metres with the origin at the image's top-left corner, x along the
+columns (rightwards) and y along the rows (downwards). Pixel rule: the position
+(x, y) lies in column ``floor(x / width * W)`` and row ``floor(y / height * H)``,
+clipped into the image, so the right and bottom edges belong to the last pixel.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+import warnings
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from ltlsynth.errors import MapError
+
+__all__ = [
+    "Binding",
+    "LabelledMap",
+    "MapWarning",
+    "StartSpec",
+    "classify_pixels",
+    "load_map",
+    "parse_colour",
+]
+
+UNITS = {"m": 1.0, "km": 1000.0}
+START_KINDS = ("point", "region", "random-safe")
+TOP_KEYS = ("image", "width", "height", "unit", "step_length", "max_steps", "start", "labels")
+_NAME = re.compile(r"[a-z_][A-Za-z0-9_]*\Z")
+_HEX = re.compile(r"#?([0-9a-fA-F]{6})\Z")
+
+
+class MapWarning(UserWarning):
+    """A legend that is usable but probably not what was meant (e.g. an unused binding)."""
+
+
+@dataclass(frozen=True)
+class Binding:
+    """One proposition's colours (RGB triples) and the per-channel tolerance that matches them."""
+
+    name: str
+    colours: tuple[tuple[int, int, int], ...]
+    tolerance: int
+
+
+@dataclass(frozen=True)
+class StartSpec:
+    """Where episodes start: a fixed ``point``, uniformly in a ``region``, or ``random-safe``.
+
+    ``point`` is (x, y) and ``region`` is (x0, y0, x1, y1), both in metres. Random starts
+    (region and random-safe) only use pixels whose label does not send the automaton's
+    initial state into a non-accepting sink.
+    """
+
+    kind: Literal["point", "region", "random-safe"]
+    point: tuple[float, float] | None = None
+    region: tuple[float, float, float, float] | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class LabelledMap:
+    """A validated map: the label class of every pixel, its physical scale and mission defaults."""
+
+    labels: np.ndarray
+    propositions: tuple[str, ...]
+    width_m: float
+    height_m: float
+    step_length_m: float
+    start: StartSpec
+    max_steps: int
+    image_path: Path
+    legend_path: Path
+    unit: str = "m"
+    bindings: tuple[Binding, ...] = ()
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(rows, columns) of the label grid."""
+        return (int(self.labels.shape[0]), int(self.labels.shape[1]))
+
+    def pixel_of(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(row, column) of positions ``xy[..., 2]`` in metres, by the module's pixel rule."""
+        xy = np.asarray(xy, dtype=np.float64)
+        rows, cols = self.shape
+        col = np.clip(np.floor(xy[..., 0] * (cols / self.width_m)), 0, cols - 1).astype(np.intp)
+        row = np.clip(np.floor(xy[..., 1] * (rows / self.height_m)), 0, rows - 1).astype(np.intp)
+        return row, col
+
+    def label_at(self, xy: np.ndarray) -> np.ndarray:
+        """Label class (0 = none, k = ``propositions[k-1]``) at positions ``xy[..., 2]`` (m)."""
+        row, col = self.pixel_of(xy)
+        return self.labels[row, col].astype(np.int64)
+
+    def label_index(self, name: str) -> int:
+        """Label class of proposition ``name`` (k ≥ 1); MapError if the legend does not bind it."""
+        try:
+            return self.propositions.index(name) + 1
+        except ValueError:
+            raise MapError(
+                f"{self.legend_path}: proposition {name!r} is bound by no label "
+                f"(legend binds: {', '.join(self.propositions)})"
+            ) from None
+
+    def pixel_counts(self) -> dict[str, int]:
+        """Number of pixels per label class, with ``""`` for the unlabelled ones."""
+        counts = np.bincount(self.labels.ravel(), minlength=len(self.propositions) + 1)
+        out = {"": int(counts[0])}
+        for k, name in enumerate(self.propositions, start=1):
+            out[name] = int(counts[k])
+        return out
+
+    def check_propositions(self, aps: Iterable[str]) -> None:
+        """MapError for a formula proposition the legend lacks; MapWarning per unused binding."""
+        aps = set(aps)
+        missing = sorted(aps - set(self.propositions))
+        if missing:
+            raise MapError(
+                f"{self.legend_path}: the formula's proposition {missing[0]!r} is bound by no "
+                f"label of the legend (legend binds: {', '.join(self.propositions)})"
+            )
+        for name in self.propositions:
+            if name not in aps:
+                warnings.warn(
+                    f"{self.legend_path}: label {name!r} is not used by the formula",
+                    MapWarning,
+                    stacklevel=2,
+                )
+
+    def format_point(self, xy: tuple[float, float]) -> str:
+        """A position in the legend's unit, for messages."""
+        s = UNITS[self.unit]
+        return f"({xy[0] / s:g}, {xy[1] / s:g}) {self.unit}"
+
+
+def parse_colour(text: Any, where: str) -> tuple[int, int, int]:
+    """RGB triple of a ``#rrggbb`` string; MapError naming ``where`` otherwise."""
+    m = _HEX.match(text) if isinstance(text, str) else None
+    if not m:
+        raise MapError(f"{where}: colour {text!r} is not a hex colour like '#c83232'")
+    v = int(m.group(1), 16)
+    return (v >> 16 & 255, v >> 8 & 255, v & 255)
+
+
+def classify_pixels(
+    rgb: np.ndarray,
+    bindings: tuple[Binding, ...],
+    where: str = "legend",
+    image_name: str = "the image",
+) -> np.ndarray:
+    """Label class of every pixel of an RGB image: k when it matches binding k-1, else 0.
+
+    A pixel matches a colour when every channel differs by at most the tolerance.
+    Raises MapError when a binding's colour occurs on no pixel, or when a pixel matches
+    two bindings (labels must be mutually exclusive).
+    """
+    img = rgb.astype(np.int16)
+    labels = np.zeros(rgb.shape[:2], dtype=np.int16)
+    for k, b in enumerate(bindings, start=1):
+        hit = np.zeros(rgb.shape[:2], dtype=bool)
+        for c in b.colours:
+            m = np.all(np.abs(img - np.array(c, dtype=np.int16)) <= b.tolerance, axis=-1)
+            if not m.any():
+                raise MapError(
+                    f"{where}: labels.{b.name}: colour {_hex(c)} (tolerance {b.tolerance}) "
+                    f"occurs on no pixel of {image_name}"
+                )
+            hit |= m
+        clash = hit & (labels != 0)
+        if clash.any():
+            other = bindings[int(labels[clash][0]) - 1].name
+            r, c = (int(v[0]) for v in np.nonzero(clash))
+            raise MapError(
+                f"{where}: labels.{other} and labels.{b.name} both match {int(clash.sum())} "
+                f"pixel(s) (first at row {r}, column {c}); make their colours or tolerances "
+                "disjoint"
+            )
+        labels[hit] = k
+    return labels
+
+
+def load_map(toml_path: str | Path) -> LabelledMap:
+    """Read and validate a legend and its image; MapError naming the first problem found."""
+    path = Path(toml_path)
+    if not path.is_file():
+        raise MapError(f"legend file not found: {path}")
+    try:
+        with path.open("rb") as fh:
+            raw = tomllib.load(fh)
+    except tomllib.TOMLDecodeError as exc:
+        raise MapError(f"{path}: invalid TOML: {exc}") from None
+    except OSError as exc:
+        raise MapError(f"{path}: cannot read legend: {exc.strerror}") from None
+    where = str(path)
+    for key in raw:
+        if key not in TOP_KEYS:
+            raise MapError(f"{where}: unknown key {key!r} (expected one of {', '.join(TOP_KEYS)})")
+    unit = raw.get("unit", "m")
+    if unit not in UNITS:
+        raise MapError(f'{where}: \'unit\' must be "m" or "km", got {unit!r}')
+    scale = UNITS[unit]
+    width = _positive(raw, "width", where) * scale
+    height = _positive(raw, "height", where) * scale
+    step = _positive(raw, "step_length", where) * scale
+    max_steps = raw.get("max_steps", 1000)
+    if not isinstance(max_steps, int) or isinstance(max_steps, bool) or max_steps < 1:
+        raise MapError(f"{where}: 'max_steps' must be a positive integer, got {max_steps!r}")
+    image_path = _image_path(raw, path, where)
+    bindings = _bindings(raw, where)
+    start = _start(raw.get("start", {"kind": "random-safe"}), where, scale, width, height, unit)
+    rgb = _read_image(image_path, where)
+    labels = classify_pixels(rgb, bindings, where, image_path.name)
+    return LabelledMap(
+        labels=labels,
+        propositions=tuple(b.name for b in bindings),
+        width_m=width,
+        height_m=height,
+        step_length_m=step,
+        start=start,
+        max_steps=max_steps,
+        image_path=image_path,
+        legend_path=path,
+        unit=unit,
+        bindings=bindings,
+    )
+
+
+def read_rgb(image_path: Path) -> np.ndarray:
+    """The image as an RGB uint8 array (H, W, 3); MapError if opencv cannot decode it."""
+    return _read_image(image_path, str(image_path))
+
+
+def _hex(c: tuple[int, int, int]) -> str:
+    return "#{:02x}{:02x}{:02x}".format(*c)
+
+
+def _positive(raw: dict[str, Any], key: str, where: str) -> float:
+    if key not in raw:
+        raise MapError(f"{where}: missing key {key!r}")
+    v = raw[key]
+    if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
+        raise MapError(f"{where}: {key!r} must be a positive number, got {v!r}")
+    return float(v)
+
+
+def _bindings(raw: dict[str, Any], where: str) -> tuple[Binding, ...]:
+    table = raw.get("labels")
+    if not isinstance(table, dict) or not table:
+        raise MapError(f"{where}: [labels] binds no proposition")
+    out = []
+    for name, spec in table.items():
+        at = f"{where}: labels.{name}"
+        if not _NAME.match(name):
+            raise MapError(f"{at}: {name!r} is not a proposition name (lower-case identifier)")
+        if not isinstance(spec, dict):
+            raise MapError(f'{at}: expected a table like {{ colour = "#c83232" }}')
+        for key in spec:
+            if key not in ("colour", "colours", "tolerance"):
+                raise MapError(f"{at}: unknown key {key!r} (expected colour, colours, tolerance)")
+        if ("colour" in spec) == ("colours" in spec):
+            raise MapError(f"{at}: give exactly one of 'colour' or 'colours'")
+        texts = [spec["colour"]] if "colour" in spec else spec["colours"]
+        if not isinstance(texts, list) or not texts:
+            raise MapError(f"{at}: 'colours' must be a non-empty list of hex colours")
+        colours = tuple(parse_colour(t, at) for t in texts)
+        tol = spec.get("tolerance", 0)
+        if not isinstance(tol, int) or isinstance(tol, bool) or not 0 <= tol <= 255:
+            raise MapError(f"{at}: 'tolerance' must be an integer 0..255, got {tol!r}")
+        out.append(Binding(name, colours, tol))
+    return tuple(out)
+
+
+def _start(
+    spec: Any, where: str, scale: float, width: float, height: float, unit: str
+) -> StartSpec:
+    if not isinstance(spec, dict):
+        raise MapError(f"{where}: [start] must be a table")
+    kind = spec.get("kind")
+    if kind not in START_KINDS:
+        raise MapError(f"{where}: start.kind must be one of {', '.join(START_KINDS)}, got {kind!r}")
+    allowed = {"point": {"kind", "at"}, "region": {"kind", "region"}, "random-safe": {"kind"}}
+    for key in spec:
+        if key not in allowed[kind]:
+            raise MapError(f"{where}: start: unexpected key {key!r} for kind {kind!r}")
+    size = f"{width / scale:g} × {height / scale:g} {unit}"
+    if kind == "point":
+        at = _numbers(spec.get("at"), 2, f"{where}: start.at", "[x, y]")
+        x, y = at[0] * scale, at[1] * scale
+        if not (0 <= x <= width and 0 <= y <= height):
+            raise MapError(
+                f"{where}: start point ({at[0]:g}, {at[1]:g}) {unit} is outside the {size} map"
+            )
+        return StartSpec("point", point=(x, y))
+    if kind == "region":
+        r = _numbers(spec.get("region"), 4, f"{where}: start.region", "[x0, y0, x1, y1]")
+        x0, y0, x1, y1 = (v * scale for v in r)
+        if not (0 <= x0 < x1 <= width and 0 <= y0 < y1 <= height):
+            raise MapError(
+                f"{where}: start region [{', '.join(f'{v:g}' for v in r)}] {unit} is empty or "
+                f"not inside the {size} map"
+            )
+        return StartSpec("region", region=(x0, y0, x1, y1))
+    return StartSpec("random-safe")
+
+
+def _numbers(v: Any, n: int, where: str, shape: str) -> list[float]:
+    if (
+        not isinstance(v, list)
+        or len(v) != n
+        or not all(isinstance(e, int | float) and not isinstance(e, bool) for e in v)
+    ):
+        raise MapError(f"{where} must be {shape} (numbers), got {v!r}")
+    return [float(e) for e in v]
+
+
+def _image_path(raw: dict[str, Any], legend: Path, where: str) -> Path:
+    name = raw.get("image")
+    if not isinstance(name, str) or not name:
+        raise MapError(f"{where}: missing key 'image' (the image file, relative to the legend)")
+    p = Path(name)
+    if not p.is_absolute():
+        p = legend.parent / p
+    if not p.is_file():
+        raise MapError(f"{where}: image {name!r} not found (looked for {p})")
+    return p
+
+
+def _read_image(p: Path, where: str) -> np.ndarray:
+    import cv2
+
+    data = np.fromfile(p, dtype=np.uint8)
+    bgr = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
+    if bgr is None:
+        raise MapError(f"{where}: cannot read image {p.name!r} (not an image opencv can decode)")
+    return np.ascontiguousarray(bgr[:, :, ::-1])

@@ -1,0 +1,530 @@
+"""The on-the-fly product of the rover MDP and an LDBA (paper, Def. 6), batched over N rovers.
+
+The product is never built: each rover carries (s, q) and, after a move to s', the
+automaton reads the map label, q' = Δ(q, L(s')). The reward is eq. 6 — r_p when q' is
+in the accepting frontier 𝔸, r_n when q' is in the sink set N, 0 otherwise — followed
+by 𝔸 ← Acc(q', 𝔸) (Def. 7, from ``ltlsynth.automata.frontier``). Everything the step
+needs is precomputed into flat numpy tables over the combined index z = q·|𝔽| + φ
+(φ numbers the reachable frontiers) and the input symbol — a label class, or an
+ε-choice — so one step of N rovers is a few vectorised gathers. See docs/environment.md.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import networkx as nx
+import numpy as np
+
+from ltlsynth.automata import frontier
+from ltlsynth.automata.ldba import LDBA
+from ltlsynth.env.config import EnvConfig
+from ltlsynth.env.maps import LabelledMap
+from ltlsynth.env.rover import Rover, move, normalise_headings
+from ltlsynth.errors import MapError
+
+__all__ = ["ProductEnv", "ProductTables", "Relabel", "Step", "accepting_region", "build_tables"]
+
+
+class Step(NamedTuple):
+    """What one ``ProductEnv.step`` returns, all arrays over the N rovers."""
+
+    obs: np.ndarray
+    q: np.ndarray
+    reward: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    success: np.ndarray
+    info: dict[str, np.ndarray]
+
+
+class Relabel(NamedTuple):
+    """What a move reading one label would do from given automaton states (``relabel``)."""
+
+    q: np.ndarray  # int64 [n]: automaton state after the move
+    reward: np.ndarray  # float32 [n]: eq. 6
+    terminal: np.ndarray  # bool [n]: q' is a sink
+    frontier_bits: np.ndarray  # float32 [n, f]: 𝔸 after the move, as the observation's bits
+
+
+@dataclass(frozen=True, eq=False)
+class ProductTables:
+    """The LDBA compiled against a map's label classes, flat for vectorised lookup.
+
+    ``num_symbols`` = P + 1 + max ε-count: symbols 0..P are label classes (0 = none),
+    P + e is "take the e-th ε-edge". Per (z, symbol) entry k = z·num_symbols + symbol:
+    ``next_z`` (-1 where no such ε-edge), ``in_frontier`` (q' ∈ 𝔸, the r_p case),
+    ``reset`` (the move visits the last sets of 𝔸: one full accepting cycle).
+    Per z: ``q_of_z``, ``sink_of_z``, ``region_of_z`` and ``frontier_bits`` [Z, f].
+    """
+
+    num_states: int
+    num_classes: int
+    num_frontiers: int
+    num_symbols: int
+    initial_z: int
+    delta: np.ndarray
+    epsilon_counts: np.ndarray
+    sinks: np.ndarray
+    region: np.ndarray
+    frontier_masks: np.ndarray
+    next_z: np.ndarray
+    in_frontier: np.ndarray
+    sink_next: np.ndarray
+    reset: np.ndarray
+    q_of_z: np.ndarray
+    sink_of_z: np.ndarray
+    region_of_z: np.ndarray
+    frontier_bits: np.ndarray
+
+    @property
+    def num_sets(self) -> int:
+        """f: the number of accepting sets."""
+        return int(self.frontier_bits.shape[1])
+
+
+def accepting_region(ldba: LDBA) -> frozenset[int]:
+    """States of the accepting SCCs: strongly connected, with an internal edge, meeting every F_j.
+
+    A run can stay inside such a component forever while visiting every accepting set,
+    so "q' is in the accepting region" is our test for "the property is still satisfiable
+    without leaving it" (the success rule of docs/environment.md).
+    """
+    g = nx.DiGraph()
+    g.add_nodes_from(range(ldba.num_states))
+    g.add_edges_from((e.src, e.dst) for e in ldba.automaton.edges)
+    region: set[int] = set()
+    for comp in nx.strongly_connected_components(g):
+        q = next(iter(comp))
+        if len(comp) == 1 and not g.has_edge(q, q):
+            continue
+        if all(comp & f for f in ldba.acceptance):
+            region |= comp
+    return frozenset(region)
+
+
+def build_tables(ldba: LDBA, propositions: tuple[str, ...]) -> ProductTables:
+    """Compile the LDBA against the label classes 0..P (0 = none, k = ``propositions[k-1]``).
+
+    A legend proposition the automaton does not read counts as the empty letter.
+    """
+    n = ldba.num_states
+    alphabet = ldba.alphabet
+    num_classes = len(propositions) + 1
+    letters = [alphabet.index(())]
+    for name in propositions:
+        letters.append(alphabet.index((name,) if name in alphabet.aps else ()))
+    delta = np.array([[ldba.delta(q, k) for k in letters] for q in range(n)], dtype=np.int64)
+    eps = [ldba.epsilon_targets(q) for q in range(n)]
+    epsilon_counts = np.array([len(t) for t in eps], dtype=np.int64)
+    max_eps = int(epsilon_counts.max(initial=0))
+    sinks = np.zeros(n, dtype=bool)
+    sinks[list(ldba.sinks)] = True
+    region = np.zeros(n, dtype=bool)
+    region[list(accepting_region(ldba))] = True
+    f = len(ldba.acceptance)
+
+    init = frontier.initial_frontier(ldba)
+    values = [init]
+    index = {init: 0}
+    succ: dict[tuple[int, int], tuple[int, bool]] = {}  # (q', φ) -> (φ', reset)
+    i = 0
+    while i < len(values):
+        for q in range(n):
+            st = frontier.step(ldba, q, values[i])
+            if st.frontier not in index:
+                index[st.frontier] = len(values)
+                values.append(st.frontier)
+            succ[q, i] = (index[st.frontier], st.reset)
+        i += 1
+    nf = len(values)
+    masks = np.array([sum(1 << j for j in v) for v in values], dtype=np.int64)
+    front = np.array([[frontier.in_frontier(ldba, q, v) for v in values] for q in range(n)])
+    resets = np.array([[succ[q, fid][1] for fid in range(nf)] for q in range(n)], dtype=bool)
+
+    num_symbols = num_classes + max_eps
+    nz = n * nf
+    next_z = np.full((nz, num_symbols), -1, dtype=np.int64)
+    for q in range(n):
+        targets = list(delta[q]) + list(eps[q])
+        for fid in range(nf):
+            z = q * nf + fid
+            for sym, q2 in enumerate(targets):
+                next_z[z, sym] = q2 * nf + succ[int(q2), fid][0]
+    valid = next_z >= 0
+    q_next = np.where(valid, next_z // nf, 0)
+    fid_before = np.repeat(np.arange(nz) % nf, num_symbols).reshape(nz, num_symbols)
+    in_frontier = valid & front[q_next, fid_before]
+    reset = valid & resets[q_next, fid_before]
+    q_of_z = np.repeat(np.arange(n, dtype=np.int64), nf)
+    bits = ((masks[:, None] >> np.arange(f)) & 1).astype(np.float32)
+    return ProductTables(
+        num_states=n,
+        num_classes=num_classes,
+        num_frontiers=nf,
+        num_symbols=num_symbols,
+        initial_z=ldba.initial * nf,
+        delta=delta,
+        epsilon_counts=epsilon_counts,
+        sinks=sinks,
+        region=region,
+        frontier_masks=masks,
+        next_z=next_z.ravel(),
+        in_frontier=in_frontier.ravel(),
+        sink_next=(valid & sinks[q_next]).ravel(),
+        reset=reset.ravel(),
+        q_of_z=q_of_z,
+        sink_of_z=sinks[q_of_z],
+        region_of_z=region[q_of_z],
+        frontier_bits=np.tile(bits, (n, 1)),
+    )
+
+
+class ProductEnv:
+    """N rovers on a labelled map, each tracking its LDBA state and accepting frontier.
+
+    ``step(action, epsilon)`` moves every rover (or, where ``epsilon[i] = k ≥ 1``, takes the
+    k-th ε-edge of its automaton state instead), reads the labels, advances the automaton,
+    and returns eq. 6's reward, sink termination, step-limit truncation and the success
+    flag. It never resets by itself: call ``reset_done``.
+    """
+
+    action_dim: int = 2
+
+    def __init__(
+        self,
+        ldba: LDBA,
+        lmap: LabelledMap,
+        *,
+        num_envs: int,
+        config: EnvConfig | None = None,
+        seed: int | None = None,
+    ) -> None:
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be ≥ 1, got {num_envs}")
+        config = config or EnvConfig()
+        lmap.check_propositions(ldba.alphabet.aps)
+        self.ldba = ldba
+        self.map = lmap
+        self.config = config
+        self.num_envs = int(num_envs)
+        self.tables = t = build_tables(ldba, lmap.propositions)
+        self.num_states = t.num_states
+        self.epsilon_counts = t.epsilon_counts
+        self.max_epsilon = int(t.epsilon_counts.max(initial=0))
+        self.sinks = t.sinks
+        self.num_sets = t.num_sets
+        self.obs_dim = 2 + (self.num_sets if self.num_sets > 1 else 0)
+        self.max_steps = int(config.max_steps or lmap.max_steps)
+        self.rover = Rover(
+            lmap.width_m,
+            lmap.height_m,
+            lmap.step_length_m,
+            disturbance=config.disturbance,
+            seed=seed,
+        )
+        rows, cols = lmap.shape
+        self._cols = cols
+        self._sx = cols / lmap.width_m
+        self._sy = rows / lmap.height_m
+        self._labels_flat = np.ascontiguousarray(lmap.labels.ravel().astype(np.int64))
+        self._obs_scale = np.array([2.0 / lmap.width_m, 2.0 / lmap.height_m])
+        self._reward = np.where(
+            t.in_frontier, np.float32(config.r_pos), np.where(t.sink_next, config.r_neg, 0.0)
+        ).astype(np.float32)
+        first = t.next_z[t.initial_z * t.num_symbols + np.arange(t.num_classes)]
+        self._safe_classes = ~t.sink_of_z[first]
+        self._safe_pixels = self._start_pixels()
+        self.positions = np.zeros((self.num_envs, 2))
+        self._z = np.full(self.num_envs, t.initial_z, dtype=np.int64)
+        self._fast = self.num_envs == 1 and config.disturbance == 0
+        if self._fast:
+            self._py = (
+                self._labels_flat.item,
+                t.next_z.tolist(),
+                t.reset.tolist(),
+                self._reward.tolist(),
+                t.q_of_z.tolist(),
+                t.sink_of_z.tolist(),
+                t.region_of_z.tolist(),
+                t.frontier_masks.tolist(),
+                t.frontier_bits.tolist(),
+                t.epsilon_counts.tolist(),
+            )
+        self.steps = np.zeros(self.num_envs, dtype=np.int64)
+        self.resets = np.zeros(self.num_envs, dtype=np.int64)
+        self.dwell = np.full(self.num_envs, -1, dtype=np.int64)  # steps since the K-th cycle
+
+    # ----------------------------------------------------------------- state views
+    @property
+    def q(self) -> np.ndarray:
+        """Current automaton state of every rover, int64 [N]."""
+        return self.tables.q_of_z[self._z]
+
+    @property
+    def frontier(self) -> np.ndarray:
+        """Current accepting frontier of every rover as a bitmask over F_1..F_f, int64 [N]."""
+        return self.tables.frontier_masks[self._z % self.tables.num_frontiers]
+
+    @property
+    def frontier_index(self) -> np.ndarray:
+        """Index φ of every rover's frontier among the reachable ones (for ``relabel``), [N]."""
+        return self._z % self.tables.num_frontiers
+
+    def relabel(self, label: np.ndarray, q: np.ndarray, frontier_index: np.ndarray) -> Relabel:
+        """Eq. 6 and Δ for a move onto label class ``label`` from automaton states ``q`` with
+        frontiers ``frontier_index`` (arrays broadcast together); pure, the rovers are untouched.
+
+        The rover's motion does not depend on q, so one observed move (s, a, s') is also a valid
+        transition of every other product state (s, q̃, 𝔸): counterfactual experience for reward
+        machines (Toro Icarte et al., 2022), used by the learner's ``counterfactual`` switch.
+        """
+        t = self.tables
+        label, q, fid = np.broadcast_arrays(
+            np.asarray(label, np.int64), np.asarray(q, np.int64), np.asarray(frontier_index)
+        )
+        k = (q * t.num_frontiers + fid) * t.num_symbols + label
+        z = t.next_z[k]
+        return Relabel(t.q_of_z[z], self._reward[k], t.sink_of_z[z], t.frontier_bits[z])
+
+    def observe(self) -> np.ndarray:
+        """Observation of the current state: (x, y) in [-1, 1] (+ frontier bits when f > 1)."""
+        obs = np.empty((self.num_envs, self.obs_dim), dtype=np.float32)
+        obs[:, :2] = self.positions * self._obs_scale - 1.0
+        if self.obs_dim > 2:
+            obs[:, 2:] = self.tables.frontier_bits[self._z]
+        return obs
+
+    def label_classes(self, positions: np.ndarray) -> np.ndarray:
+        """Map label class (0 = none) under positions [N, 2] in metres (the maps pixel rule)."""
+        return self.map.label_at(positions)
+
+    # ----------------------------------------------------------------- reset
+    def reset(
+        self, seed: int | None = None, starts: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """All rovers to fresh starts (the map's StartSpec, or ``starts`` [N, 2] metres).
+
+        The automaton reads the start label: q_0' = Δ(q_0, L(s_0)), 𝔸 = Acc(q_0', 𝔸_0) (no
+        reward). Returns (obs float32 [N, obs_dim], q int64 [N]).
+        """
+        if seed is not None:
+            self.rover.reseed(seed)
+        self._reset_where(np.ones(self.num_envs, dtype=bool), starts)
+        return self.observe(), self.q
+
+    def reset_done(self, done: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Reset the rovers where ``done`` (bool [N]) is true; returns (obs, q) of all rovers."""
+        done = np.asarray(done, dtype=bool).reshape(self.num_envs)
+        if done.any():
+            self._reset_where(done, None)
+        return self.observe(), self.q
+
+    def _reset_where(self, where: np.ndarray, starts: np.ndarray | None) -> None:
+        k = int(where.sum())
+        if starts is not None:
+            pts = np.asarray(starts, dtype=np.float64).reshape(-1, 2)
+            if pts.shape[0] != self.num_envs:
+                raise ValueError(f"starts must be [{self.num_envs}, 2], got {list(pts.shape)}")
+            pts = pts[where]
+            inside = (
+                (pts[:, 0] >= 0)
+                & (pts[:, 0] <= self.map.width_m)
+                & (pts[:, 1] >= 0)
+                & (pts[:, 1] <= self.map.height_m)
+            )
+            if not inside.all():
+                raise ValueError(f"start {pts[~inside][0].tolist()} m is outside the map")
+        else:
+            pts = self._draw_starts(k)
+        t = self.tables
+        label = self._labels_at(pts)
+        z = t.initial_z * t.num_symbols + label
+        self._z[where] = t.next_z[z]
+        self.positions[where] = pts
+        self.steps[where] = 0
+        self.resets[where] = t.reset[z]
+        self.dwell[where] = np.where(self.resets[where] >= self.config.success_cycles, 0, -1)
+
+    def _start_pixels(self) -> np.ndarray | None:
+        """Flat indices of the pixels random starts may use; MapError for an unsafe fixed start."""
+        lm, spec = self.map, self.map.start
+        if spec.kind == "point":
+            assert spec.point is not None
+            c = int(lm.label_at(np.array(spec.point)))
+            if not self._safe_classes[c]:
+                raise MapError(
+                    f"{lm.legend_path}: start point {lm.format_point(spec.point)} lies on label "
+                    f"{lm.propositions[c - 1]!r}, which sends the automaton to a non-accepting sink"
+                )
+            return None
+        rows, cols = lm.shape
+        ok = self._safe_classes[lm.labels.astype(np.int64)]
+        if spec.kind == "region":
+            assert spec.region is not None
+            x0, y0, x1, y1 = spec.region
+            cx = (np.arange(cols) + 0.5) / self._sx
+            cy = (np.arange(rows) + 0.5) / self._sy
+            ok &= ((cy >= y0) & (cy <= y1))[:, None] & ((cx >= x0) & (cx <= x1))[None, :]
+        pixels = np.flatnonzero(ok.ravel())
+        if pixels.size == 0:
+            raise MapError(
+                f"{lm.legend_path}: no safe start pixel: every candidate start lies on a label "
+                "that sends the automaton to a non-accepting sink"
+            )
+        return pixels
+
+    def _draw_starts(self, k: int) -> np.ndarray:
+        spec = self.map.start
+        if spec.kind == "point":
+            assert spec.point is not None
+            return np.tile(np.array(spec.point, dtype=np.float64), (k, 1))
+        assert self._safe_pixels is not None
+        rng = self.rover.rng
+        pix = self._safe_pixels[rng.integers(0, self._safe_pixels.size, size=k)]
+        u = rng.random((k, 2))
+        pts = np.empty((k, 2))
+        pts[:, 0] = (pix % self._cols + u[:, 0]) / self._sx
+        pts[:, 1] = (pix // self._cols + u[:, 1]) / self._sy
+        if spec.kind == "region":
+            assert spec.region is not None
+            x0, y0, x1, y1 = spec.region
+            np.clip(pts[:, 0], x0, x1, out=pts[:, 0])
+            np.clip(pts[:, 1], y0, y1, out=pts[:, 1])
+        np.minimum(pts[:, 0], self.map.width_m, out=pts[:, 0])
+        np.minimum(pts[:, 1], self.map.height_m, out=pts[:, 1])
+        return pts
+
+    def _labels_at(self, pts: np.ndarray) -> np.ndarray:
+        rows = self.map.labels.shape[0]
+        col = np.minimum((pts[:, 0] * self._sx).astype(np.int64), self._cols - 1)
+        row = np.minimum((pts[:, 1] * self._sy).astype(np.int64), rows - 1)
+        return self._labels_flat[row * self._cols + col]
+
+    # ----------------------------------------------------------------- step
+    def step(self, action: np.ndarray, epsilon: np.ndarray | None = None) -> Step:
+        """Advance every rover one product step (see the class docstring); no auto-reset."""
+        if self._fast:
+            return self._step_one(action, epsilon)
+        t = self.tables
+        n = self.num_envs
+        heading = normalise_headings(action)
+        if heading.shape[0] != n:
+            raise ValueError(f"action must be [{n}, 2], got {list(np.shape(action))}")
+        rv = self.rover
+        new = move(
+            self.positions, heading, rv.draw_distances(n), rv.width, rv.height, rv.draw_push(n)
+        )
+        label = self._labels_at(new)
+        sym = label
+        if epsilon is not None:
+            e = np.asarray(epsilon, dtype=np.int64).reshape(n)
+            jump = e > 0
+            if jump.any():
+                q = t.q_of_z[self._z]
+                bad = jump & ((e > t.epsilon_counts[q]) | (e < 0))
+                if bad.any() or (e < 0).any():
+                    i = int(np.flatnonzero(bad | (e < 0))[0])
+                    raise ValueError(
+                        f"rover {i}: ε-choice {int(e[i])} at automaton state {int(q[i])}, which "
+                        f"has {int(t.epsilon_counts[q[i]])} ε-edge(s)"
+                    )
+                new[jump] = self.positions[jump]
+                label = np.where(jump, self._labels_at(new), label)
+                sym = np.where(jump, t.num_classes - 1 + e, label)
+        k = self._z * t.num_symbols + sym
+        z = t.next_z[k]
+        self._z = z
+        self.positions = new
+        self.steps += 1
+        reset = t.reset[k]
+        self.resets += reset
+        terminated = t.sink_of_z[z]
+        truncated = (self.steps >= self.max_steps) & ~terminated
+        self.dwell = np.where(self.resets >= self.config.success_cycles, self.dwell + 1, -1)
+        held = (self.dwell >= self.config.success_dwell) | (truncated & (self.dwell >= 0))
+        success = held & t.region_of_z[z]
+        obs = np.empty((n, self.obs_dim), dtype=np.float32)
+        obs[:, :2] = new * self._obs_scale - 1.0
+        if self.obs_dim > 2:
+            obs[:, 2:] = t.frontier_bits[z]
+        q = t.q_of_z[z]
+        info = {
+            "q": q,
+            "label": label,
+            "reset": reset,
+            "resets": self.resets.copy(),
+            "frontier": t.frontier_masks[z % t.num_frontiers],
+        }
+        return Step(obs, q, self._reward[k], terminated, truncated, success, info)
+
+    def _step_one(self, action: np.ndarray, epsilon: np.ndarray | None) -> Step:
+        """``step`` for one undisturbed rover in plain Python floats (same draws, same result)."""
+        t = self.tables
+        labels, next_z, resets, rewards, q_of, sink_of, region_of, masks, bits, eps_n = self._py
+        a = np.asarray(action, dtype=np.float64)
+        if a.size != 2:
+            raise ValueError(f"action must be [1, 2], got {list(a.shape)}")
+        s, c = a.ravel().tolist()
+        norm = math.sqrt(s * s + c * c)
+        if not (norm > 0 and math.isfinite(norm)):
+            raise ValueError(
+                f"action 0 is {[s, c]}: a heading must be a nonzero finite (sin, cos) pair"
+            )
+        rv = self.rover
+        d = rv.step_length * (1.0 - rv.rng.random())
+        x0, y0 = self.positions[0].tolist()
+        z0 = int(self._z[0])
+        e = 0 if epsilon is None else int(np.asarray(epsilon).reshape(-1)[0])
+        if e:
+            q0 = q_of[z0]
+            if not 0 < e <= eps_n[q0]:
+                raise ValueError(
+                    f"rover 0: ε-choice {e} at automaton state {q0}, which has "
+                    f"{eps_n[q0]} ε-edge(s)"
+                )
+            x, y = x0, y0
+        else:
+            x = min(max(x0 + d * c / norm, 0.0), rv.width)
+            y = min(max(y0 + d * s / norm, 0.0), rv.height)
+        col = min(int(x * self._sx), self._cols - 1)
+        row = min(int(y * self._sy), self.map.labels.shape[0] - 1)
+        label = labels(row * self._cols + col)
+        k = z0 * t.num_symbols + (t.num_classes - 1 + e if e else label)
+        z = next_z[k]
+        self._z[0] = z
+        self.positions[0] = (x, y)
+        steps = int(self.steps[0]) + 1
+        self.steps[0] = steps
+        reset = resets[k]
+        total = int(self.resets[0]) + reset
+        self.resets[0] = total
+        dwell = int(self.dwell[0]) + 1 if total >= self.config.success_cycles else -1
+        self.dwell[0] = dwell
+        term = sink_of[z]
+        trunc = steps >= self.max_steps and not term
+        held = dwell >= self.config.success_dwell or (trunc and dwell >= 0)
+        success = held and region_of[z]
+        ox, oy = self._obs_scale.tolist()
+        row_obs = [x * ox - 1.0, y * oy - 1.0]
+        if self.obs_dim > 2:
+            row_obs += bits[z]
+        q_arr = np.array([q_of[z]], dtype=np.int64)
+        info = {
+            "q": q_arr,
+            "label": np.array([label], dtype=np.int64),
+            "reset": np.array([reset], dtype=bool),
+            "resets": np.array([total], dtype=np.int64),
+            "frontier": np.array([masks[z % t.num_frontiers]], dtype=np.int64),
+        }
+        return Step(
+            np.array([row_obs], dtype=np.float32),
+            q_arr,
+            np.array([rewards[k]], dtype=np.float32),
+            np.array([term], dtype=bool),
+            np.array([trunc], dtype=bool),
+            np.array([success], dtype=bool),
+            info,
+        )

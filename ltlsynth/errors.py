@@ -1,0 +1,50 @@
+"""The project's exception hierarchy: every user-facing failure is a ``LtlsynthError``.
+
+The CLI maps ``LtlsynthError`` to exit code 1 and prints its message alone (no
+traceback); anything else is an internal error (exit 3).
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "LtlsynthError",
+    "SpecError",
+    "AutomatonError",
+    "TooManyStatesError",
+    "MapError",
+    "ConfigError",
+    "CheckpointError",
+    "TrainingError",
+]
+
+
+class LtlsynthError(Exception):
+    """A problem with the user's input or environment, reported without a traceback."""
+
+
+class SpecError(LtlsynthError):
+    """A malformed LTL formula or ``.ltl`` file; the message has file:line:col and a caret."""
+
+
+class AutomatonError(LtlsynthError):
+    """An automaton that cannot be built, read or used as asked (malformed HOA, bad alphabet)."""
+
+
+class TooManyStatesError(AutomatonError):
+    """A translation stopped because it exceeded ``--max-states``."""
+
+
+class MapError(LtlsynthError):
+    """A labelled map (image or legend) that is missing, unreadable or at odds with the spec."""
+
+
+class ConfigError(LtlsynthError):
+    """An unknown or ill-typed configuration key or command-line value."""
+
+
+class CheckpointError(LtlsynthError):
+    """A checkpoint or run folder that is missing, corrupt or from an incompatible run."""
+
+
+class TrainingError(LtlsynthError):
+    """Training cannot go on (e.g. a diverged module); the last good checkpoint is kept."""

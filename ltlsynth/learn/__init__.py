@@ -1,0 +1,1 @@
+"""learn layer of ltlsynth (see DESIGN.md: imports point down only)."""

@@ -1,0 +1,483 @@
+"""Modular DDPG (paper, Algorithm 1) over a batched product environment — read top to bottom.
+
+One iteration: every rover acts with the module of its automaton state q (μ_q(s) + 𝔑_q, or a
+random heading while that module has no data yet), the environment steps all rovers, each
+transition ((s, q), a, r, (s', q')) joins the rover's open segment and ends up in R_q (success or
+failure split, appendix C), and then every module whose buffers hold ``learning_starts`` samples
+takes ``gradient_steps`` DDPG steps — all modules in ONE batched forward/backward pass:
+
+    y      = r + γ · (1 − terminal) · V'_{q'}(s')        V'_{q'}(s') = Q'_{q'}(s', μ'_{q'}(s'))
+    L_q    = mean_B (y − Q_q(s, a))²                      (critic, Alg. 1 line 14)
+    U_q    = mean_B Q_q(s, μ_q(s))                        (actor, line 15, maximised)
+    θ'     ← τθ + (1 − τ)θ'                               (line 18)
+
+The target reads the NEXT automaton state's target module; sinks have no module and value 0;
+a time-out is not terminal (the future is bootstrapped). Where q' has ε-edges, V'_{q'} is the best
+of staying and jumping (the agent chooses). ε-edges are chosen critic-scored: at a state with
+ε-edges the rover compares V_q(s) = Q_q(s, μ_q(s)) for staying with V_j(s) for each ε-target j and
+takes the best, with a uniformly random choice with probability ``epsilon_explore``; while a
+candidate module has no data yet the rover stays unless that random draw says otherwise. A jump
+moves no rover and is not stored (it has no continuous action).
+
+Stochastic Weight Averaging (appendix B): once a training module's segments have reached the next
+automaton state ``swa_after`` times in a row (by labelled moves: ε-jumps, always possible, do not
+count), its actor and critic weights are averaged every ``swa_every`` gradient steps from then
+on; the deployed policy uses the average. ``--algo standard`` is the
+same code with one module fed (s, one-hot q).
+
+Counterfactual experience (``counterfactual``, opt-in — a departure from Alg. 1): the
+rover's motion does not depend on q, so each move (s, a, s') is also stored, relabelled by the
+environment (``ProductEnv.relabel``: q̃' = Δ(q̃, L(s')), eq. 6's reward), in R_q̃ of every other
+live automaton state q̃ (Toro Icarte et al., 2022, "CRM"); it lands in the success split when q̃'
+is a new non-sink automaton state or the reward is positive (an accepting state's rare stays on
+its target: Melas's t2), else in the failure split; ``split_min`` keeps a near-empty split from
+taking its fixed share of the minibatch. An episode
+ends at the environment's success flag (after its ``success_dwell`` steps), bootstrapped like a
+time-out.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch
+
+from ltlsynth.automata.ldba import LDBA
+from ltlsynth.env.product import Step
+from ltlsynth.errors import ConfigError, TrainingError
+from ltlsynth.learn.config import DDPGConfig
+from ltlsynth.learn.ensemble import ActorCriticEnsemble, Params
+from ltlsynth.learn.noise import make_noise
+from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout, grouped_apply
+from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay, SegmentStager
+
+__all__ = ["RECENT", "Budget", "ModularDDPG", "critic_target", "resolve_device"]
+
+RECENT = 100
+"""Episodes in the rolling success-rate window (the progress bar's 'last 100 episodes')."""
+
+
+def resolve_device(name: str) -> torch.device:
+    """'auto' → CUDA when available, else CPU; 'cuda' without CUDA is a ConfigError."""
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if name == "cuda" and not torch.cuda.is_available():
+        raise ConfigError("--device cuda: this torch build sees no CUDA device")
+    return torch.device(name)
+
+
+@dataclass(frozen=True)
+class Budget:
+    """When training stops: the first of total episodes, total rover-steps, or wall seconds."""
+
+    episodes: int | None = None
+    steps: int | None = None
+    seconds: float | None = None
+
+
+def critic_target(
+    model: ActorCriticEnsemble,
+    layout: ModuleLayout,
+    idx: torch.Tensor,
+    batch: Batch,
+    gamma: float,
+    bounds: tuple[float, float] | None = None,
+) -> torch.Tensor:
+    """y = r + γ·(1 − terminal)·V'_{q'}(s') for a batch of modules idx, shaped [M', B].
+
+    V'_{q'} uses the target actor and critic of q''s module (max over staying and q''s
+    ε-targets); 0 when q' is a sink (no module). K passes over all modules, K = slots per module.
+    ``bounds`` = (lo, hi) clips y into the range every true value lies in (``clip_targets``).
+    """
+    slots = torch.as_tensor(layout.slots, device=idx.device)[idx]  # [M', K]
+    valid_tab = torch.as_tensor(layout.slot_valid, device=idx.device)
+    valid = valid_tab[idx[:, None], batch.next_q]  # [M', B, K]
+    module_of = torch.as_tensor(layout.module_of, device=idx.device)
+    values = []
+    for k in range(slots.shape[1]):
+        state_k = slots[:, k]
+        mods = module_of[state_k]
+        feat = layout.features(batch.next_obs, state_k[:, None].expand_as(batch.next_q))
+        a = model.policy(model.take("actor_target", mods), feat)
+        values.append(model.value(model.take("critic_target", mods), feat, a))
+    v = torch.stack(values, dim=-1).masked_fill(~valid, -math.inf).amax(dim=-1)
+    v = torch.where(valid.any(dim=-1), v, torch.zeros_like(v))
+    y = batch.reward + gamma * (1.0 - batch.terminal) * v
+    return y if bounds is None else y.clamp(*bounds)
+
+
+class ModularDDPG:
+    """The learner: ensemble, buffers, noise, counters; ``iterate()`` is one batched env step."""
+
+    def __init__(self, env: Any, ldba: LDBA, config: DDPGConfig) -> None:
+        self.env, self.ldba, self.cfg = env, ldba, config
+        torch.set_num_threads(config.threads)
+        self.device = resolve_device(config.device)
+        self.layout = lay = ModuleLayout.from_ldba(ldba, config.algo)
+        n, m = env.num_envs, lay.num_modules
+        self.learning_starts = config.learning_starts_for(int((~lay.sinks).sum()))
+        self.rng = np.random.default_rng(config.seed)
+        gen = torch.Generator().manual_seed(config.seed)
+        self.model = ActorCriticEnsemble(
+            m,
+            lay.feature_dim(env.obs_dim),
+            env.action_dim,
+            config.hidden,
+            actor_lr=config.actor_lr,
+            critic_lr=config.critic_lr,
+            generator=gen,
+            device=self.device,
+        )
+        self.replay = ModuleReplay(
+            m,
+            config.buffer_size,
+            env.obs_dim,
+            env.action_dim,
+            split=config.split_buffers,
+            success_fraction=config.success_fraction,
+            split_min=config.split_min,
+        )
+        self.stager = SegmentStager(n, env.obs_dim, env.action_dim)
+        self.noise = make_noise(
+            config.noise,
+            n,
+            m,
+            env.action_dim,
+            config.noise_sigma,
+            config.ou_theta,
+            config.ou_dt,
+            config.heading_drift,
+        )
+        self.streak = np.zeros(m, np.int64)  # consecutive successful segments per module (SWA)
+        self.iterations = self.env_steps = self.episodes = self.grad_steps = 0
+        self.sample_updates = 0
+        self.ep_return = np.zeros(n, np.float64)
+        self.ep_depth = np.zeros(n, np.int64)
+        depth = np.where(lay.sinks, 0, np.maximum(lay.depth, 0)).astype(np.float32)
+        self.potential = np.float32(config.progress_potential) * depth  # Φ(q) for shaping
+        self.live_states = np.flatnonzero(~lay.sinks)
+        self.target_bounds = None
+        if config.clip_targets:  # |returns| of eq. 6 rewards are bounded by max|r| / (1 − γ)
+            horizon = 1.0 / (1.0 - config.gamma) if config.gamma < 1 else math.inf
+            r_pos, r_neg = env.config.r_pos, env.config.r_neg
+            shaping = float(np.abs(self.potential).max(initial=0.0))
+            self.target_bounds = (r_neg * horizon - shaping, r_pos * horizon + shaping)
+        self.recent: deque[tuple[int, int, int, float, int]] = deque(maxlen=RECENT)
+        self.loss_sum = torch.zeros(2, m, dtype=torch.float64, device=self.device)
+        self.loss_count = torch.zeros(2, m, dtype=torch.float64, device=self.device)
+        self.obs, self.q = env.reset(seed=config.seed)
+        self.ep_depth[:] = lay.depth[self.q]
+
+    # ----- acting -----------------------------------------------------------------------------
+    def ready(self) -> np.ndarray:
+        """Modules whose buffers hold enough data to train (appendix A), bool [M]."""
+        return self.replay.sizes() >= self.learning_starts
+
+    def policy(self, *, swa: bool = False) -> GreedyPolicy:
+        """Greedy policy with the live weights (or the deployed SWA averages)."""
+        model = self.model
+        if swa:
+            return GreedyPolicy(self.layout, model.policy_params(), model.deployed_critic())
+        return GreedyPolicy(self.layout, model.actor, model.critic)
+
+    @torch.no_grad()
+    def explore_actions(self, obs: np.ndarray, q: np.ndarray) -> np.ndarray:
+        """a = μ_q(s) + 𝔑_q (Alg. 1 line 9), renormalised; while q has no data yet, the noise alone
+        (for OU a temporally correlated random heading: wider coverage than a fresh one per step).
+        """
+        lay = self.layout
+        mods = lay.module_of[q]
+        feat = lay.features(
+            torch.as_tensor(obs, device=self.device), torch.as_tensor(q, device=self.device)
+        )
+        mu = grouped_apply(
+            lambda x, i: self.model.policy(self.model.take("actor", i), x), feat, mods
+        )
+        noise = self.noise.sample(mods, self.rng)
+        act = np.where(self.ready()[mods][:, None], mu.cpu().numpy() + noise, noise)
+        norm = np.linalg.norm(act, axis=1, keepdims=True)
+        tiny = norm[:, 0] < 1e-6
+        if tiny.any():  # a zero vector has no heading: draw one uniformly
+            theta = self.rng.uniform(0.0, 2 * np.pi, int(tiny.sum()))
+            act[tiny] = np.stack([np.sin(theta), np.cos(theta)], axis=1)
+            norm[tiny] = 1.0
+        return (act / norm).astype(np.float32)
+
+    def epsilon_choices(self, obs: np.ndarray, q: np.ndarray) -> np.ndarray | None:
+        """Critic-scored ε-edge choices with exploration (see the module docstring)."""
+        lay = self.layout
+        if not any(lay.epsilon_targets[int(x)] for x in np.unique(q)):
+            return None
+        ready = self.ready()
+        cold = np.array(
+            [
+                not all(
+                    ready[lay.module_of[s]]
+                    for s in (int(x), *lay.epsilon_targets[int(x)])
+                    if not lay.sinks[s]
+                )
+                for x in q
+            ]
+        )
+        return self.policy().epsilon_choices(obs, q, self.rng, self.cfg.epsilon_explore, cold)
+
+    # ----- one iteration of Algorithm 1, for all rovers --------------------------------------
+    def iterate(self) -> None:
+        """Act, step the env, store transitions, end episodes, then train all ready modules."""
+        env, lay, cfg = self.env, self.layout, self.cfg
+        obs, q = self.obs, self.q
+        mods = lay.module_of[q]
+        action = self.explore_actions(obs, q)
+        eps = self.epsilon_choices(obs, q)
+        frontier = env.frontier_index
+        st = env.step(action, eps)
+        moved = np.ones(len(q), bool) if eps is None else eps == 0
+        succeeded = st.success  # the env's rule: K accepting cycles, then success_dwell steps
+        terminal = st.terminated  # only the sink zeroes the future; time-outs bootstrap
+        reward = self.shaped(st.reward, q, st.q)
+        rovers = np.flatnonzero(moved)
+        self.stager.push(
+            rovers,
+            obs=obs[rovers],
+            q=q[rovers],
+            action=action[rovers],
+            reward=reward[rovers],
+            next_obs=st.obs[rovers],
+            next_q=st.q[rovers],
+            terminal=terminal[rovers].astype(np.float32),
+        )
+        if cfg.counterfactual:
+            self.store_counterfactual(rovers, obs, action, st, q, frontier)
+        done = st.terminated | st.truncated | succeeded
+        ready = self.ready()
+        for r in np.flatnonzero((st.q != q) | done):
+            progressed = (st.q[r] != q[r] and not lay.sinks[st.q[r]]) or bool(
+                done[r] and succeeded[r]
+            )
+            self.stager.flush(int(r), SUCCESS if progressed else FAILURE, int(mods[r]), self.replay)
+            m = int(mods[r])
+            if not ready[m] or not moved[r]:
+                continue  # the SWA streak counts the trained policy's labelled moves only
+            self.streak[m] = self.streak[m] + 1 if progressed else 0
+            if cfg.swa and self.streak[m] >= cfg.swa_after and self.model.swa_count[m] == 0:
+                self.model.swa_start(torch.tensor([m], device=self.device))
+        self.ep_return += st.reward
+        self.ep_depth = np.maximum(self.ep_depth, lay.depth[st.q])
+        for r in np.flatnonzero(done):
+            outcome = (
+                int(succeeded[r]),
+                int(st.terminated[r]),
+                int(~succeeded[r] & ~st.terminated[r]),
+            )
+            self.recent.append((*outcome, float(self.ep_return[r]), int(self.ep_depth[r])))
+        self.episodes += int(done.sum())
+        self.env_steps += len(q)
+        self.iterations += 1
+        self.ep_return[done] = 0.0
+        self.noise.reset(done)
+        if done.any():
+            self.obs, self.q = env.reset_done(done)
+            self.ep_depth[done] = lay.depth[self.q[done]]
+        else:
+            self.obs, self.q = st.obs, st.q
+        for _ in range(cfg.gradient_steps):
+            self.train_step()
+
+    def shaped(self, reward: np.ndarray, q: np.ndarray, next_q: np.ndarray) -> np.ndarray:
+        """Eq. 6 plus the optional potential-based shaping γΦ(q') − Φ(q) (Φ = 0 at sinks)."""
+        return reward + np.float32(self.cfg.gamma) * self.potential[next_q] - self.potential[q]
+
+    def store_counterfactual(
+        self,
+        rovers: np.ndarray,
+        obs: np.ndarray,
+        action: np.ndarray,
+        st: Step,
+        q: np.ndarray,
+        frontier: np.ndarray,
+    ) -> None:
+        """CRM: store the moves of ``rovers`` relabelled for every other live automaton state."""
+        lay, sinks = self.layout, self.layout.sinks
+        label = st.info["label"]
+        for qt in self.live_states:
+            r = rovers[q[rovers] != qt]
+            if r.size == 0:
+                continue
+            cf = self.env.relabel(label[r], qt, frontier[r])
+            next_obs = st.obs[r].copy()
+            next_obs[:, 2:] = cf.frontier_bits[:, : next_obs.shape[1] - 2]
+            q_t = np.full(r.size, qt, np.int64)
+            fields = {
+                "obs": obs[r],
+                "q": q_t,
+                "action": action[r],
+                "reward": self.shaped(cf.reward, q_t, cf.q),
+                "next_obs": next_obs,
+                "next_q": cf.q,
+                "terminal": cf.terminal.astype(np.float32),
+            }
+            progressed = ((cf.q != qt) & ~sinks[cf.q]) | (cf.reward > 0)
+            for split, mask in ((SUCCESS, progressed), (FAILURE, ~progressed)):
+                if mask.any():
+                    self.replay.add(
+                        split, int(lay.module_of[qt]), **{k: v[mask] for k, v in fields.items()}
+                    )
+
+    # ----- one gradient step of every ready module at once -----------------------------------
+    def train_step(self) -> None:
+        """Sample B transitions per ready module and update them all in one pass."""
+        active = np.flatnonzero(self.ready())
+        if active.size == 0:
+            return
+        idx = torch.as_tensor(active, device=self.device)
+        batch = self.replay.sample(active, self.cfg.batch_size, self.rng, self.device)
+        self.update(idx, batch)
+
+    def update(self, idx: torch.Tensor, batch: Batch) -> tuple[torch.Tensor, torch.Tensor | None]:
+        """One DDPG step for modules idx; returns per-module (critic loss, actor loss)."""
+        model, lay, cfg = self.model, self.layout, self.cfg
+        full = None if idx.numel() == model.num_modules else idx
+        with torch.no_grad():
+            y = critic_target(model, lay, idx, batch, cfg.gamma, self.target_bounds)
+        feat = lay.features(batch.obs, batch.q)
+        critic = _leaves(model.critic, full)
+        critic_loss = ((model.value(critic, feat, batch.action) - y) ** 2).mean(dim=1)  # [M']
+        self._check_finite(critic_loss, idx, "critic")
+        grads = torch.autograd.grad(critic_loss.sum(), critic)
+        model.critic_opt.step(grads, full)
+        self.grad_steps += 1
+        self.sample_updates += idx.numel() * cfg.batch_size
+        self.loss_sum[0, idx] += critic_loss.detach().double()
+        self.loss_count[0, idx] += 1
+        actor_loss = None
+        if self.grad_steps % cfg.policy_frequency == 0:
+            actor = _leaves(model.actor, full)
+            q_now = model.take("critic", full)
+            actor_loss = -model.value(q_now, feat, model.policy(actor, feat)).mean(dim=1)
+            self._check_finite(actor_loss, idx, "actor")
+            grads = torch.autograd.grad(actor_loss.sum(), actor)
+            model.actor_opt.step(grads, full)
+            model.soft_update(cfg.tau, full)
+            self.loss_sum[1, idx] += actor_loss.detach().double()
+            self.loss_count[1, idx] += 1
+        if cfg.swa and self.grad_steps % cfg.swa_every == 0:
+            model.swa_collect(idx)
+        return critic_loss.detach(), None if actor_loss is None else actor_loss.detach()
+
+    def _check_finite(self, loss: torch.Tensor, idx: torch.Tensor, what: str) -> None:
+        """TrainingError naming the automaton state whose module's loss is not finite."""
+        bad = ~torch.isfinite(loss)
+        if bool(bad.any()):
+            module = int(idx[bad.nonzero()[0, 0]])
+            names = self.layout.module_names()
+            value = float(loss.detach()[bad][0])
+            raise TrainingError(
+                f"the {what} loss of module {names[module]} (automaton state "
+                f"{names[module].lstrip('q')}) diverged to {value} at gradient step "
+                f"{self.grad_steps}; the last good checkpoint is kept"
+            )
+
+    # ----- metrics ----------------------------------------------------------------------------
+    def metrics(self) -> dict[str, float]:
+        """Counters, rolling rates over the last 100 episodes, and mean losses since last call."""
+        rec = np.array(self.recent, dtype=np.float64).reshape(-1, 5)
+        n = max(len(rec), 1)
+        row: dict[str, float] = {
+            "iteration": self.iterations,
+            "env_steps": self.env_steps,
+            "episodes": self.episodes,
+            "grad_steps": self.grad_steps,
+            "sample_updates": self.sample_updates,
+            "success_rate": rec[:, 0].sum() / n,
+            "fail_rate": rec[:, 1].sum() / n,
+            "timeout_rate": rec[:, 2].sum() / n,
+            "mean_return": rec[:, 3].mean() if len(rec) else 0.0,
+            "furthest_depth": rec[:, 4].max() if len(rec) else 0.0,
+            "ready_modules": int(self.ready().sum()),
+            "swa_modules": int((self.model.swa_count > 0).sum()),
+        }
+        mean = (self.loss_sum / self.loss_count.clamp(min=1)).cpu().numpy()
+        for m, name in enumerate(self.layout.module_names()):
+            row[f"critic_loss_{name}"] = float(mean[0, m])
+            row[f"actor_loss_{name}"] = float(mean[1, m])
+        self.loss_sum.zero_()
+        self.loss_count.zero_()
+        return row
+
+    def furthest_state(self) -> int:
+        """The deepest automaton state (BFS from q0) reached in the last 100 episodes."""
+        if not self.recent:
+            return int(self.ldba.initial)
+        d = max(r[4] for r in self.recent)
+        live = np.flatnonzero((self.layout.depth == d) & ~self.layout.sinks)
+        return int(live[0]) if live.size else int(np.flatnonzero(self.layout.depth == d)[0])
+
+    def done(self, budget: Budget, started: float) -> bool:
+        """Whether the budget is spent (episodes and steps are totals over resumes)."""
+        return (
+            (budget.episodes is not None and self.episodes >= budget.episodes)
+            or (budget.steps is not None and self.env_steps >= budget.steps)
+            or (budget.seconds is not None and time.monotonic() - started >= budget.seconds)
+        )
+
+    # ----- checkpoint state -------------------------------------------------------------------
+    def state(self) -> dict[str, Any]:
+        """Everything needed to continue bit-for-bit (env included, pickled by the caller)."""
+        return {
+            "model": self.model.state(),
+            "replay": self.replay.state(),
+            "stager": self.stager.state(),
+            "noise": self.noise.state.copy(),
+            "rng": self.rng.bit_generator.state,
+            "torch_rng": torch.get_rng_state(),
+            "streak": self.streak.copy(),
+            "counters": (
+                self.iterations,
+                self.env_steps,
+                self.episodes,
+                self.grad_steps,
+                self.sample_updates,
+            ),
+            "ep_return": self.ep_return.copy(),
+            "ep_depth": self.ep_depth.copy(),
+            "recent": list(self.recent),
+            "loss_sum": self.loss_sum.clone(),
+            "loss_count": self.loss_count.clone(),
+            "obs": self.obs.copy(),
+            "q": self.q.copy(),
+        }
+
+    def load(self, state: dict[str, Any]) -> None:
+        """Restore from ``state()`` (the env is restored separately)."""
+        self.model.load(state["model"])
+        self.replay.load(state["replay"])
+        self.stager.load(state["stager"])
+        self.noise.state[...] = state["noise"]
+        self.rng.bit_generator.state = state["rng"]
+        torch.set_rng_state(state["torch_rng"])
+        self.streak[...] = state["streak"]
+        (
+            self.iterations,
+            self.env_steps,
+            self.episodes,
+            self.grad_steps,
+            self.sample_updates,
+        ) = state["counters"]
+        self.ep_return[...] = state["ep_return"]
+        self.ep_depth[...] = state["ep_depth"]
+        self.recent = deque((tuple(r) for r in state["recent"]), maxlen=RECENT)  # type: ignore[misc]
+        self.loss_sum.copy_(state["loss_sum"])
+        self.loss_count.copy_(state["loss_count"])
+        self.obs, self.q = state["obs"], state["q"]
+
+
+def _leaves(params: Params, idx: torch.Tensor | None) -> list[torch.Tensor]:
+    """Gradient leaves for the modules idx: their slices (or views of all weights)."""
+    if idx is None:
+        return [p.detach().requires_grad_() for p in params]
+    return [p.index_select(0, idx).requires_grad_() for p in params]

@@ -1,0 +1,225 @@
+"""Pictures of a run with opencv: paths over the map coloured by automaton state (the paper's
+Figs. 5–6), an mp4 animation of them, and learning curves from metrics.csv."""
+
+from __future__ import annotations
+
+import csv
+from collections.abc import Sequence
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from ltlsynth.env.maps import LabelledMap, read_rgb
+from ltlsynth.errors import CheckpointError, LtlsynthError
+from ltlsynth.learn.checkpoint import atomic_write
+
+__all__ = ["draw_paths", "map_canvas", "plot_curves", "write_image", "write_video"]
+
+# BGR colours per automaton state (tab10-like without red), sinks drawn black.
+PALETTE = [  # no red: maps usually draw the unsafe area red
+    (180, 119, 31),
+    (14, 127, 255),
+    (44, 160, 44),
+    (189, 103, 148),
+    (75, 86, 140),
+    (194, 119, 227),
+    (127, 127, 127),
+    (34, 189, 188),
+    (207, 190, 23),
+]
+LABEL_COLOURS = [(60, 60, 220), (60, 180, 60), (220, 120, 40), (40, 200, 220), (200, 60, 200)]
+
+
+def state_colour(q: int, sinks: np.ndarray) -> tuple[int, int, int]:
+    """Drawing colour of automaton state q."""
+    if sinks[q]:
+        return (0, 0, 0)
+    return PALETTE[q % len(PALETTE)]
+
+
+def map_canvas(lmap: LabelledMap, min_width: int = 800) -> tuple[np.ndarray, float]:
+    """The map image (BGR, upscaled to at least ``min_width``) and pixels per metre."""
+    try:
+        rgb = read_rgb(lmap.image_path)
+        img = np.ascontiguousarray(rgb[:, :, ::-1])
+        if img.shape[:2] != lmap.labels.shape:
+            raise LtlsynthError("image/label shape mismatch")
+    except LtlsynthError:
+        img = np.full((*lmap.labels.shape, 3), 235, np.uint8)
+        for k in range(1, len(lmap.propositions) + 1):
+            img[lmap.labels == k] = LABEL_COLOURS[(k - 1) % len(LABEL_COLOURS)]
+    # outline the labelled areas so targets and unsafe regions stay visible under the paths
+    scale = max(1, int(np.ceil(min_width / img.shape[1])))
+    big = cv2.resize(
+        img, (img.shape[1] * scale, img.shape[0] * scale), interpolation=cv2.INTER_NEAREST
+    )
+    labels = cv2.resize(
+        lmap.labels.astype(np.uint8), (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST
+    )
+    for k in range(1, len(lmap.propositions) + 1):
+        mask = (labels == k).astype(np.uint8)
+        contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
+        cv2.drawContours(big, contours, -1, (30, 30, 30), 1)
+    return big, big.shape[1] / lmap.width_m
+
+
+def _pix(p: np.ndarray, ppm: float) -> tuple[int, int]:
+    return round(p[0] * ppm), round(p[1] * ppm)
+
+
+def draw_paths(
+    canvas: np.ndarray,
+    ppm: float,
+    positions: np.ndarray,
+    states: np.ndarray,
+    sinks: np.ndarray,
+    upto: int | None = None,
+) -> np.ndarray:
+    """Draw each rover's path (positions [T, N, 2], states [T, N]) coloured by automaton state."""
+    img = canvas.copy()
+    t_end = positions.shape[0] if upto is None else min(upto, positions.shape[0])
+    for n in range(positions.shape[1]):
+        for t in range(1, t_end):
+            a, b = positions[t - 1, n], positions[t, n]
+            if np.array_equal(a, b) and states[t, n] == states[t - 1, n]:
+                continue
+            colour = state_colour(int(states[t, n]), sinks)
+            cv2.line(img, _pix(a, ppm), _pix(b, ppm), colour, 2, cv2.LINE_AA)
+        cv2.circle(img, _pix(positions[0, n], ppm), 6, (255, 255, 255), -1)
+        cv2.circle(img, _pix(positions[0, n], ppm), 6, (0, 0, 0), 2)
+        end = positions[t_end - 1, n]
+        cv2.drawMarker(img, _pix(end, ppm), (0, 0, 0), cv2.MARKER_CROSS, 12, 2)
+    return img
+
+
+def legend(img: np.ndarray, num_states: int, sinks: np.ndarray) -> np.ndarray:
+    """A key of the automaton-state colours in the top-left corner."""
+    y = 18
+    for q in range(num_states):
+        cv2.rectangle(img, (8, y - 10), (22, y + 2), state_colour(q, sinks), -1)
+        text = f"q{q}" + (" (sink)" if sinks[q] else "")
+        cv2.putText(img, text, (28, y), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
+        y += 18
+    return img
+
+
+def write_image(path: str | Path, img: np.ndarray) -> Path:
+    """Encode by the file suffix (.png/.jpg) and write atomically."""
+    path = Path(path)
+    ext = path.suffix.lower() or ".png"
+    ok, data = cv2.imencode(ext, img)
+    if not ok:
+        raise LtlsynthError(f"cannot encode an image as {ext!r} for {path}")
+    atomic_write(path, data.tobytes())
+    return path
+
+
+def write_video(
+    path: str | Path,
+    canvas: np.ndarray,
+    ppm: float,
+    positions: np.ndarray,
+    states: np.ndarray,
+    sinks: np.ndarray,
+    fps: int = 30,
+    max_frames: int = 600,
+) -> Path:
+    """An mp4 of the paths being drawn step by step (opencv's mp4v codec)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    h, w = canvas.shape[:2]
+    h2, w2 = h - h % 2, w - w % 2
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w2, h2))
+    if not writer.isOpened():
+        raise LtlsynthError(f"opencv cannot write video {path}")
+    t_total = positions.shape[0]
+    stride = max(1, int(np.ceil(t_total / max_frames)))
+    try:
+        for t in [*range(1, t_total + 1, stride), t_total]:
+            frame = draw_paths(canvas, ppm, positions, states, sinks, upto=t)
+            writer.write(np.ascontiguousarray(frame[:h2, :w2]))
+    finally:
+        writer.release()
+    return path
+
+
+def _read_metrics(path: Path) -> dict[str, np.ndarray]:
+    if not path.is_file():
+        raise CheckpointError(f"no metrics file at {path}")
+    with path.open(newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows:
+        raise CheckpointError(f"{path}: no metrics rows yet")
+    out: dict[str, np.ndarray] = {}
+    for key in rows[0]:
+        try:
+            out[key] = np.array([float(r[key]) for r in rows])
+        except (TypeError, ValueError):
+            continue
+    return out
+
+
+def _panel(
+    w: int,
+    h: int,
+    x: np.ndarray,
+    ys: Sequence[tuple[str, np.ndarray, tuple[int, int, int]]],
+    title: str,
+    xlabel: str,
+) -> np.ndarray:
+    """One line chart with axes, ticks and a key, drawn with opencv."""
+    img = np.full((h, w, 3), 255, np.uint8)
+    left, right, top, bottom = 70, 20, 30, 45
+    x0, x1 = float(x.min()), float(x.max()) if x.max() > x.min() else float(x.min()) + 1
+    allv = np.concatenate([y for _, y, _ in ys])
+    y0, y1 = float(np.nanmin(allv)), float(np.nanmax(allv))
+    if y1 - y0 < 1e-9:
+        y0, y1 = y0 - 0.5, y1 + 0.5
+
+    def px(xv: np.ndarray, yv: np.ndarray) -> np.ndarray:
+        u = left + (xv - x0) / (x1 - x0) * (w - left - right)
+        v = h - bottom - (yv - y0) / (y1 - y0) * (h - top - bottom)
+        return np.stack([u, v], -1).astype(np.int32)
+
+    cv2.rectangle(img, (left, top), (w - right, h - bottom), (0, 0, 0), 1)
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    for i in range(5):
+        yv = y0 + (y1 - y0) * i / 4
+        u, v = px(np.array([x0]), np.array([yv]))[0]
+        cv2.line(img, (left - 4, int(v)), (w - right, int(v)), (225, 225, 225), 1)
+        cv2.putText(img, f"{yv:.3g}", (5, int(v) + 4), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+        xv = x0 + (x1 - x0) * i / 4
+        u, v = px(np.array([xv]), np.array([y0]))[0]
+        cv2.putText(
+            img, f"{xv:.3g}", (int(u) - 15, h - bottom + 16), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA
+        )
+    cv2.putText(img, title, (left, 20), font, 0.55, (0, 0, 0), 1, cv2.LINE_AA)
+    cv2.putText(img, xlabel, (w // 2 - 30, h - 10), font, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
+    for k, (name, y, colour) in enumerate(ys):
+        pts = px(x, y)
+        cv2.polylines(img, [pts.reshape(-1, 1, 2)], False, colour, 2, cv2.LINE_AA)
+        cv2.putText(
+            img, name, (w - right - 150, top + 18 + 16 * k), font, 0.45, colour, 1, cv2.LINE_AA
+        )
+    return img
+
+
+def plot_curves(metrics_csv: str | Path, out: str | Path) -> Path:
+    """Learning curves (rolling success/fail rates and mean return vs rover-steps) as an image."""
+    m = _read_metrics(Path(metrics_csv))
+    x = m["env_steps"]
+    rates = [
+        ("success (last 100)", m["success_rate"], (44, 160, 44)),
+        ("fail (last 100)", m["fail_rate"], (40, 39, 214)),
+    ]
+    top = _panel(900, 340, x, rates, "Episode outcomes", "rover-steps")
+    bottom = _panel(
+        900,
+        300,
+        x,
+        [("mean return", m["mean_return"], (180, 119, 31))],
+        "Return (last 100 episodes)",
+        "rover-steps",
+    )
+    return write_image(out, np.vstack([top, bottom]))

@@ -1,0 +1,1 @@
+"""logic layer of ltlsynth (see DESIGN.md: imports point down only)."""

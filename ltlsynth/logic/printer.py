@@ -1,0 +1,133 @@
+"""Print formulas in Spot's syntax with the fewest parentheses that re-parse to the same AST.
+
+Binary operators follow Spot's precedence (``grammars/ltl.lark``): ``-> <->`` (right
+associative) < ``|`` < ``xor`` < ``&`` (left associative) < ``U R W M`` (right
+associative) < prefix operators. A child is parenthesised only where the parser would
+otherwise group it differently, e.g. ``And(a, And(b, c))`` prints ``a & (b & c)``.
+Propositions that are not plain identifiers (or spell a keyword) are double-quoted.
+Printing walks the formula bottom-up without recursion, so any depth prints.
+"""
+
+from __future__ import annotations
+
+import re
+
+from ltlsynth.logic.formula import (
+    And,
+    Atom,
+    Binary,
+    Const,
+    Equiv,
+    Finally,
+    Formula,
+    Globally,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongRelease,
+    Unary,
+    Until,
+    WeakUntil,
+    Xor,
+)
+
+__all__ = ["quote_atom", "to_string"]
+
+_PLAIN_NAME = re.compile(r"[a-z_][a-zA-Z0-9_.]*\Z")
+_KEYWORDS = frozenset({"true", "false", "xor"})
+
+# Binding strength of each node's operator: higher binds tighter.
+_LEVEL_IMPLIES, _LEVEL_OR, _LEVEL_XOR, _LEVEL_AND, _LEVEL_TEMPORAL = 1, 2, 3, 4, 5
+_LEVEL_UNARY, _LEVEL_ATOM = 6, 7
+_BINARY_LEVEL: dict[type, int] = {
+    Implies: _LEVEL_IMPLIES,
+    Equiv: _LEVEL_IMPLIES,
+    Or: _LEVEL_OR,
+    Xor: _LEVEL_XOR,
+    And: _LEVEL_AND,
+    Until: _LEVEL_TEMPORAL,
+    Release: _LEVEL_TEMPORAL,
+    WeakUntil: _LEVEL_TEMPORAL,
+    StrongRelease: _LEVEL_TEMPORAL,
+}
+_RIGHT_ASSOCIATIVE = frozenset({_LEVEL_IMPLIES, _LEVEL_TEMPORAL})
+
+_ASCII: dict[type, str] = {
+    Not: "!",
+    Next: "X",
+    Finally: "F",
+    Globally: "G",
+    And: " & ",
+    Or: " | ",
+    Xor: " xor ",
+    Implies: " -> ",
+    Equiv: " <-> ",
+    Until: " U ",
+    Release: " R ",
+    WeakUntil: " W ",
+    StrongRelease: " M ",
+}
+_UNICODE: dict[type, str] = {
+    Not: "¬",
+    Next: "◯",
+    Finally: "◇",
+    Globally: "□",
+    And: " ∧ ",
+    Or: " ∨ ",
+    Xor: " ⊕ ",
+    Implies: " → ",
+    Equiv: " ↔ ",
+    Until: " U ",
+    Release: " R ",
+    WeakUntil: " W ",
+    StrongRelease: " M ",
+}
+
+
+def quote_atom(name: str) -> str:
+    """The proposition as the parser reads it: bare if a plain identifier, else quoted."""
+    if _PLAIN_NAME.match(name) and name not in _KEYWORDS:
+        return name
+    return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _level(node: Formula) -> int:
+    if isinstance(node, Binary):
+        return _BINARY_LEVEL[type(node)]
+    if isinstance(node, Unary):
+        return _LEVEL_UNARY
+    return _LEVEL_ATOM
+
+
+def to_string(formula: Formula, unicode: bool = False) -> str:
+    """Spot syntax for ``formula`` (``parse(to_string(f)) is f``); ``unicode`` for docs only."""
+    symbols = _UNICODE if unicode else _ASCII
+    text: dict[Formula, str] = {}
+    for node in formula.subformulas():
+        match node:
+            case Const(value):
+                text[node] = ("⊤" if value else "⊥") if unicode else ("true" if value else "false")
+            case Atom(name):
+                text[node] = quote_atom(name)
+            case Unary(arg):
+                inner = text[arg]
+                if _level(arg) < _LEVEL_UNARY:
+                    inner = f"({inner})"
+                elif unicode and type(node) is not Not:
+                    inner = " " + inner
+                text[node] = symbols[type(node)] + inner
+            case Binary(left, right):
+                level = _BINARY_LEVEL[type(node)]
+                right_assoc = level in _RIGHT_ASSOCIATIVE
+                left_text, right_text = text[left], text[right]
+                left_level, right_level = _level(left), _level(right)
+                if left_level < level or (right_assoc and left_level == level):
+                    left_text = f"({left_text})"
+                if right_level < level or (not right_assoc and right_level == level):
+                    right_text = f"({right_text})"
+                text[node] = left_text + symbols[type(node)] + right_text
+            case _:
+                raise TypeError(f"not a formula node: {node!r}")
+    return text[formula]

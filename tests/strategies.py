@@ -1,0 +1,109 @@
+"""Hypothesis strategies shared by the test suite: random LTL formulas and random lasso words.
+
+``formulas(atoms, max_nodes)`` draws syntax trees of at most ``max_nodes`` nodes over every
+operator of the AST (or the subsets given); ``lassos(atoms, max_prefix, max_loop)`` draws
+ultimately periodic words u·v^ω with |u| <= max_prefix and 1 <= |v| <= max_loop.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from hypothesis import strategies as st
+
+from ltlsynth.logic.formula import (
+    FALSE,
+    TRUE,
+    And,
+    Atom,
+    Equiv,
+    Finally,
+    Formula,
+    Globally,
+    Implies,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongRelease,
+    Until,
+    WeakUntil,
+    Xor,
+)
+from ltlsynth.logic.semantics import Lasso
+
+__all__ = ["BINARY", "NNF_BINARY", "NNF_UNARY", "UNARY", "formulas", "lassos"]
+
+UNARY: tuple[type[Formula], ...] = (Not, Next, Finally, Globally)
+BINARY: tuple[type[Formula], ...] = (
+    And,
+    Or,
+    Xor,
+    Implies,
+    Equiv,
+    Until,
+    Release,
+    WeakUntil,
+    StrongRelease,
+)
+NNF_UNARY: tuple[type[Formula], ...] = (Next, Finally, Globally)
+"""Unary operators of negation normal form (Not only on atoms, drawn as a leaf)."""
+NNF_BINARY: tuple[type[Formula], ...] = (And, Or, Until, Release, WeakUntil, StrongRelease)
+
+
+def formulas(
+    atoms: Sequence[str] = ("a", "b", "c"),
+    max_nodes: int = 20,
+    *,
+    unary: Sequence[type[Formula]] = UNARY,
+    binary: Sequence[type[Formula]] = BINARY,
+    constants: bool = True,
+    negated_atoms: bool = False,
+) -> st.SearchStrategy[Formula]:
+    """Random formulas of 1..max_nodes nodes over ``atoms`` (shrinks towards single atoms).
+
+    ``unary``/``binary`` restrict the operators (e.g. ``NNF_UNARY, NNF_BINARY`` with
+    ``negated_atoms=True`` for formulas in negation normal form).
+    """
+    atom_nodes = [Atom(a) for a in atoms]
+    leaves: list[Formula] = list(atom_nodes)
+    if negated_atoms:
+        leaves += [Not(a) for a in atom_nodes]
+    if constants:
+        leaves += [TRUE, FALSE]
+    leaf = st.sampled_from(leaves)
+    unary_ops = st.sampled_from(list(unary)) if unary else None
+    binary_ops = st.sampled_from(list(binary)) if binary else None
+
+    @st.composite
+    def tree(draw: st.DrawFn) -> Formula:
+        def build(budget: int) -> Formula:
+            kinds = ["leaf"]
+            if unary_ops is not None and budget >= 2:
+                kinds.append("unary")
+            if binary_ops is not None and budget >= 3:
+                kinds.append("binary")
+            kind = draw(st.sampled_from(kinds))
+            if kind == "leaf":
+                return draw(leaf)
+            if kind == "unary":
+                return draw(unary_ops)(build(budget - 1))
+            left = build(draw(st.integers(1, budget - 2)))
+            right = build(draw(st.integers(1, budget - 1 - left.size)))
+            return draw(binary_ops)(left, right)
+
+        return build(draw(st.integers(1, max(1, max_nodes))))
+
+    return tree()
+
+
+def lassos(
+    atoms: Sequence[str] = ("a", "b", "c"), max_prefix: int = 4, max_loop: int = 4
+) -> st.SearchStrategy[Lasso]:
+    """Random lasso words prefix·loop^ω whose letters are subsets of ``atoms``."""
+    letter = st.frozensets(st.sampled_from(list(atoms))) if atoms else st.just(frozenset())
+    return st.builds(
+        Lasso,
+        st.lists(letter, max_size=max_prefix).map(tuple),
+        st.lists(letter, min_size=1, max_size=max(1, max_loop)).map(tuple),
+    )

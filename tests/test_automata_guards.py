@@ -1,0 +1,197 @@
+"""Guards printed for people (re-parse to the same guard) and as HOA labels (exact over 2^AP)."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ltlsynth.automata.alphabet import Alphabet
+from ltlsynth.automata.guards import (
+    excluded_label,
+    format_guard,
+    guard_of_formula,
+    hoa_label,
+    isop,
+    parse_hoa_label,
+)
+from ltlsynth.errors import AutomatonError
+from ltlsynth.logic.formula import Atom, Finally
+
+APS = ("a", "b", "t1", "t2", "u")
+
+
+@st.composite
+def alphabets_and_guards(draw: st.DrawFn) -> tuple[Alphabet, int]:
+    """A random alphabet (1–5 propositions, some exclusive) and a random guard over it."""
+    n = draw(st.integers(1, len(APS)))
+    aps = APS[:n]
+    exclusive = draw(st.sets(st.sampled_from(aps)))
+    alphabet = Alphabet(aps, frozenset(exclusive))
+    return alphabet, draw(st.integers(0, alphabet.true))
+
+
+MELAS = Alphabet(("t1", "t2", "u"), frozenset({"t1", "t2", "u"}))
+
+
+@pytest.mark.parametrize(
+    ("guard", "spot", "unicode"),
+    [
+        (0b0001, "!t1 & !t2 & !u", "¬t1 ∧ ¬t2 ∧ ¬u"),
+        (0b0010, "t1", "t1"),
+        (0b0110, "t1 | t2", "t1 ∨ t2"),
+        (0b0101, "!t1 & !u", "¬t1 ∧ ¬u"),
+        (0b1111, "1", "⊤"),
+        (0, "0", "⊥"),
+    ],
+)
+def test_exclusive_group_prints_as_one_variable(guard: int, spot: str, unicode: str) -> None:
+    assert format_guard(guard, MELAS) == spot
+    assert format_guard(guard, MELAS, "unicode") == unicode
+
+
+def test_free_and_exclusive_propositions_mix() -> None:
+    a = Alphabet(("a", "t1", "t2", "t3"), frozenset({"t1", "t2", "t3"}))
+    g = a.ap("a") & (a.ap("t1") | a.ap("t2"))
+    assert format_guard(g, a) == "a & (t1 | t2)"
+    assert format_guard(a.ap("a") | a.ap("t3"), a) == "a | t3"
+
+
+def test_plain_alphabet_sum_of_products() -> None:
+    a = Alphabet.of(["a", "b", "c"])
+    g = (a.ap("a") & a.negate(a.ap("b"))) | a.ap("c")
+    assert format_guard(g, a) == "a & !b | c"
+    assert hoa_label(g, a) == "0&!1 | 2"
+
+
+def test_quoted_proposition_names() -> None:
+    a = Alphabet.of(["Go", "x y"])
+    assert format_guard(a.ap("Go") & a.negate(a.ap("x y")), a) == '"Go" & !"x y"'
+
+
+def test_unknown_style_is_an_error() -> None:
+    with pytest.raises(AutomatonError, match="unknown guard style"):
+        format_guard(1, MELAS, "latex")
+
+
+@settings(max_examples=150, deadline=None)
+@given(alphabets_and_guards())
+def test_printed_guard_reparses_to_the_same_guard(case: tuple[Alphabet, int]) -> None:
+    parser = pytest.importorskip("ltlsynth.logic.parser")
+    alphabet, guard = case
+    text = format_guard(guard, alphabet)
+    assert guard_of_formula(parser.parse(text), alphabet) == guard, text
+
+
+@settings(max_examples=150, deadline=None)
+@given(alphabets_and_guards(), st.booleans())
+def test_hoa_label_round_trip(case: tuple[Alphabet, int], sink: bool) -> None:
+    alphabet, guard = case
+    assert parse_hoa_label(hoa_label(guard, alphabet, with_excluded=sink), alphabet) == guard
+
+
+def _two_or_more(alphabet: Alphabet, mask: int) -> bool:
+    bits = [i for i, a in enumerate(alphabet.aps) if a in alphabet.exclusive and mask >> i & 1]
+    return len(bits) >= 2
+
+
+@settings(max_examples=150, deadline=None)
+@given(alphabets_and_guards(), st.booleans())
+def test_hoa_label_is_exact_over_all_of_2_to_the_ap(case: tuple[Alphabet, int], sink: bool) -> None:
+    alphabet, guard = case
+    full = Alphabet(alphabet.aps)  # every letter of 2^AP; letter k is the AP mask k
+    label = hoa_label(guard, alphabet, with_excluded=sink)
+    got = parse_hoa_label(label, full)
+    expected = {alphabet.letters[k] for k in alphabet.letters_in(guard)}
+    if sink and len(alphabet.exclusive) >= 2:
+        expected |= {m for m in range(1 << len(alphabet.aps)) if _two_or_more(alphabet, m)}
+    assert set(full.letters_in(got)) == expected, label
+
+
+def _eval_sop(label: str, mask: int) -> bool:
+    """Evaluate a sum-of-products HOA label (our output form) on one AP mask."""
+    if label in ("t", "f"):
+        return label == "t"
+    for cube in label.split(" | "):
+        ok = True
+        for lit in cube.split("&"):
+            neg = lit.startswith("!")
+            ok &= bool(mask >> int(lit.lstrip("!")) & 1) != neg
+        if ok:
+            return True
+    return False
+
+
+def test_exact_labels_for_40_exclusive_targets() -> None:
+    names = [f"t{i}" for i in range(1, 41)]
+    a = Alphabet((*names, "u", "x"), frozenset([*names, "u"]))
+    assert a.size == 84
+    guard = a.negate(a.ap("t1") | a.ap("u")) & a.ap("x")
+    label = hoa_label(guard, a)
+    assert parse_hoa_label(label, a) == guard
+    x = 1 << 41
+    assert _eval_sop(label, x) and _eval_sop(label, x | 1 << 5)
+    assert not _eval_sop(label, x | 1 << 5 | 1 << 6)  # two targets at once: excluded
+    assert not _eval_sop(label, x | 1)  # t1
+    sink = hoa_label(guard, a, with_excluded=True)
+    assert _eval_sop(sink, 1 << 5 | 1 << 6) and not _eval_sop(sink, 1 << 5)
+    assert hoa_label(a.true, a, with_excluded=True) == "t"
+
+
+def test_excluded_label() -> None:
+    assert excluded_label(MELAS) == "0&1 | 0&2 | 1&2"
+
+
+def test_spot_labels_for_melas_match_autfilt() -> None:
+    # The labels of ../shared/ref/paper/melas-exclusive-complete.hoa, state 2.
+    assert hoa_label(0b0100, MELAS) == "!0&1&!2"
+    assert hoa_label(0b0011, MELAS) == "!1&!2"
+    assert hoa_label(0b1000, MELAS, with_excluded=True) == "0&1 | 2"
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(1, 4), st.integers(1, 3), st.data())
+def test_isop_is_an_irredundant_cover(nfree: int, nchoice: int, data: st.DataObject) -> None:
+    size = nchoice << nfree
+    upper = data.draw(st.integers(0, (1 << size) - 1))
+    lower = upper & data.draw(st.integers(0, (1 << size) - 1))
+    cubes = isop(lower, upper, nfree, nchoice)
+
+    def cover(cs: list) -> int:
+        out = 0
+        for k in range(size):
+            bits, choice = k & ((1 << nfree) - 1), k >> nfree
+            for c in cs:
+                if bits & c.pos == c.pos and not bits & c.neg and c.choices >> choice & 1:
+                    out |= 1 << k
+                    break
+        return out
+
+    f = cover(cubes)
+    assert lower & ~f == 0 and f & ~upper == 0
+    for i in range(len(cubes)):
+        assert lower & ~cover(cubes[:i] + cubes[i + 1 :]), "a cube is redundant"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("0 &", "<label>:1:4: expected a label expression, got end of input"),
+        ("(0 | 1", "<label>:1:7: expected ')' in label, got end of input"),
+        ("7", "<label>:1:1: proposition 7 out of range (AP declares 3)"),
+        ("@x", "<label>:1:1: undefined alias @x"),
+        ("0 1", "<label>:1:3: unexpected '1' after the label"),
+        ("0 % 1", "<label>:1:3: unexpected '%'"),
+    ],
+)
+def test_malformed_labels(text: str, message: str) -> None:
+    with pytest.raises(AutomatonError) as err:
+        parse_hoa_label(text, MELAS)
+    assert str(err.value) == message
+
+
+def test_guard_of_formula_rejects_temporal_operators() -> None:
+    with pytest.raises(AutomatonError, match="not a propositional formula"):
+        guard_of_formula(Finally(Atom("t1")), MELAS)
+    with pytest.raises(AutomatonError, match="not in the alphabet"):
+        guard_of_formula(Atom("zz"), MELAS)

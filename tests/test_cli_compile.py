@@ -1,0 +1,150 @@
+"""``ltlsynth compile``: summary text (golden), --json, every -o format, exit codes."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+from automata_specs import SPEC_NAMES, SPECS, VARIANTS, check_golden, golden_name, translate_module
+
+from ltlsynth.automata.hoa import from_hoa
+from ltlsynth.automata.ldba import LDBA
+from ltlsynth.cli.main import main
+from ltlsynth.errors import AutomatonError
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(["compile", *argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _without_times(text: str) -> str:
+    return re.sub(r"^time .*\n", "", text, flags=re.MULTILINE)
+
+
+# -- usage errors (no translation needed) ----------------------------------------------
+
+
+def test_unknown_output_extension_is_a_usage_error(capsys, tmp_path: Path) -> None:
+    code, out, err = run(capsys, "-e", "F a", "-o", str(tmp_path / "x.gif"))
+    assert code == 2 and out == ""
+    assert "unknown output format (.gif)" in err and ".svg, .png, .pdf, .dot, .hoa, .json" in err
+    assert not list(tmp_path.iterdir())
+
+
+def test_spec_or_formula_is_required(capsys) -> None:
+    code, _, err = run(capsys)
+    assert code == 2 and "SPEC" in err
+    code, _, err = run(capsys, "specs/melas.ltl", "-e", "F a")
+    assert code == 2 and "not allowed with" in err
+
+
+def test_max_states_must_be_positive(capsys) -> None:
+    code, _, err = run(capsys, "-e", "F a", "--max-states", "0")
+    assert code == 2 and "must be at least 1" in err
+
+
+# -- with the translation ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+@pytest.mark.parametrize("name", SPEC_NAMES)
+def test_summary_golden(capsys, name: str, variant: str) -> None:
+    translate_module()
+    extra = ["--exclusive", "all"] if variant == "exclusive" else []
+    code, out, err = run(capsys, str(SPECS / f"{name}.ltl"), *extra)
+    assert code == 0, err
+    assert re.search(r"^time +\d+\.\d{3} s", out, flags=re.MULTILINE)
+    check_golden(golden_name(name, variant, "txt"), _without_times(out))
+
+
+def test_json_summary(capsys) -> None:
+    translate_module()
+    code, out, _ = run(capsys, str(SPECS / "melas.ltl"), "--exclusive", "all", "--json")
+    assert code == 0
+    d = json.loads(out)
+    for key in (
+        "formula", "states", "edges", "accepting_sets", "q_n_size", "q_d_size",
+        "epsilon_edges", "sink_states", "subtasks", "timings", "total_seconds", "notes",
+    ):  # fmt: skip
+        assert key in d, key
+    assert d["exclusive"] == ["t1", "t2", "u"] and d["notes"] == []
+    assert d["modules"] == len(d["subtasks"]) == d["states"] - len(d["sink_states"])
+
+
+def test_every_output_format(capsys, tmp_path: Path) -> None:
+    translate_module()
+    files = [tmp_path / f"melas.{ext}" for ext in ("svg", "png", "pdf", "dot", "hoa", "json")]
+    argv = [str(SPECS / "melas.ltl"), "--exclusive", "t1,t2,u", "--unicode"]
+    for f in files:
+        argv += ["-o", str(f)]
+    code, out, err = run(capsys, *argv)
+    assert code == 0, err
+    for f in files:
+        assert f.stat().st_size > 0 and f"wrote {f}" in out
+    assert files[0].read_bytes().lstrip().startswith((b"<?xml", b"<svg"))
+    assert files[1].read_bytes().startswith(b"\x89PNG")
+    assert files[2].read_bytes().startswith(b"%PDF")
+    assert files[3].read_text().startswith("digraph ")
+    back = from_hoa(files[4].read_text(), str(files[4]))
+    assert isinstance(back, LDBA) and back.alphabet.exclusive == frozenset({"t1", "t2", "u"})
+    assert json.loads(files[5].read_text())["states"] == back.num_states
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(f.name for f in files)
+
+
+def test_note_when_exclusive_is_not_used(capsys) -> None:
+    translate_module()
+    code, out, _ = run(capsys, "-e", "F(t1 & F t2)")
+    assert code == 0 and "note: without --exclusive" in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["-e", "F (a &"], "<-e>:1:"),
+        (["no/such/file.ltl"], "no/such/file.ltl: no such file"),
+        (["-e", "F a", "--exclusive", "a,zz"], "--exclusive names zz, not a proposition"),
+        (["-e", "F a", "--exclusive", ","], "--exclusive needs proposition names"),
+    ],
+)
+def test_user_errors_exit_1(capsys, argv: list[str], message: str) -> None:
+    translate_module()
+    code, out, err = run(capsys, *argv)
+    assert code == 1 and out == ""
+    assert err.startswith("ltlsynth: error: ") and message in err
+    assert "Traceback" not in err
+
+
+def test_max_states_stops_a_blow_up(capsys) -> None:
+    translate_module()
+    code, _, err = run(capsys, str(SPECS / "victoria.ltl"), "--max-states", "3")
+    assert code == 1 and err.startswith("ltlsynth: error: ")
+
+
+def test_ctrl_c_during_translation(capsys, tmp_path: Path, monkeypatch) -> None:
+    mod = translate_module()
+
+    def interrupted(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(mod, "translate", interrupted)
+    code, out, err = run(capsys, "-e", "F a", "-o", str(tmp_path / "a.hoa"))
+    assert code == 130 and out == "" and "interrupted" in err
+    assert not list(tmp_path.iterdir())
+
+
+def test_files_already_written_survive_a_later_error(capsys, tmp_path: Path, monkeypatch) -> None:
+    translate_module()
+    import ltlsynth.automata.dot as dot
+
+    def broken(*args: object, **kwargs: object) -> None:
+        raise AutomatonError("the Graphviz 'dot' program is not installed")
+
+    monkeypatch.setattr(dot, "render", broken)
+    first, second = tmp_path / "a.hoa", tmp_path / "b.svg"
+    code, _, err = run(capsys, "-e", "F a", "-o", str(first), "-o", str(second))
+    assert code == 1 and "Graphviz" in err
+    assert first.read_text().startswith("HOA: v1") and not second.exists()

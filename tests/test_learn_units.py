@@ -1,0 +1,431 @@
+"""Unit tests of the learner's pieces: target, sinks, truncation, soft update, SWA, buffers,
+ensemble == per-module loop, (sin, cos) head, ε-choices, config and divergence errors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from env_automata import fga_ldba, melas_ldba
+from learn_fixtures import make_map, reach_avoid_labels, reach_avoid_ldba
+
+from ltlsynth.env.maps import StartSpec
+from ltlsynth.env.product import ProductEnv
+from ltlsynth.errors import ConfigError, TrainingError
+from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml, load_config
+from ltlsynth.learn.ensemble import ActorCriticEnsemble, BatchedAdam, normalise_heading
+from ltlsynth.learn.modular_ddpg import ModularDDPG, critic_target
+from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
+from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay
+
+torch.set_num_threads(1)
+
+
+def ensemble(m: int, feat: int = 2, hidden: tuple[int, ...] = (8, 8), seed: int = 0):
+    return ActorCriticEnsemble(
+        m,
+        feat,
+        2,
+        hidden,
+        actor_lr=1e-2,
+        critic_lr=1e-2,
+        generator=torch.Generator().manual_seed(seed),
+        device=torch.device("cpu"),
+    )
+
+
+def constant_critic(params: list[torch.Tensor], module: int, value: float) -> None:
+    """Make module's critic output ``value`` everywhere (zero last weights, bias = value)."""
+    with torch.no_grad():
+        params[-2][module].zero_()
+        params[-1][module].fill_(value)
+
+
+def batch_of(next_q, reward=None, terminal=None, obs_dim=2, q=0) -> Batch:
+    n = len(next_q)
+    return Batch(
+        obs=torch.zeros(1, n, obs_dim),
+        q=torch.full((1, n), q, dtype=torch.int64),
+        action=torch.tensor([[[0.0, 1.0]] * n]),
+        reward=torch.zeros(1, n) if reward is None else torch.tensor([reward], dtype=torch.float32),
+        next_obs=torch.zeros(1, n, obs_dim),
+        next_q=torch.tensor([next_q]),
+        terminal=torch.zeros(1, n)
+        if terminal is None
+        else torch.tensor([terminal], dtype=torch.float32),
+    )
+
+
+# ----- (sin, cos) head -----------------------------------------------------------------------
+def test_actor_outputs_lie_on_the_unit_circle():
+    raw = torch.randn(3, 50, 2) * 5
+    a = normalise_heading(raw)
+    assert torch.allclose(a.norm(dim=-1), torch.ones(3, 50), atol=1e-5)
+    model = ensemble(3)
+    out = model.policy(model.actor, torch.randn(3, 7, 2))
+    assert out.shape == (3, 7, 2)
+    assert torch.allclose(out.norm(dim=-1), torch.ones(3, 7), atol=1e-5)
+
+
+# ----- critic target -------------------------------------------------------------------------
+def test_critic_target_uses_the_next_states_target_module_and_sinks_are_zero():
+    ldba = melas_ldba()  # 0 wait t1, 1 wait t2, 2 accepting, 3 sink
+    layout = ModuleLayout.from_ldba(ldba, "modular")
+    assert list(layout.module_of) == [0, 1, 2, -1]
+    model = ensemble(3)
+    for m, c in enumerate([10.0, 20.0, 30.0]):
+        constant_critic(model.critic_target, m, c)
+        constant_critic(model.critic, m, -99.0)  # live critics must not be used
+    gamma = 0.5
+    # samples of module 0 (state 0) landing in 0, 1 and the sink 3
+    y = critic_target(model, layout, torch.tensor([0]), batch_of([0, 1, 3]), gamma)
+    assert y.tolist() == [[5.0, 10.0, 0.0]]
+    # module 1's samples land in 1 or 2
+    y = critic_target(model, layout, torch.tensor([1]), batch_of([1, 2], q=1), gamma)
+    assert y.tolist() == [[10.0, 15.0]]
+
+
+def test_terminal_zeroes_the_future_and_reward_is_added():
+    layout = ModuleLayout.from_ldba(melas_ldba(), "modular")
+    model = ensemble(3)
+    constant_critic(model.critic_target, 1, 4.0)
+    b = batch_of([1, 1], reward=[1.0, -1.0], terminal=[0.0, 1.0])
+    y = critic_target(model, layout, torch.tensor([0]), b, 0.9)
+    assert torch.allclose(y, torch.tensor([[1.0 + 0.9 * 4.0, -1.0]]))
+
+
+def test_clipped_targets_stay_in_the_range_of_true_values():
+    layout = ModuleLayout.from_ldba(melas_ldba(), "modular")
+    model = ensemble(3)
+    constant_critic(model.critic_target, 1, 400.0)  # an overestimate beyond r_p / (1 − γ)
+    b = batch_of([1, 1], reward=[1.0, -1.0], terminal=[0.0, 1.0])
+    y = critic_target(model, layout, torch.tensor([0]), b, 0.9, bounds=(-10.0, 10.0))
+    assert y.tolist() == [[10.0, -1.0]]
+    env = ProductEnv(melas_ldba(), make_map(reach_avoid_labels(), ("t1", "u", "t2")), num_envs=2)
+    learner = ModularDDPG(env, melas_ldba(), DDPGConfig(hidden=(8, 8), clip_targets=True))
+    assert learner.target_bounds == pytest.approx((-100.0, 100.0))
+
+
+def test_epsilon_targets_take_the_best_of_staying_and_jumping():
+    ldba = fga_ldba()  # 0 (Q_N) --ε--> 1 (G a), sink 2
+    layout = ModuleLayout.from_ldba(ldba, "modular")
+    model = ensemble(2)
+    constant_critic(model.critic_target, 0, 1.0)
+    constant_critic(model.critic_target, 1, 3.0)
+    y = critic_target(model, layout, torch.tensor([0]), batch_of([0]), 1.0)
+    assert y.tolist() == [[3.0]]  # V(s', q0) = max(Q'_0, Q'_1)
+    constant_critic(model.critic_target, 1, -3.0)
+    y = critic_target(model, layout, torch.tensor([0]), batch_of([0]), 1.0)
+    assert y.tolist() == [[1.0]]
+    # greedy choice: jump (1) where the ε-target's value is higher
+    constant_critic(model.critic, 0, 0.0)
+    constant_critic(model.critic, 1, 2.0)
+    pol = GreedyPolicy(layout, model.actor, model.critic)
+    choice = pol.epsilon_choices(np.zeros((3, 2), np.float32), np.array([0, 1, 0]))
+    assert choice.tolist() == [1, 0, 1]
+    constant_critic(model.critic, 1, -2.0)
+    choice = pol.epsilon_choices(np.zeros((3, 2), np.float32), np.array([0, 1, 0]))
+    assert choice.tolist() == [0, 0, 0]
+
+
+def test_standard_layout_is_one_module_fed_the_one_hot_state():
+    layout = ModuleLayout.from_ldba(melas_ldba(), "standard")
+    assert layout.num_modules == 1 and layout.one_hot
+    feat = layout.features(torch.zeros(2, 2), torch.tensor([1, 2]))
+    assert feat.tolist() == [[0, 0, 0, 1, 0, 0], [0, 0, 0, 0, 1, 0]]
+    model = ensemble(1, feat=6)
+    with torch.no_grad():  # critic = 10 · (one-hot weight of its state): distinguishes states
+        model.critic_target[-2].zero_()
+        model.critic_target[-1].fill_(1.0)
+    y = critic_target(model, layout, torch.tensor([0]), batch_of([0, 3]), 1.0)
+    assert y[0, 1] == 0.0 and y[0, 0] != 0.0
+
+
+# ----- truncation ----------------------------------------------------------------------------
+def test_time_outs_are_not_terminal():
+    labels = np.zeros((20, 20), np.int16)
+    labels[0, 19] = 1
+    labels[19, 19] = 2
+    lmap = make_map(
+        labels,
+        ("g", "u"),
+        max_steps=3,
+        step=0.1,
+        start=StartSpec("region", region=(1.0, 5.0, 3.0, 15.0)),
+    )
+    ldba = reach_avoid_ldba()
+    cfg = DDPGConfig(num_envs=4, hidden=(8,), learning_starts=10**6, seed=0)
+    learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=4, seed=0), ldba, cfg)
+    for _ in range(9):
+        learner.iterate()
+    assert learner.episodes == 12
+    rec = np.array(learner.recent)
+    assert rec[:, 2].all()  # all time-outs
+    size = int(learner.replay.size[FAILURE, 0])
+    assert size == 36
+    assert not learner.replay.terminal[FAILURE, 0, :size].any()
+
+
+# ----- soft update and SWA -------------------------------------------------------------------
+def test_soft_update_moves_only_the_chosen_modules_by_tau():
+    model = ensemble(3)
+    with torch.no_grad():
+        for p in model.actor + model.critic:
+            p.add_(1.0)
+    before = [t.clone() for t in model.actor_target + model.critic_target]
+    model.soft_update(0.25, torch.tensor([0, 2]))
+    for live, tgt, old in zip(
+        model.actor + model.critic, model.actor_target + model.critic_target, before, strict=True
+    ):
+        assert torch.allclose(tgt[[0, 2]], 0.25 * live[[0, 2]] + 0.75 * old[[0, 2]])
+        assert torch.equal(tgt[1], old[1])
+    model.soft_update(1.0, None)
+    assert all(torch.equal(a, b) for a, b in zip(model.actor, model.actor_target, strict=True))
+
+
+def test_swa_averages_the_collected_weights_of_active_modules():
+    model = ensemble(2)
+    snaps = []
+    model.swa_start(torch.tensor([1]))
+    snaps.append([p[1].clone() for p in model.actor])
+    for step in range(3):
+        with torch.no_grad():
+            for p in model.actor + model.critic:
+                p.mul_(0.5).add_(step)
+        model.swa_collect(torch.tensor([0, 1]))
+        snaps.append([p[1].clone() for p in model.actor])
+    assert model.swa_count.tolist() == [0, 4]
+    for i, avg in enumerate(model.swa_actor):
+        assert torch.allclose(avg[1], torch.stack([s[i] for s in snaps]).mean(0), atol=1e-6)
+    deployed = model.policy_params()
+    assert torch.equal(deployed[0][1], model.swa_actor[0][1])
+    assert torch.equal(deployed[0][0], model.actor[0][0])  # module 0: no SWA, live weights
+
+
+# ----- replay --------------------------------------------------------------------------------
+def fill(buf: ModuleReplay, split: int, module: int, n: int, reward: float) -> None:
+    buf.add(
+        split,
+        module,
+        obs=np.zeros((n, 2), np.float32),
+        q=np.zeros(n, np.int64),
+        action=np.zeros((n, 2), np.float32),
+        reward=np.full(n, reward, np.float32),
+        next_obs=np.zeros((n, 2), np.float32),
+        next_q=np.zeros(n, np.int64),
+        terminal=np.zeros(n, np.float32),
+    )
+
+
+def test_buffers_split_success_and_failure_and_sample_at_the_ratio():
+    buf = ModuleReplay(3, 50, 2, success_fraction=0.25)
+    fill(buf, SUCCESS, 0, 30, 1.0)
+    fill(buf, FAILURE, 0, 40, -1.0)
+    fill(buf, FAILURE, 1, 10, -1.0)  # module 1: no successes yet
+    fill(buf, SUCCESS, 2, 5, 1.0)  # module 2: no failures yet
+    assert buf.sizes().tolist() == [70, 10, 5]
+    b = buf.sample(np.array([0, 1, 2]), 64, np.random.default_rng(0), torch.device("cpu"))
+    assert b.reward.shape == (3, 64)
+    assert int((b.reward[0] > 0).sum()) == 16  # round(64 · 0.25) from the success ring
+    assert (b.reward[1] < 0).all() and (b.reward[2] > 0).all()
+
+
+def test_a_small_failure_ring_is_sampled_in_proportion_until_split_min():
+    buf = ModuleReplay(2, 400, 2, success_fraction=0.5, split_min=100)
+    fill(buf, SUCCESS, 0, 300, 1.0)
+    fill(buf, FAILURE, 0, 20, -1.0)  # below split_min: 20/320 of the batch
+    fill(buf, SUCCESS, 1, 3, 1.0)
+    fill(buf, FAILURE, 1, 300, -1.0)  # rare successes get their fixed half at once
+    b = buf.sample(np.array([0, 1]), 64, np.random.default_rng(0), torch.device("cpu"))
+    assert int((b.reward[0] < 0).sum()) == round(64 * 20 / 320)
+    assert int((b.reward[1] > 0).sum()) == 32
+
+
+def test_counterfactual_moves_fill_every_live_module():
+    """CRM: each move lands in R_q of its own state (via its segment) and, relabelled by
+    env.relabel, in the failure/success rings of every other live automaton state."""
+    ldba = melas_ldba()
+    lmap = make_map(reach_avoid_labels(), ("t1", "u", "t2"))
+    cfg = DDPGConfig(num_envs=8, hidden=(8, 8), learning_starts=10**6, counterfactual=True)
+    learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=8, seed=0), ldba, cfg)
+    obs, q = learner.obs.copy(), learner.q.copy()
+    learner.iterate()
+    replay, layout = learner.replay, learner.layout
+    for s in (x for x in range(ldba.num_states) if x not in ldba.sinks):
+        m = layout.module_of[s]
+        others = q != s  # relabelled moves; the rovers in s itself are still in open segments
+        assert replay.sizes()[m] == others.sum()
+        rows = np.concatenate([replay.obs[k, m, : replay.size[k, m]] for k in (0, 1)])
+        assert sorted(map(tuple, rows.tolist())) == sorted(map(tuple, obs[others].tolist()))
+        stored = np.concatenate([replay.q[k, m, : replay.size[k, m]] for k in (0, 1)])
+        assert (stored == s).all()
+
+
+def test_heading_noise_keeps_its_direction_and_redraws_on_reset():
+    from ltlsynth.learn.noise import make_noise
+
+    noise = make_noise("heading", 64, 2, 2, 1.0, 0.15, 1.0, drift=0.05)
+    rng = np.random.default_rng(0)
+    mods = np.zeros(64, np.int64)
+    first = noise.sample(mods, rng)
+    later = [noise.sample(mods, rng) for _ in range(10)][-1]
+    assert np.allclose(np.linalg.norm(first, axis=1), 1.0, atol=1e-5)
+    assert (np.sum(first * later, axis=1) > 0.8).mean() > 0.9  # 10 steps later: same way
+    noise.reset(np.ones(64, bool))
+    fresh = noise.sample(mods, rng)
+    assert (np.sum(first * fresh, axis=1) < 0.5).mean() > 0.2  # new episode: new headings
+
+
+def test_buffers_are_fifo_rings():
+    buf = ModuleReplay(1, 8, 2)
+    fill(buf, FAILURE, 0, 6, 1.0)
+    fill(buf, FAILURE, 0, 5, 2.0)
+    assert buf.size[FAILURE, 0] == 8
+    assert sorted(buf.reward[FAILURE, 0].tolist()) == [1.0] * 3 + [2.0] * 5
+    unsplit = ModuleReplay(1, 8, 2, split=False)
+    fill(unsplit, FAILURE, 0, 3, 1.0)
+    assert unsplit.size[SUCCESS, 0] == 3 and unsplit.size[FAILURE, 0] == 0
+
+
+# ----- ensemble == per-module loop -------------------------------------------------------------
+def per_module_nets(model: ActorCriticEnsemble, m: int, which: str) -> torch.nn.Sequential:
+    params = getattr(model, which)
+    layers: list[torch.nn.Module] = []
+    for i in range(0, len(params), 2):
+        lin = torch.nn.Linear(params[i].shape[1], params[i].shape[2])
+        with torch.no_grad():
+            lin.weight.copy_(params[i][m].T)
+            lin.bias.copy_(params[i + 1][m, 0])
+        layers += [lin, torch.nn.ReLU()]
+    return torch.nn.Sequential(*layers[:-1])
+
+
+@pytest.fixture
+def float64():
+    old = torch.get_default_dtype()
+    torch.set_default_dtype(torch.float64)
+    yield
+    torch.set_default_dtype(old)
+
+
+def test_ensemble_update_equals_updating_each_module_alone(float64):
+    """Same numbers (to 1e-10 in float64; float32 rounding alone differs by ~1e-6)."""
+    torch.manual_seed(0)
+    m, b = 3, 16
+    model = ensemble(m, hidden=(12, 12))
+    critics = [per_module_nets(model, i, "critic") for i in range(m)]
+    actors = [per_module_nets(model, i, "actor") for i in range(m)]
+    c_opts = [torch.optim.Adam(c.parameters(), lr=1e-2) for c in critics]
+    a_opts = [torch.optim.Adam(a.parameters(), lr=1e-2) for a in actors]
+    schedule = [[0, 2], [0, 1, 2], [1], [0, 1, 2], [2, 0]]
+    for active in schedule:
+        active = sorted(active)
+        idx = torch.tensor(active)
+        full = None if len(active) == m else idx
+        feat = torch.randn(len(active), b, 2)
+        act = normalise_heading(torch.randn(len(active), b, 2))
+        y = torch.randn(len(active), b)
+        # ensemble: one pass, loss = Σ_m mean_B
+        leaves = [
+            p.detach().requires_grad_() if full is None else p.index_select(0, idx).requires_grad_()
+            for p in model.critic
+        ]
+        loss = ((model.value(leaves, feat, act) - y) ** 2).mean(1).sum()
+        model.critic_opt.step(torch.autograd.grad(loss, leaves), full)
+        a_leaves = [
+            p.detach().requires_grad_() if full is None else p.index_select(0, idx).requires_grad_()
+            for p in model.actor
+        ]
+        q_now = model.take("critic", full)
+        a_loss = -model.value(q_now, feat, model.policy(a_leaves, feat)).mean(1).sum()
+        model.actor_opt.step(torch.autograd.grad(a_loss, a_leaves), full)
+        # reference: each module alone with its own torch.optim.Adam
+        for j, mod in enumerate(active):
+            c_opts[mod].zero_grad()
+            q = critics[mod](torch.cat([feat[j], act[j]], -1)).squeeze(-1)
+            ((q - y[j]) ** 2).mean().backward()
+            c_opts[mod].step()
+            a_opts[mod].zero_grad()
+            a = normalise_heading(actors[mod](feat[j]))
+            for p in critics[mod].parameters():
+                p.requires_grad_(False)
+            (-critics[mod](torch.cat([feat[j], a], -1)).mean()).backward()
+            for p in critics[mod].parameters():
+                p.requires_grad_(True)
+            a_opts[mod].step()
+    for i in range(m):
+        for which, nets in (("critic", critics), ("actor", actors)):
+            ref = per_module_nets(model, i, which)
+            for p_ens, p_ref in zip(ref.parameters(), nets[i].parameters(), strict=True):
+                assert torch.allclose(p_ens, p_ref, atol=1e-10), (which, i)
+    assert model.critic_opt.steps.tolist() == [4, 3, 4]
+
+
+def test_batched_adam_leaves_inactive_modules_untouched():
+    w = [torch.ones(3, 2, 2)]
+    opt = BatchedAdam(w, lr=0.1)
+    opt.step([torch.ones(2, 2, 2)], torch.tensor([0, 2]))
+    assert torch.equal(w[0][1], torch.ones(2, 2))
+    assert torch.allclose(w[0][0], torch.full((2, 2), 0.9))
+
+
+# ----- divergence ------------------------------------------------------------------------------
+def test_nan_loss_raises_training_error_naming_the_module():
+    ldba = melas_ldba()
+    labels = np.zeros((20, 20), np.int16)
+    labels[0:3, 15:20], labels[15:20, 15:20], labels[8:12, 8:12] = 1, 2, 3
+    lmap = make_map(labels, ("t1", "t2", "u"))
+    cfg = DDPGConfig(num_envs=4, hidden=(8,), learning_starts=1, batch_size=4, seed=0)
+    learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=4, seed=0), ldba, cfg)
+    while not learner.ready()[0]:
+        learner.iterate()
+    with torch.no_grad():
+        learner.model.critic[0][0].fill_(math.nan)
+    with pytest.raises(TrainingError, match="module q0"):
+        learner.train_step()
+
+
+# ----- config ----------------------------------------------------------------------------------
+def test_unknown_config_key_names_it_and_lists_valid_keys(tmp_path):
+    p = tmp_path / "c.toml"
+    p.write_text("gama = 0.9\n")
+    with pytest.raises(ConfigError, match=r"unknown config key 'gama'.*gamma"):
+        load_config(p)
+    with pytest.raises(ConfigError, match="batch_size"):
+        config_from_dict({"batch_size": "big"})
+    with pytest.raises(ConfigError):
+        DDPGConfig(algo="ppo")
+
+
+def test_config_round_trips_through_toml(tmp_path):
+    cfg = DDPGConfig(hidden=(32, 16), gamma=0.95, noise="gaussian", swa=False)
+    p = tmp_path / "c.toml"
+    p.write_text(config_to_toml(cfg))
+    assert load_config(p) == cfg
+    assert DDPGConfig().learning_starts_for(13) == 16384
+    assert DDPGConfig().learning_starts_for(3) == 4096
+
+
+def test_potential_shaping_adds_gamma_phi_next_minus_phi():
+    ldba = reach_avoid_ldba()  # depth: q0 = 0, q1 = 1; the sink's potential is 0
+    lmap = make_map(reach_avoid_labels(), ("g", "u"), step=3.0)
+    cfg = DDPGConfig(
+        num_envs=16, hidden=(8,), learning_starts=10**6, progress_potential=2.0, seed=0
+    )
+    learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=16, seed=0), ldba, cfg)
+    for _ in range(200):
+        learner.iterate()
+    rep = learner.replay
+    phi = np.array([0.0, 2.0, 0.0])
+    seen = set()
+    for split in (SUCCESS, FAILURE):
+        for m in range(2):
+            n = int(rep.size[split, m])
+            q, q2 = rep.q[split, m, :n], rep.next_q[split, m, :n]
+            env_r = np.select([q2 == 1, q2 == 2], [1.0, -1.0], 0.0)
+            expect = env_r + 0.99 * phi[q2] - phi[q]
+            assert np.allclose(rep.reward[split, m, :n], expect, atol=1e-5)
+            seen |= set(zip(q.tolist(), q2.tolist(), strict=True))
+    assert {(0, 0), (0, 1)} <= seen
