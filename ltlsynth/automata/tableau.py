@@ -41,17 +41,16 @@ from collections.abc import Iterable
 from ltlsynth.automata.alphabet import Alphabet, Guard
 from ltlsynth.automata.automaton import Automaton
 from ltlsynth.errors import AutomatonError, TooManyStatesError
+from ltlsynth.logic import nnf
 from ltlsynth.logic.formula import (
     FALSE,
     TRUE,
     And,
     Atom,
     Const,
-    Equiv,
     Finally,
     Formula,
     Globally,
-    Implies,
     Next,
     Not,
     Or,
@@ -59,7 +58,6 @@ from ltlsynth.logic.formula import (
     StrongRelease,
     Until,
     WeakUntil,
-    Xor,
 )
 from ltlsynth.logic.printer import to_string
 
@@ -140,72 +138,30 @@ def _strong_release(a: Formula, b: Formula) -> Formula:
     return StrongRelease(a, b)
 
 
+_FOLD = {
+    And: _and,
+    Or: _or,
+    Until: _until,
+    Release: _release,
+    WeakUntil: _weak_until,
+    StrongRelease: _strong_release,
+    Next: _next,
+    Finally: _finally,
+    Globally: _globally,
+}
+
+
 def to_nnf(formula: Formula) -> Formula:
-    """Negation normal form (¬ only on atoms) of any formula, with constant folding.
+    """Negation normal form (``ltlsynth.logic.nnf``) with constants folded away.
 
     Idempotent on already normalized formulas, so the tableau accepts any input.
     """
-    memo: dict[tuple[Formula, bool], Formula] = {}
-
-    def go(f: Formula, neg: bool) -> Formula:
-        key = (f, neg)
-        if key in memo:
-            return memo[key]
-        match f:
-            case Const(value):
-                r: Formula = Const(value != neg)
-            case Atom():
-                r = Not(f) if neg else f
-            case Not(a):
-                r = go(a, not neg)
-            case Next(a):
-                r = _next(go(a, neg))
-            case Finally(a):
-                r = _globally(go(a, True)) if neg else _finally(go(a, False))
-            case Globally(a):
-                r = _finally(go(a, True)) if neg else _globally(go(a, False))
-            case And(a, b):
-                r = _or(go(a, True), go(b, True)) if neg else _and(go(a, False), go(b, False))
-            case Or(a, b):
-                r = _and(go(a, True), go(b, True)) if neg else _or(go(a, False), go(b, False))
-            case Implies(a, b):
-                r = _and(go(a, False), go(b, True)) if neg else _or(go(a, True), go(b, False))
-            case Equiv(a, b) | Xor(a, b):
-                same = isinstance(f, Equiv) != neg
-                if same:
-                    r = _or(_and(go(a, False), go(b, False)), _and(go(a, True), go(b, True)))
-                else:
-                    r = _or(_and(go(a, False), go(b, True)), _and(go(a, True), go(b, False)))
-            case Until(a, b):
-                r = (
-                    _release(go(a, True), go(b, True))
-                    if neg
-                    else _until(go(a, False), go(b, False))
-                )
-            case Release(a, b):
-                r = (
-                    _until(go(a, True), go(b, True))
-                    if neg
-                    else _release(go(a, False), go(b, False))
-                )
-            case WeakUntil(a, b):
-                r = (
-                    _strong_release(go(a, True), go(b, True))
-                    if neg
-                    else _weak_until(go(a, False), go(b, False))
-                )
-            case StrongRelease(a, b):
-                r = (
-                    _weak_until(go(a, True), go(b, True))
-                    if neg
-                    else _strong_release(go(a, False), go(b, False))
-                )
-            case _:
-                raise AutomatonError(f"unsupported formula node {type(f).__name__}")
-        memo[key] = r
-        return r
-
-    return go(formula, False)
+    root = nnf.to_nnf(formula)
+    folded: dict[Formula, Formula] = {}
+    for node in root.subformulas():
+        build = _FOLD.get(type(node))
+        folded[node] = node if build is None else build(*(folded[c] for c in node.children))
+    return folded[root]
 
 
 _TEMPORAL = (Next, Finally, Globally, Until, Release, WeakUntil, StrongRelease)

@@ -15,10 +15,9 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-import networkx as nx
 import numpy as np
 
-from ltlsynth.automata import frontier
+from ltlsynth.automata import analysis, frontier
 from ltlsynth.automata.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
@@ -92,17 +91,7 @@ def accepting_region(ldba: LDBA) -> frozenset[int]:
     so "q' is in the accepting region" is our test for "the property is still satisfiable
     without leaving it" (the success rule of docs/environment.md).
     """
-    g = nx.DiGraph()
-    g.add_nodes_from(range(ldba.num_states))
-    g.add_edges_from((e.src, e.dst) for e in ldba.automaton.edges)
-    region: set[int] = set()
-    for comp in nx.strongly_connected_components(g):
-        q = next(iter(comp))
-        if len(comp) == 1 and not g.has_edge(q, q):
-            continue
-        if all(comp & f for f in ldba.acceptance):
-            region |= comp
-    return frozenset(region)
+    return frozenset().union(*analysis.accepting_sccs(ldba.automaton))
 
 
 def build_tables(ldba: LDBA, propositions: tuple[str, ...]) -> ProductTables:
