@@ -156,6 +156,12 @@ def main(argv: list[str] | None = None) -> int:
         f"{summary['language_agrees']}/{len(checked)}"
     )
 
+    over = [(r, t) for r, t in zip(done, target, strict=True) if r["ldba_states"] > t]
+    if over:
+        print(f"\nabove the target ({len(over)}): id, ours, Seminator + 1, formula")
+        for r, t in over:
+            print(f"  {r['id']} {r['ldba_states']:>4} {t:>4}  {r['formula'][:70]}")
+
     family = []
     print("\nsequential family F(t1 & F(t2 & ... F tn)), exclusive propositions")
     for n in (4, 8, 12, 20, 30, 40):

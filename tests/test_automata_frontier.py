@@ -59,7 +59,8 @@ def test_cycle_through_both_sets(order):
 
 
 def test_on_the_translated_automaton():
-    ldba = translate(parse("G F a & G F b")).ldba
+    # exclusive a, b: the two-set LDBA is as small as the one-set one, and ties keep sets
+    ldba = translate(parse("G F a & G F b"), exclusive="all").ldba
     front = initial_frontier(ldba)
     assert front == {0, 1}
     hit = [q for q in range(ldba.num_states) if in_frontier(ldba, q, front)]

@@ -86,8 +86,13 @@ def test_f_g_a_jumps_by_epsilon():
     assert ldba.q_n == {ldba.initial}
 
 
-def test_g_f_a_and_g_f_b_keeps_two_sets():
-    assert len(translate(parse("G F a & G F b")).ldba.acceptance) == 2
+def test_fewest_states_first_then_more_accepting_sets():
+    # over {a, b} free, one Büchi set needs 3 states where two sets need 4: fewer states win
+    free = translate(parse("G F a & G F b")).ldba
+    assert (free.num_states, len(free.acceptance)) == (3, 1)
+    # with a, b exclusive both need 3 states: the tie keeps the two sets (finer frontier)
+    exclusive = translate(parse("G F a & G F b"), exclusive="all").ldba
+    assert (exclusive.num_states, len(exclusive.acceptance)) == (3, 2)
 
 
 def _all_lassos(aps, n):
@@ -225,7 +230,7 @@ def test_jumps_are_redirected_to_existing_states(text, states, jumps):
     ("text", "states"),
     [
         # powerset with "all members accepting" as acceptance, checked exactly
-        ("G(p0 -> G((p1 & XFp2) -> X(!p2 U (p2 & Fp3))))", 6),
+        ("G(p0 -> G((p1 & XFp2) -> X(!p2 U (p2 & Fp3))))", 5),
         # subset-and-breakpoint over the whole GBA, checked exactly
         ("G(p1 -> (p1 U (p2 & (p2 U p3))))", 9),
     ],

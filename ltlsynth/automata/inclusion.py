@@ -20,6 +20,7 @@ from collections.abc import Callable, Iterable
 import networkx as nx
 
 from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.scc import cyclic_sccs
 
 __all__ = ["deterministic_inclusions", "intersection_empty"]
 
@@ -101,32 +102,29 @@ def intersection_empty(a: Automaton, b: Automaton) -> bool:
     """Is L(a) ∩ L(b) empty? ``a`` may have ε-edges (they move a alone), ``b`` has none.
 
     The product is accepting on an SCC that reads a letter and meets every set of both."""
-    g = nx.DiGraph()
-    start = [(x, y) for x in a.initial for y in b.initial]
-    g.add_nodes_from(start)
-    todo = list(start)
-    seen = set(todo)
     eps: dict[int, list[int]] = {}
     for s, d in a.epsilon:
         eps.setdefault(s, []).append(d)
+    succ: dict[tuple[int, int], list[tuple[int, int]]] = {}
+    letter: dict[tuple[int, int], set[tuple[int, int]]] = {}
+    todo = [(x, y) for x in a.initial for y in b.initial]
+    seen = set(todo)
     while todo:
         x, y = node = todo.pop()
-        nexts = [((x2, y), True) for x2 in eps.get(x, ())]
-        for e in a.out(x):
-            for h in b.out(y):
-                if e.guard & h.guard:
-                    nexts.append(((e.dst, h.dst), False))
-        for nxt, is_eps in nexts:
-            if not g.has_edge(node, nxt) or not is_eps:
-                g.add_edge(node, nxt, eps=is_eps)
+        moves = {(e.dst, h.dst) for e in a.out(x) for h in b.out(y) if e.guard & h.guard}
+        nexts = sorted(moves | {(x2, y) for x2 in eps.get(x, ())})
+        succ[node] = nexts
+        letter[node] = moves
+        for nxt in nexts:
             if nxt not in seen:
                 seen.add(nxt)
                 todo.append(nxt)
-    for comp in nx.strongly_connected_components(g):
+    for comp in cyclic_sccs(succ, succ.__getitem__):
         if not all(any(x in f for x, _ in comp) for f in a.acceptance):
             continue
         if not all(any(y in f for _, y in comp) for f in b.acceptance):
             continue
-        if any(not data["eps"] and v in comp for u in comp for v, data in g.adj[u].items()):
+        inside = set(comp)
+        if any(v in inside for u in comp for v in letter[u]):
             return False
     return True

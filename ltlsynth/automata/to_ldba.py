@@ -27,7 +27,8 @@ Let D be the largest set of GBA states that is closed under successors and deter
 
 Variants (the smallest result is kept, see ``docs/automata.md``): a letter on
 which a Q_N state's only move goes into D becomes a labelled edge (``direct``); Q_N states
-may track their D members and jump to them without entry states (``full``); for a
+may track their D members and jump to them without entry states (``full``), or carry the
+D states their last letter reached for one step and jump to those (``lazy``); for a
 non-deterministic GBA, weak and Büchi DBAs by powerset or breakpoint are tried and kept only
 after exact language checks (``powerset``); and the jumps are redirected and pruned under
 exact checks against the negation (``jumps``). Each state is named after its obligation.
@@ -35,7 +36,9 @@ exact checks against the negation (``jumps``). Each state is named after its obl
 The result is trimmed (states that cannot reach an accepting cycle go to the sink),
 minimised (bisimulation on the deterministic labelled part with ε-targets, plus merging of
 transient states into states with the same moves — their marks are irrelevant as every run
-meets them at most once), completed with one sink and renumbered in BFS order.
+meets them at most once — and the verified merging of language-equivalent Q_D states of
+``dmerge``), completed with one sink and renumbered in BFS order (``finish_ldba``, also used
+by ``persistence``).
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ from ltlsynth.automata.analysis import (
     sink_components,
 )
 from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.dmerge import merge_equivalent
 from ltlsynth.automata.inclusion import deterministic_inclusions
 from ltlsynth.automata.jumps import redirect_jumps
 from ltlsynth.automata.ldba import LDBA
@@ -59,7 +63,7 @@ from ltlsynth.automata.powerset import breakpoint_dba, buchi_dba, weak_dba
 from ltlsynth.automata.reduce import transient_states
 from ltlsynth.errors import AutomatonError, TooManyStatesError
 
-__all__ = ["complete_with_sink", "to_ldba"]
+__all__ = ["complete_with_sink", "finish_ldba", "to_ldba"]
 
 
 class _Builder:
@@ -120,7 +124,11 @@ def _moves(
 
 
 def _construct(
-    gba: Automaton, max_states: int, direct: bool = True, full: bool = False
+    gba: Automaton,
+    max_states: int,
+    direct: bool = True,
+    full: bool = False,
+    lazy: bool = False,
 ) -> tuple[Automaton, frozenset[int], list[Hashable]]:
     """The raw LDBA (not trimmed or minimised), its Q_N and each state's construction key.
 
@@ -130,6 +138,8 @@ def _construct(
     jumps to them directly, without entry states; a member whose language a D member
     includes is dropped, and a subset whose D member includes all the others *is* that D
     state (so ``F(b & X a)`` moves straight into ``true`` after ``b`` then ``a``).
+    With ``lazy``, a Q_N state is a subset plus the D states its last letter reached; it
+    jumps to those (after the letter, so no entry state checks it) and forgets them.
     """
     info = is_limit_deterministic(gba)
     det = info.q_d
@@ -191,22 +201,26 @@ def _construct(
                 extra.append([(dst, g)])
         return [b.state(("e", tuple(sorted(grp))), frozenset(), False) for grp in groups + extra]
 
-    incl = deterministic_inclusions(gba, det, range(gba.num_states)) if full else {}
+    incl = deterministic_inclusions(gba, det, range(gba.num_states)) if full or lazy else {}
 
     def full_state(targets: frozenset[int]) -> int | None:
-        """The LDBA state for the subset ``targets`` in the ``full`` construction."""
+        """The LDBA state for the subset ``targets`` in the ``full`` (or ``lazy``)
+        construction: D members included in another are dropped, and so are the other
+        members included in a remaining D member; one D member left is that D state."""
         ds = [d for d in targets if d in det]
         top = [
             d
             for d in ds
             if not any(o != d and o in incl[d] and (d not in incl[o] or o < d) for o in ds)
         ]
-        keep = frozenset(top) | {q for q in targets if q not in det and not incl[q] & set(top)}
-        if not keep:
+        rest = frozenset(q for q in targets if q not in det and not incl[q] & set(top))
+        if not rest and not top:
             return None
-        if len(keep) == 1 and top:
+        if not rest and len(top) == 1:
             return det_state(top[0])
-        return b.state(("n", keep), frozenset(), True)
+        if lazy:
+            return b.state(("n", rest, frozenset(top)), frozenset(), True)
+        return b.state(("n", rest | frozenset(top), frozenset()), frozenset(), True)
 
     if len(gba.initial) != 1:
         raise AutomatonError("to_ldba expects a GBA with one initial state")
@@ -214,7 +228,7 @@ def _construct(
     if q0 in det:
         det_state(q0)
     else:
-        b.state(("n", frozenset((q0,))), frozenset(), True)
+        b.state(("n", frozenset((q0,)), frozenset()), frozenset(), True)
 
     while b.todo:
         key = b.todo.popleft()
@@ -228,24 +242,26 @@ def _construct(
                 b.edges.append((src, det_state(dst), g))
         elif kind == "n":
             subset = key[1]
+            for q in sorted(key[2]):  # lazy: the D states reached by the last letter
+                b.eps.append((src, det_state(q)))
             for q in sorted(subset):
                 if full and q in det:
                     b.eps.append((src, det_state(q)))
-                for t in [] if full else entry_states(q):
+                for t in [] if full or lazy else entry_states(q):
                     b.eps.append((src, t))
                 ci = comp_of.get(q)
                 if ci is not None and q in all_f:
                     start = bp_normal(ci, frozenset((q,)), frozenset((q,)) & gba.acceptance[0], 0)
                     b.eps.append((src, bp_state(start)))
             for g, (targets,) in _moves(gba, subset):
-                if full:
+                if full or lazy:
                     dst = full_state(targets)
                     if dst is not None:
                         b.edges.append((src, dst, g))
                     continue
                 rest = frozenset(t for t in targets if t not in det)
                 if rest:
-                    b.edges.append((src, b.state(("n", rest), frozenset(), True), g))
+                    b.edges.append((src, b.state(("n", rest, frozenset()), frozenset(), True), g))
                 elif direct and len(targets) == 1:  # one move, into D: nothing to choose
                     b.edges.append((src, det_state(next(iter(targets))), g))
         else:
@@ -422,11 +438,11 @@ def to_ldba(gba: Automaton, *, max_states: int = 10_000, negation: Automaton | N
 def _to_ldba(gba: Automaton, max_states: int, negation: Automaton | None = None) -> LDBA:
     best = _to_ldba_variant(gba, max_states, negation, True)
     if best.q_n and best.num_states <= _VARIANT_LIMIT:
-        for direct, full in ((False, False), (True, True)):
-            if full and gba.num_states > _VARIANT_LIMIT:
+        for direct, full, lazy in ((False, False, False), (True, True, False), (True, False, True)):
+            if (full or lazy) and gba.num_states > _VARIANT_LIMIT:
                 continue
             try:
-                other = _to_ldba_variant(gba, max_states, negation, direct, full)
+                other = _to_ldba_variant(gba, max_states, negation, direct, full, lazy)
             except TooManyStatesError:
                 continue
             if other.num_states < best.num_states:
@@ -439,28 +455,49 @@ _VARIANT_LIMIT = 64
 
 
 def _to_ldba_variant(
-    gba: Automaton, max_states: int, negation: Automaton | None, direct: bool, full: bool = False
+    gba: Automaton,
+    max_states: int,
+    negation: Automaton | None,
+    direct: bool,
+    full: bool = False,
+    lazy: bool = False,
 ) -> LDBA:
-    raw, q_n, keys = _construct(gba, max_states, direct, full)
-    aut, q_n, keys = _trim(raw, q_n, keys)
+    raw, q_n, keys = _construct(gba, max_states, direct, full, lazy)
+    return finish_ldba(raw, q_n, [_Key(gba, k) for k in keys], negation)
+
+
+class _Key:
+    """A construction key with the GBA it refers to, named lazily (most states merge away)."""
+
+    def __init__(self, gba: Automaton, key: Hashable) -> None:
+        self.gba = gba
+        self.key = key
+
+    def __str__(self) -> str:
+        return _name(self.gba, self.key)
+
+
+def finish_ldba(
+    raw: Automaton, q_n: frozenset[int], names: list, negation: Automaton | None
+) -> LDBA:
+    """Trim, minimise (bisimulation, language-equivalent Q_D states), redirect the jumps
+    (exact checks against ``negation``), complete with a sink and renumber in BFS order.
+
+    ``raw`` has ε-edges only from ``q_n`` into the deterministic rest; ``names[q]`` names
+    state q (anything with ``str``)."""
+    aut, q_n, keys = _trim(raw, q_n, list(names))
     if not aut.initial <= productive(aut):
         empty = [[] for _ in aut.acceptance] or [[]]
-        sink = Automaton.build(gba.alphabet, 1, [0], [(0, 0, gba.alphabet.true)], empty)
+        sink = Automaton.build(raw.alphabet, 1, [0], [(0, 0, raw.alphabet.true)], empty)
         return LDBA(sink, frozenset(), frozenset((0,)), frozenset((0,)))
-    for _ in range(4):
-        before = aut.num_states
-        aut, q_n, keys = _minimise(aut, q_n, keys)
-        aut, q_n, keys = _trim(aut, q_n, keys)
-        if aut.num_states == before:
-            break
+    aut, q_n, keys = _shrink(aut, q_n, keys)
     for _ in range(3):
         redirected = redirect_jumps(aut, q_n, negation)
         if redirected is None:
             break
         aut, q_n, keys = _trim(redirected, q_n, keys)
-        aut, q_n, keys = _minimise(aut, q_n, keys)
-        aut, q_n, keys = _trim(aut, q_n, keys)
-    names = [_name(gba, key) for key in keys]
+        aut, q_n, keys = _shrink(aut, q_n, keys)
+    names = [str(key) for key in keys]
     aut, _ = complete_with_sink(aut)
     names += ["sink: the task can no longer be satisfied"] * (aut.num_states - len(names))
     order = _bfs_order(aut)
@@ -479,6 +516,22 @@ def _to_ldba_variant(
     return LDBA(aut, q_n, q_d, sink_components(aut))
 
 
+def _shrink(
+    aut: Automaton, q_n: frozenset[int], keys: list[Hashable]
+) -> tuple[Automaton, frozenset[int], list[Hashable]]:
+    """Bisimulation quotient and merging of language-equivalent Q_D states, to a fixpoint."""
+    for _ in range(6):
+        before = aut.num_states
+        aut, q_n, keys = _minimise(aut, q_n, keys)
+        aut, q_n, keys = _trim(aut, q_n, keys)
+        merged = merge_equivalent(aut, q_n, keys)
+        if merged is not None:
+            aut, q_n, keys = _trim(*merged)
+        if aut.num_states == before:
+            break
+    return aut, q_n, keys
+
+
 def _obligation(gba: Automaton, q: int) -> str:
     """What GBA state q still has to satisfy: its tableau name without the bookkeeping."""
     if not gba.names or not gba.names[q]:
@@ -492,7 +545,7 @@ def _name(gba: Automaton, key: Hashable) -> str:
     if kind == "d":
         return _obligation(gba, key[1])
     if kind == "n":
-        parts = sorted({_obligation(gba, q) for q in key[1]})
+        parts = sorted({_obligation(gba, q) for q in key[1] | key[2]})
         return parts[0] if len(parts) == 1 else "one of: " + " ; ".join(parts)
     if kind == "e":
         parts = sorted({_obligation(gba, dst) for dst, _ in key[1]})

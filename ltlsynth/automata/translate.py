@@ -15,7 +15,9 @@ from types import MappingProxyType
 from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.persistence import persistence_ldba, persistence_terms
 from ltlsynth.automata.reduce import reduce
+from ltlsynth.automata.rewrite import deterministic_form
 from ltlsynth.automata.tableau import tableau, to_nnf
 from ltlsynth.automata.to_ldba import to_ldba
 from ltlsynth.errors import AutomatonError, TooManyStatesError
@@ -90,42 +92,70 @@ def translate(
         other = normalize(formula, skip=ALTERNATIVE)
         if other is not normalized:
             forms.append(other)
+        for form in list(forms):
+            rewritten = deterministic_form(form, alphabet)
+            if rewritten not in forms:
+                forms.append(rewritten)
     lap("normalize")
+    negation: Automaton | None = None
+
+    def complement() -> Automaton:
+        nonlocal negation
+        if negation is None:
+            negated = normalize(Not(formula)) if simplify else to_nnf(Not(formula))
+            negation = reduce(
+                tableau(negated, alphabet, max_states=max_states), simulation=simplify
+            )
+            lap("negation")
+        return negation
+
+    bound = max_states  # a reduced GBA above this will not give the smallest LDBA
+    terms = persistence_terms(normalized, alphabet) if simplify else None
+    fragment = None
+    if terms is not None:
+        fragment = persistence_ldba(normalized, terms, alphabet, complement(), max_states)
+        if fragment is not None:
+            bound = fragment.num_states + 2
+        lap("ldba")
     candidates: list[tuple[Formula, Automaton]] = []
     for form in forms:
         raw = tableau(form, alphabet, max_states=max_states)
         lap("tableau")
-        gba = reduce(raw, simulation=simplify)
+        if raw.num_states > 8 * bound:  # raw tableaux reduce a lot, but not that much
+            if not candidates:  # the GBA to report: without the costly simulation
+                candidates.append((form, reduce(raw, simulation=False)))
+                lap("reduce")
+            continue
+        candidates.append((form, reduce(raw, simulation=simplify)))
         lap("reduce")
-        candidates.append((form, gba))
-        if len(gba.acceptance) > 1:
+        if len(raw.acceptance) > 1:
             # the counter-degeneralized tableau (one Büchi set) is often far smaller for
-            # GF a & GF b & GF c ...; it is kept only when it saves two states or more, since
-            # the learner's accepting frontier (Def. 7) gives finer rewards with several sets
+            # GF a & GF b & GF c ...; `_choose` keeps the several-set LDBA on ties
             raw = tableau(form, alphabet, max_states=max_states, degeneralize=True)
             lap("tableau")
-            candidates.append((form, reduce(raw, simulation=simplify)))
-            lap("reduce")
-    negation = None
+            if raw.num_states <= 8 * bound:
+                candidates.append((form, reduce(raw, simulation=simplify)))
+                lap("reduce")
     if not all(c.is_deterministic for _, c in candidates):
-        negated = normalize(Not(formula)) if simplify else to_nnf(Not(formula))
-        negation = reduce(tableau(negated, alphabet, max_states=max_states), simulation=simplify)
-        lap("negation")
+        complement()
     smallest = min(c.num_states for _, c in candidates)
-    results: list[tuple[Formula, Automaton, LDBA]] = []
+    results: list[tuple[Formula, Automaton | None, LDBA]] = []
     failure: TooManyStatesError | None = None
     for form, cand in candidates:
-        if cand.num_states > 2 * smallest + 2:
+        if cand.num_states > smallest + max(3, smallest // 4) or cand.num_states > bound:
             continue  # far bigger GBA: its LDBA will not win, skip the work
         try:
             results.append((form, cand, to_ldba(cand, max_states=max_states, negation=negation)))
         except TooManyStatesError as exc:
             failure = failure or exc
+    if fragment is not None:  # last: the tableau's LDBA (better names) wins ties
+        results.append((normalized, None, fragment))
     lap("ldba")
     if not results:
         assert failure is not None
         raise failure
-    normalized, gba, ldba = _choose(results)
+    normalized, chosen, ldba = _choose(results)
+    gba = chosen if chosen is not None else candidates[0][1]
     return Translation(
         formula=formula,
         normalized=normalized,
@@ -138,17 +168,8 @@ def translate(
 
 
 def _choose(
-    results: list[tuple[Formula, Automaton, LDBA]],
-) -> tuple[Formula, Automaton, LDBA]:
-    """The smallest LDBA (first on ties); one with several accepting sets is preferred
-    unless a one-set LDBA has at least two states fewer (the frontier gives finer rewards)."""
-    multi = [r for r in results if len(r[2].acceptance) > 1]
-    single = [r for r in results if len(r[2].acceptance) <= 1]
-    best_multi = min(multi, key=lambda r: r[2].num_states, default=None)
-    best_single = min(single, key=lambda r: r[2].num_states, default=None)
-    if best_multi is None:
-        assert best_single is not None
-        return best_single
-    if best_single is not None and best_single[2].num_states + 1 < best_multi[2].num_states:
-        return best_single
-    return best_multi
+    results: list[tuple[Formula, Automaton | None, LDBA]],
+) -> tuple[Formula, Automaton | None, LDBA]:
+    """The smallest LDBA; on ties the one with more accepting sets (the accepting frontier
+    of Def. 7 then rewards each set separately), then the first."""
+    return min(results, key=lambda r: (r[2].num_states, -len(r[2].acceptance)))

@@ -1,0 +1,177 @@
+"""LDBAs for Boolean combinations of ``G F p`` and ``F G p`` (p propositional), by guessing.
+
+Such a formula φ is suffix-invariant, and its disjunctive normal form is a disjunction of
+terms ``F G A ∧ G F g_1 ∧ … ∧ G F g_k`` (A the conjunction of the term's ``F G``
+propositions). A word satisfies φ iff some suffix satisfies ``G A ∧ G F g_1 ∧ … ∧ G F g_k``
+for some term. So the LDBA has one waiting state in Q_N (a ``true`` self-loop) with an
+ε-jump to one deterministic component per term: levels 0 … k-1 ("waiting for g_i",
+advancing through as many levels as the letter satisfies) plus one accepting level
+"round complete" (the usual counter degeneralization, one Büchi set), every letter outside
+A going to the sink. This is the LDBA that semi-determinization builds for this fragment
+(the guess of the term is the only non-determinism; cf. Sickert, Esparza, Jaax & Křetínský,
+CAV 2016, for the G F / F G case of LTL → LDBA); a single term of ``G F`` only needs no
+guess, and its counter alone is the (deterministic) result. Terms implied by another are
+dropped, ``G F g`` under ``G A`` becomes ``G F (g ∧ A)``, and the result goes through the
+usual minimisation and exact jump redirection (``to_ldba.finish_ldba``). ``translate`` keeps it
+only when it is the smallest candidate: it wins on conjunctions of ``G F a | F G b``, where
+the generalized breakpoint construction of ``to_ldba`` grows large.
+"""
+
+from __future__ import annotations
+
+from ltlsynth.automata.alphabet import Alphabet, Guard
+from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.guards import format_guard, guard_of_formula
+from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.to_ldba import finish_ldba
+from ltlsynth.logic.formula import And, Atom, Const, Finally, Formula, Globally, Not, Or
+from ltlsynth.logic.printer import to_string
+
+__all__ = ["TERM_LIMIT", "persistence_ldba", "persistence_terms"]
+
+TERM_LIMIT = 64
+"""More DNF terms than this (after dropping implied ones): the construction is not tried."""
+
+_Term = tuple[Guard, frozenset[Guard]]  # (A, {g_1 … g_k}) for F G A ∧ G F g_1 ∧ … ∧ G F g_k
+
+
+class _TooMany(Exception):
+    pass
+
+
+def _propositional(f: Formula) -> bool:
+    match f:
+        case Const() | Atom():
+            return True
+        case Not(arg=x):
+            return _propositional(x)
+        case And(left=x, right=y) | Or(left=x, right=y):
+            return _propositional(x) and _propositional(y)
+    return False
+
+
+def _normal(term: _Term) -> _Term | None:
+    """Drop ``G F g`` implied by ``G A`` (A ⊆ g); None if unsatisfiable (A or g ∧ A empty).
+    Under ``G A``, ``G F g`` means ``G F (g ∧ A)``: the checks below use g ∧ A."""
+    a, gs = term
+    if not a or any(not g & a for g in gs):
+        return None
+    return a, frozenset(g for g in gs if a & ~g)
+
+
+def _implies(t: _Term, o: _Term) -> bool:
+    """Sufficient: every word satisfying term t satisfies term o."""
+    (a, gs), (b, hs) = t, o
+    if a & ~b:
+        return False
+    return all(not (a & ~h) or any(not (g & a & ~h) for g in gs) for h in hs)
+
+
+def _absorb(terms: set[_Term]) -> set[_Term]:
+    out: set[_Term] = set()
+    ordered = sorted(terms, key=lambda t: (-bin(t[0]).count("1"), len(t[1]), t[0], sorted(t[1])))
+    for t in ordered:
+        if not any(_implies(t, o) for o in out):
+            out = {o for o in out if not _implies(o, t)} | {t}
+    if len(out) > TERM_LIMIT:
+        raise _TooMany
+    return out
+
+
+def _dnf(f: Formula, alphabet: Alphabet) -> set[_Term] | None:
+    """The terms of f, or None when f is outside the fragment."""
+    true = alphabet.true
+    match f:
+        case Const(value=v):
+            return {(true, frozenset())} if v else set()
+        case Globally(arg=Finally(arg=p)) if _propositional(p):
+            return {(true, frozenset((guard_of_formula(p, alphabet),)))}
+        case Finally(arg=Globally(arg=p)) if _propositional(p):
+            return {(guard_of_formula(p, alphabet), frozenset())}
+        case Or(left=x, right=y):
+            left, right = _dnf(x, alphabet), _dnf(y, alphabet)
+            if left is None or right is None:
+                return None
+            return _absorb(left | right)
+        case And(left=x, right=y):
+            left, right = _dnf(x, alphabet), _dnf(y, alphabet)
+            if left is None or right is None:
+                return None
+            if len(left) * len(right) > TERM_LIMIT * TERM_LIMIT:
+                raise _TooMany
+            prod = set()
+            for a, gs in left:
+                for b, hs in right:
+                    t = _normal((a & b, gs | hs))
+                    if t is not None:
+                        prod.add(t)
+            return _absorb(prod)
+    return None
+
+
+def persistence_terms(formula: Formula, alphabet: Alphabet) -> frozenset[_Term] | None:
+    """The DNF terms (A, {g_1 … g_k}) of ``formula`` (in NNF), or None when it is not a
+    Boolean combination of ``G F p`` / ``F G p``, is unsatisfiable or has too many terms."""
+    try:
+        terms = _dnf(formula, alphabet)
+    except _TooMany:
+        return None
+    return frozenset(terms) if terms else None
+
+
+def persistence_ldba(
+    formula: Formula,
+    terms: frozenset[_Term],
+    alphabet: Alphabet,
+    negation: Automaton | None,
+    max_states: int = 10_000,
+) -> LDBA | None:
+    """The LDBA of the module docstring for ``formula`` with ``persistence_terms`` ``terms``;
+    None when it would have more than ``max_states`` states before minimisation."""
+    if 2 + sum(len(gs) + 1 for _, gs in terms) > max_states:
+        return None
+    true = alphabet.true
+    edges: list[tuple[int, int, Guard]] = [(0, 0, true)]
+    eps: list[tuple[int, int]] = []
+    accepting: list[int] = []
+    names: list[str] = [to_string(formula)]
+
+    def text(g: Guard) -> str:
+        t = format_guard(g, alphabet)
+        return t if t.lstrip("!").isidentifier() else f"({t})"
+
+    for a, gs in sorted(terms, key=lambda t: (t[0], sorted(t[1]))):
+        levels = sorted(gs)
+        k = len(levels)
+        base = len(names)
+        what = (
+            " & ".join(([f"G{text(a)}"] if a != true else []) + [f"GF{text(g)}" for g in levels])
+            or "true"
+        )
+        names += [what if k == 1 else f"{what}  [waiting for {text(g)}]" for g in levels]
+        done = base + k  # "round complete": the accepting level
+        names.append(f"{what}  [round complete]")
+        accepting.append(done)
+        eps.append((0, base if k else done))
+        for i in range(k + 1):
+            src = base + i if i < k else done
+            start = i if i < k else 0
+            if k == 0:
+                edges.append((src, done, a))
+                continue
+            passed = a
+            for j in range(start, k):
+                stop = passed & ~levels[j]
+                if stop:
+                    edges.append((src, base + j, stop))
+                passed &= levels[j]
+            if passed:
+                edges.append((src, done, passed))
+    if len(terms) == 1 and next(iter(terms))[0] == true:
+        # one term of G F only: its counter alone is a complete DBA, nothing to guess
+        names[1] = names[0]
+        edges = [e for e in edges if e[0] != 0]
+        raw = Automaton.build(alphabet, len(names), [1], edges, [accepting])
+        return finish_ldba(raw, frozenset(), names, negation)
+    raw = Automaton.build(alphabet, len(names), [0], edges, [accepting], eps)
+    return finish_ldba(raw, frozenset((0,)), names, negation)

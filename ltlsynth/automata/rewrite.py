@@ -1,0 +1,164 @@
+"""Extra rewrites that give the tableau a more deterministic formula (an alternative form).
+
+``translate`` builds the automata of this form beside the normal forms of
+``logic.simplify`` and keeps the smallest LDBA; the rules are language equivalences, so
+every candidate has the formula's language. On the NNF formula, bottom-up:
+
+* ``F(c ∧ ψ)`` → ``¬c U (c ∧ ψ)`` for propositional c and F-closed ψ (ψ at a position
+  implies ψ at every earlier one: ``F χ``, ``G F χ``, conjunctions and disjunctions of such).
+  Proof: take the first c at or before the witness j of ``c ∧ ψ``; ψ holds there too.
+  The tableau then commits at the first c instead of guessing which c.
+* ``G p ∨ (p U x)`` → ``p W x`` (the definition of W).
+* ``φ U (b ∨ G φ)`` → ``φ W b``: a witness ``G φ`` at j makes φ hold from 0 on, and
+  ``φ W b`` holds with b at j or with ``G φ``.
+
+With the first two, ``G(p0 -> X(G !p1 | F(p1 & F p2)))`` becomes
+``G(!p0 | X(!p1 W (p1 & F p2)))``, whose tableau is a 4-state DBA (Spot's rewriting does the
+same; the unrewritten form needs 24 LDBA states). Propositional formulas are compared by
+their guards over the alphabet, so exclusive propositions are taken into account.
+"""
+
+from __future__ import annotations
+
+from ltlsynth.automata.alphabet import Alphabet
+from ltlsynth.automata.guards import guard_of_formula
+from ltlsynth.automata.tableau import to_nnf
+from ltlsynth.logic.formula import (
+    FALSE,
+    TRUE,
+    And,
+    Atom,
+    Const,
+    Finally,
+    Formula,
+    Globally,
+    Next,
+    Not,
+    Or,
+    Release,
+    StrongRelease,
+    Until,
+    WeakUntil,
+)
+
+__all__ = ["deterministic_form"]
+
+
+def _propositional(f: Formula) -> bool:
+    match f:
+        case Const() | Atom():
+            return True
+        case Not(arg=a):
+            return _propositional(a)
+        case And(left=a, right=b) | Or(left=a, right=b):
+            return _propositional(a) and _propositional(b)
+    return False
+
+
+def _closed(f: Formula) -> bool:
+    """Is f F-closed: does f at position j imply f at every i ≤ j?"""
+    match f:
+        case Const():
+            return True
+        case Finally():
+            return True
+        case Globally(arg=Finally()):
+            return True
+        case And(left=a, right=b) | Or(left=a, right=b):
+            return _closed(a) and _closed(b)
+    return False
+
+
+def _parts(cls: type, f: Formula) -> list[Formula]:
+    if isinstance(f, cls):
+        return _parts(cls, f.left) + _parts(cls, f.right)
+    return [f]
+
+
+def _join(cls: type, parts: list[Formula], empty: Formula) -> Formula:
+    if not parts:
+        return empty
+    out = parts[0]
+    for p in parts[1:]:
+        out = cls(out, p)
+    return out
+
+
+class _Rewriter:
+    def __init__(self, alphabet: Alphabet) -> None:
+        self.alphabet = alphabet
+        self.memo: dict[Formula, Formula] = {}
+
+    def same(self, a: Formula, b: Formula) -> bool:
+        if a is b:
+            return True
+        if _propositional(a) and _propositional(b) and a.atoms | b.atoms <= set(self.alphabet.aps):
+            return guard_of_formula(a, self.alphabet) == guard_of_formula(b, self.alphabet)
+        return False
+
+    def go(self, f: Formula) -> Formula:
+        done = self.memo.get(f)
+        if done is None:
+            done = self.memo[f] = self.step(f)
+        return done
+
+    def step(self, f: Formula) -> Formula:
+        match f:
+            case Const() | Atom() | Not():
+                return f
+            case Next(arg=a):
+                return Next(self.go(a))
+            case Globally(arg=a):
+                return Globally(self.go(a))
+            case Finally(arg=a):
+                a = self.go(a)
+                conj = _parts(And, a)
+                props = [c for c in conj if _propositional(c)]
+                rest = [c for c in conj if not _propositional(c)]
+                if props and rest and all(_closed(r) for r in rest):
+                    return Until(to_nnf(Not(_join(And, props, TRUE))), a)
+                return Finally(a)
+            case Until(left=a, right=b):
+                a, b = self.go(a), self.go(b)
+                disj = _parts(Or, b)
+                for i, d in enumerate(disj):
+                    if isinstance(d, Globally) and self.same(d.arg, a):
+                        return WeakUntil(a, _join(Or, disj[:i] + disj[i + 1 :], FALSE))
+                return Until(a, b)
+            case Or(left=a, right=b):
+                disj = [self.go(d) for d in _parts(Or, f)]
+                return _join(Or, self.merge_weak(disj), FALSE)
+            case And(left=a, right=b):
+                return And(self.go(a), self.go(b))
+            case WeakUntil(left=a, right=b):
+                return WeakUntil(self.go(a), self.go(b))
+            case Release(left=a, right=b):
+                return Release(self.go(a), self.go(b))
+            case StrongRelease(left=a, right=b):
+                return StrongRelease(self.go(a), self.go(b))
+        return f
+
+    def merge_weak(self, disj: list[Formula]) -> list[Formula]:
+        """``G p ∨ (p U x)`` → ``p W x`` among the disjuncts."""
+        out = list(disj)
+        changed = True
+        while changed:
+            changed = False
+            for i, g in enumerate(out):
+                if not isinstance(g, Globally):
+                    continue
+                for j, u in enumerate(out):
+                    if isinstance(u, Until) and self.same(g.arg, u.left):
+                        merged = WeakUntil(u.left, u.right)
+                        out = [d for k, d in enumerate(out) if k not in (i, j)] + [merged]
+                        changed = True
+                        break
+                if changed:
+                    break
+        return out
+
+
+def deterministic_form(formula: Formula, alphabet: Alphabet) -> Formula:
+    """``formula`` (in NNF) after the rewrites of the module docstring; the same object when
+    none applies."""
+    return _Rewriter(alphabet).go(formula)

@@ -1,0 +1,208 @@
+"""The size reductions: extra rewrites, the G F / F G construction, merging of Q_D states."""
+
+from __future__ import annotations
+
+import networkx as nx
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from strategies import formulas, lassos
+
+from ltlsynth.automata.alphabet import Alphabet
+from ltlsynth.automata.analysis import accepts, is_limit_deterministic
+from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.dmerge import merge_equivalent
+from ltlsynth.automata.persistence import persistence_ldba, persistence_terms
+from ltlsynth.automata.reduce import reduce
+from ltlsynth.automata.rewrite import deterministic_form
+from ltlsynth.automata.scc import cyclic_sccs
+from ltlsynth.automata.tableau import tableau, to_nnf
+from ltlsynth.automata.translate import translate
+from ltlsynth.logic.formula import And, Atom, Finally, Formula, Globally, Not, Or
+from ltlsynth.logic.parser import parse
+from ltlsynth.logic.printer import to_string
+from ltlsynth.logic.semantics import Lasso, satisfies
+
+ATOMS = ("a", "b", "c")
+
+
+# ---------------------------------------------------------------- rewrite.deterministic_form
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(
+    formulas(ATOMS, 16),
+    st.lists(lassos(ATOMS, 4, 4), min_size=10, max_size=10),
+    st.booleans(),
+)
+def test_rewritten_form_keeps_the_semantics(f, words, exclusive):
+    alphabet = Alphabet.of(ATOMS, frozenset(ATOMS) if exclusive else frozenset())
+    f = to_nnf(f)
+    g = deterministic_form(f, alphabet)
+    for w in words:
+        if exclusive and any(len(x) > 1 for x in w.prefix + w.loop):
+            continue
+        assert satisfies(g, w) == satisfies(f, w), to_string(g)
+
+
+def _small_lassos():
+    letters = [frozenset(a for i, a in enumerate(ATOMS) if k >> i & 1) for k in range(8)]
+    for prefix in [[]] + [[x] for x in letters]:
+        for loop in [[x] for x in letters] + [[x, y] for x in letters for y in letters]:
+            yield Lasso.of(prefix, loop)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "F(a & F b)",
+        "F(a & !b & GF c)",
+        "F((a | b) & (F c | GF a))",
+        "G !a | F(a & F b)",
+        "G a | (a U b)",
+        "a U (b | G a)",
+        "(a | b) U (c | G(a | b))",
+        "G(!a | X(G !b | F(b & F c)))",
+    ],
+)
+def test_rewrite_patterns_on_all_small_lassos(text):
+    f = to_nnf(parse(text))
+    g = deterministic_form(f, Alphabet.of(ATOMS, frozenset()))
+    assert g is not f
+    for w in _small_lassos():
+        assert satisfies(g, w) == satisfies(f, w), (to_string(g), w)
+
+
+def test_rewrites_of_the_response_pattern():
+    alphabet = Alphabet.of(("p0", "p1", "p2"), frozenset())
+    f = to_nnf(parse("G(!p0 | X(G !p1 | F(p1 & F p2)))"))
+    assert to_string(deterministic_form(f, alphabet)) == "G(!p0 | X(!p1 W (p1 & Fp2)))"
+    g = to_nnf(parse("a U (b | G a)"))
+    assert to_string(deterministic_form(g, Alphabet.of(("a", "b"), frozenset()))) == "a W b"
+    h = to_nnf(parse("F(a & X b)"))  # X b is not F-closed: no rewrite
+    assert deterministic_form(h, Alphabet.of(("a", "b"), frozenset())) is h
+
+
+def test_rewrite_makes_the_worst_formula_small():
+    t = translate(parse("G((p0 & XFp1) -> XF(p1 & Fp2))"))
+    assert t.ldba.num_states == 4  # was 25; Spot's deterministic BA has 4 as well
+    assert not t.ldba.q_n
+
+
+# ---------------------------------------------------------------- persistence fragment
+@st.composite
+def _persistence(draw: st.DrawFn, depth: int = 3) -> Formula:
+    if depth == 0 or draw(st.booleans()):
+        p = draw(st.sampled_from([Atom(a) for a in ATOMS] + [Not(Atom(a)) for a in ATOMS]))
+        if draw(st.booleans()):
+            p = Or(p, draw(st.sampled_from([Atom(a) for a in ATOMS])))
+        return Globally(Finally(p)) if draw(st.booleans()) else Finally(Globally(p))
+    op = draw(st.sampled_from([And, Or]))
+    return op(draw(_persistence(depth - 1)), draw(_persistence(depth - 1)))
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=list(HealthCheck))
+@given(_persistence(), st.lists(lassos(ATOMS, 3, 4), min_size=12, max_size=12), st.booleans())
+def test_persistence_ldba_is_exact(f, words, exclusive):
+    alphabet = Alphabet.of(ATOMS, frozenset(ATOMS) if exclusive else frozenset())
+    terms = persistence_terms(f, alphabet)
+    if terms is None:  # unsatisfiable
+        assert not translate(f, exclusive="all" if exclusive else ()).ldba.acceptance[0]
+        return
+    negation = reduce(tableau(to_nnf(Not(f)), alphabet))
+    ldba = persistence_ldba(f, terms, alphabet, negation)
+    aut = ldba.automaton
+    assert aut.is_complete and is_limit_deterministic(aut)
+    for w in words:
+        if exclusive and any(len(x) > 1 for x in w.prefix + w.loop):
+            continue
+        assert accepts(aut, w) == satisfies(f, w)
+
+
+def test_persistence_terms_drop_implied_ones():
+    alphabet = Alphabet.of(("a", "b"), frozenset())
+    # = GF a | FG(a & b), and FG(a & b) implies GF a: one term
+    f = parse("(GF a | FG b) & (GF a | FG (a & b))")
+    assert persistence_terms(f, alphabet) == {(alphabet.true, frozenset({alphabet.ap("a")}))}
+    assert len(persistence_terms(parse("(GF a | FG b) & (GF b | FG a)"), alphabet)) == 3
+    assert persistence_terms(parse("F(a & G b)"), alphabet) is None  # outside the fragment
+
+
+def test_a_conjunction_of_g_f_is_one_deterministic_counter():
+    f = parse("GF a & GF b & GF c")
+    alphabet = Alphabet.of(ATOMS, frozenset())
+    ldba = persistence_ldba(f, persistence_terms(f, alphabet), alphabet, None)
+    assert not ldba.q_n and ldba.num_states == 4  # three levels and "round complete"
+    assert translate(parse("GFp0 & GFp1 & GFp2 & GFp3 & GFp4")).ldba.num_states == 6
+
+
+def test_gf_fg_chain_matches_seminator():
+    text = " & ".join(f"(GFp{i} | FGp{i + 1})" for i in range(1, 6))
+    t = translate(parse(text))
+    assert t.ldba.num_states <= 45  # Seminator: 44 + our sink; was 102
+    assert t.total_seconds < 30
+
+
+# ---------------------------------------------------------------- dmerge.merge_equivalent
+def _dba(n: int, edges, accepting) -> Automaton:
+    return Automaton.build(Alphabet.of(("a",), frozenset()), n, [0], edges, [accepting])
+
+
+def test_merge_refuses_gfa_two_states():
+    # 0 = "saw !a", 1 = "saw a" (accepting): same language G F a, but one state cannot say both
+    a, na = 0b10, 0b01
+    dba = _dba(2, [(0, 1, a), (0, 0, na), (1, 1, a), (1, 0, na)], [1])
+    assert merge_equivalent(dba, frozenset(), ["0", "1"]) is None
+
+
+def test_merge_joins_copies():
+    # two accepting copies of G a (0 and 1, swapping on a): one state suffices
+    a = 0b10
+    dba = _dba(2, [(0, 1, a), (1, 0, a)], [0, 1])
+    merged, q_n, names = merge_equivalent(dba, frozenset(), ["0", "1"])
+    assert merged.num_states == 1 and not q_n and names == ["0"]
+
+
+def test_merge_picks_marks_that_keep_every_cycle():
+    # G F a with a redundant non-accepting copy 2 of state 0: 0 and 2 merge, 1 stays apart
+    a, na = 0b10, 0b01
+    edges = [(0, 1, a), (0, 2, na), (2, 1, a), (2, 0, na), (1, 1, a), (1, 0, na)]
+    merged, _, _ = merge_equivalent(_dba(3, edges, [1]), frozenset(), ["0", "1", "2"])
+    assert merged.num_states == 2
+    for w in ("a", "!a", "a;!a", "!a;!a;a"):
+        word = parse_lasso(w)
+        assert accepts(merged, word) == satisfies(parse("G F a"), word)
+
+
+def parse_lasso(loop: str):
+    """A lasso (empty prefix) from ``;``-separated letters ``a`` / ``!a``."""
+    letters = [frozenset() if x.startswith("!") else frozenset({"a"}) for x in loop.split(";")]
+    return Lasso.of([], letters)
+
+
+def test_conjunction_of_response_chains_got_smaller():
+    t = translate(parse("(GFa1 | FGb1) & (GFa2 | FGb2)"))
+    assert t.ldba.num_states <= 10  # Seminator 9 + sink; was 11
+
+
+# ---------------------------------------------------------------- scc.cyclic_sccs
+@settings(max_examples=150, deadline=None)
+@given(st.integers(1, 12), st.data())
+def test_cyclic_sccs_agree_with_networkx(n, data):
+    succ = {
+        q: sorted(set(data.draw(st.lists(st.integers(0, n - 1), max_size=3)))) for q in range(n)
+    }
+    nodes = set(data.draw(st.lists(st.integers(0, n - 1), max_size=n)))
+    g = nx.DiGraph()
+    g.add_nodes_from(nodes)
+    g.add_edges_from((q, d) for q in nodes for d in succ[q] if d in nodes)
+    want = sorted(
+        sorted(c)
+        for c in nx.strongly_connected_components(g)
+        if len(c) > 1 or g.has_edge(min(c), min(c))
+    )
+    assert sorted(sorted(c) for c in cyclic_sccs(nodes, succ.__getitem__)) == want
+    roots = [q for q in nodes if q % 2 == 0]
+    seen = set()
+    for r in roots:
+        seen |= nx.descendants(g, r) | {r}
+    from_roots = [c for c in want if set(c) <= seen]
+    assert sorted(sorted(c) for c in cyclic_sccs(nodes, succ.__getitem__, roots)) == from_roots
