@@ -259,8 +259,11 @@ def train_and_eval(
         budget=Budget(seconds=seconds),
     )
     wall = time.monotonic() - t0
-    loaded = load_policy(run, "last", "cpu")
-    res = evaluate(loaded.policy, ldba, lmap, starts=starts, runs=200, max_grid=grid)
+    res = {}
+    for which in ("best", "last"):  # best = the run's best greedy check (eval_every), if on
+        loaded = load_policy(run, which, "cpu")
+        res[which] = evaluate(loaded.policy, ldba, lmap, starts=starts, runs=200, max_grid=grid)
+    last, res = res["last"], res["best"]
     return {
         "mission": name,
         "algo": algo,
@@ -274,6 +277,7 @@ def train_and_eval(
         "success_rate": res["success_rate"],
         "fail_rate": res["fail_rate"],
         "timeout_rate": res["timeout_rate"],
+        "last_checkpoint_success_rate": last["success_rate"],
         "eval_trials": res["trials"],
         "eval_wall_s": res["wall_s"],
         "run_dir": str(run),
@@ -291,8 +295,19 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--config",
         type=Path,
-        help="DDPGConfig TOML over the defaults for the Melas and Victoria runs "
+        help="DDPGConfig TOML over the defaults for the Melas runs "
         "(e.g. bench/configs/melas-fast.toml; default: the paper's settings)",
+    )
+    p.add_argument(
+        "--victoria-config",
+        type=Path,
+        help="DDPGConfig TOML for the Victoria run (default: --config)",
+    )
+    p.add_argument(
+        "--json",
+        type=Path,
+        default=ROOT / "bench" / "results" / "synthesis.json",
+        help="where to write the results (default bench/results/synthesis.json)",
     )
     p.add_argument(
         "--skip",
@@ -344,12 +359,13 @@ def main(argv: list[str] | None = None) -> int:
         result["melas"] = rows
         print(f"\nMelas (budget {args.budget} each; paper: modular 98.8 %, standard 21.4 %)")
         print(
-            f"{'algo':>9} {'success':>8} {'fail':>6} {'timeout':>8} {'episodes':>9} "
+            f"{'algo':>9} {'success':>8} {'(last)':>7} {'fail':>6} {'timeout':>8} {'episodes':>9} "
             f"{'wall s':>7} {'steps/s':>8} {'grad/s':>7} {'starts':>7}"
         )
         for r in rows:
             print(
-                f"{r['algo']:>9} {r['success_rate']:>8.1%} {r['fail_rate']:>6.1%} "
+                f"{r['algo']:>9} {r['success_rate']:>8.1%} "
+                f"{r['last_checkpoint_success_rate']:>7.1%} {r['fail_rate']:>6.1%} "
                 f"{r['timeout_rate']:>8.1%} {r['episodes']:>9} {r['train_wall_s']:>7.0f} "
                 f"{r['env_steps_per_s']:>8.0f} {r['grad_steps_per_s']:>7.1f} "
                 f"{r['eval_trials']:>7}"
@@ -361,16 +377,24 @@ def main(argv: list[str] | None = None) -> int:
         s = UNITS[lmap.unit]
         start = f"{lmap.start.point[0] / s:g},{lmap.start.point[1] / s:g}"
         r = train_and_eval(
-            "victoria", "modular", sec, start, args.grid, args.seed, out, args.config
+            "victoria",
+            "modular",
+            sec,
+            start,
+            args.grid,
+            args.seed,
+            out,
+            args.victoria_config or args.config,
         )
         result["victoria"] = r
         print(f"\nVictoria (budget {args.victoria_budget}; paper: 100 % over 200 runs from t1)")
         print(
-            f"  success {r['success_rate']:.1%}, fail {r['fail_rate']:.1%}, time-out "
+            f"  success {r['success_rate']:.1%} (last checkpoint "
+            f"{r['last_checkpoint_success_rate']:.1%}), fail {r['fail_rate']:.1%}, time-out "
             f"{r['timeout_rate']:.1%}; {r['episodes']} episodes, {r['env_steps']:,} steps, "
             f"{r['grad_steps_per_s']:.1f} grad steps/s"
         )
-    dest = ROOT / "bench" / "results" / "synthesis.json"
+    dest = args.json
     dest.parent.mkdir(parents=True, exist_ok=True)
     dest.write_text(json.dumps(result, indent=2, default=float) + "\n")
     print(f"\nwrote {dest} (run folders in {out})")

@@ -20,11 +20,12 @@ rm -rf "$RUN"
 echo "== ltlsynth synthesize specs/melas.ltl --map specs/maps/melas.toml --out $RUN --time $TIME --config $CONFIG"
 .venv/bin/ltlsynth synthesize specs/melas.ltl --map specs/maps/melas.toml --out "$RUN" \
     --time "$TIME" --config "$CONFIG"
-echo "== ltlsynth evaluate $RUN"
-.venv/bin/ltlsynth evaluate "$RUN"
-echo "== ltlsynth render $RUN (the paper's landing points)"
-.venv/bin/ltlsynth render "$RUN" --start 2,2 --start 14,165 --start 113,199 --start 122,113 \
-    -o "$RUN/paths.png"
+# the best checkpoint: the best of the greedy checks made during training (eval_every)
+echo "== ltlsynth evaluate $RUN --checkpoint best"
+.venv/bin/ltlsynth evaluate "$RUN" --checkpoint best
+echo "== ltlsynth render $RUN --checkpoint best (the paper's landing points)"
+.venv/bin/ltlsynth render "$RUN" --checkpoint best --start 2,2 --start 14,165 --start 113,199 \
+    --start 122,113 -o "$RUN/paths.png"
 echo "== ltlsynth plot $RUN"
 .venv/bin/ltlsynth plot "$RUN" -o "$RUN/curves.png"
 echo "Run folder:      $(pwd)/$RUN"

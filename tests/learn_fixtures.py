@@ -16,6 +16,20 @@ from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.ldba import LDBA
 from ltlsynth.env.maps import LabelledMap, StartSpec
+from ltlsynth.learn.config import DDPGConfig
+
+SPEC = "F g & G !u\n"
+"""The reach-avoid mission of ``reach_avoid_ldba`` as spec text (run folders keep it)."""
+TINY = DDPGConfig(
+    num_envs=8,
+    hidden=(32, 32),
+    learning_starts=64,
+    batch_size=32,
+    log_every=5,
+    checkpoint_every=20,
+    seed=3,
+)
+"""A learner small enough for a few hundred steps of smoke training."""
 
 COLOURS = {"g": (40, 200, 40), "u": (200, 40, 40), "t1": (40, 40, 200), "t2": (200, 200, 40)}
 

@@ -125,7 +125,7 @@ def test_frontier_rule_on_gfa_gfb_step_by_step() -> None:
 
 
 def translated_gfa_gfb() -> LDBA:
-    """The translator's ``G F a & G F b`` (its state 0 lies in both accepting sets)."""
+    """The translator's ``G F a & G F b`` over exclusive {a, b} (two accepting sets)."""
     return translate(parse("G F a & G F b"), exclusive="all").ldba
 
 
@@ -271,6 +271,26 @@ def test_random_safe_starts_avoid_sink_labels(melas: LabelledMap) -> None:
     assert (env.positions >= 0).all() and (env.positions[:, 0] <= melas.width_m).all()
     obs, _ = env.reset_done(np.arange(4096) % 2 == 0)
     assert obs.dtype == np.float32 and obs.shape == (4096, 2) and np.abs(obs).max() <= 1.0
+
+
+def test_exploring_starts_cover_every_live_state_off_its_sink_labels(melas: LabelledMap) -> None:
+    env = ProductEnv(melas_ldba(), melas, num_envs=3000, seed=2)
+    env.reset()
+    assert env.exploring_states.tolist() == [0, 1, 2]
+    chosen = np.arange(3000) % 4 - 1  # -1: the map's start rule
+    explore = chosen >= 0
+    before = env.positions.copy()
+    _, q = env.reset_done(np.ones(3000, bool), chosen)
+    labels = melas.label_at(env.positions)
+    assert set(q[chosen == 2].tolist()) == {2}  # the accepting loop, only ever on t2
+    assert set(q[chosen == 1].tolist()) == {1, 2}  # waiting for t2, or landed on it
+    assert set(q[chosen == 0].tolist()) <= {0, 1}
+    assert (labels[q == 2] == melas.label_index("t2")).all()
+    assert not (labels[explore] == melas.label_index("u")).any()
+    assert set(q[~explore].tolist()) <= {0, 1}  # the others keep the map's start rule
+    assert not np.array_equal(before, env.positions)
+    with pytest.raises(ValueError, match="no exploring start"):
+        env.reset_done(np.ones(3000, bool), np.full(3000, 3))  # the sink
 
 
 def test_same_seed_same_episode_and_fast_path_equals_batched(melas: LabelledMap) -> None:

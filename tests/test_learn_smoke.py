@@ -9,28 +9,16 @@ import signal
 
 import pytest
 import torch
-from learn_fixtures import reach_avoid_labels, reach_avoid_ldba, write_map_files
+from learn_fixtures import SPEC, TINY, reach_avoid_labels, reach_avoid_ldba, write_map_files
 
 from ltlsynth.cli.main import main
 from ltlsynth.env.maps import load_map
 from ltlsynth.errors import CheckpointError
 from ltlsynth.learn.checkpoint import MetricsLog, RunDir
-from ltlsynth.learn.config import DDPGConfig
 from ltlsynth.learn.modular_ddpg import Budget, ModularDDPG
 from ltlsynth.learn.run import TIME_COLUMNS, synthesize
 
 torch.set_num_threads(1)
-
-SPEC = "F g & G !u\n"
-TINY = DDPGConfig(
-    num_envs=8,
-    hidden=(32, 32),
-    learning_starts=64,
-    batch_size=32,
-    log_every=5,
-    checkpoint_every=20,
-    seed=3,
-)
 
 
 @pytest.fixture
@@ -204,3 +192,16 @@ def test_a_full_disk_leaves_the_old_checkpoint_and_no_temp_file(tmp_path, monkey
     monkeypatch.setattr(checkpoint.os, "fsync", real_fsync)
     assert checkpoint.load_checkpoint(target)["x"] == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["last.pt"]
+
+
+def test_greedy_checks_are_logged_and_pick_the_best_checkpoint(legend, tmp_path):
+    out = tmp_path / "run"
+    cfg = TINY.replace(eval_every=10, eval_starts=16)
+    train(legend, out, 640, config=cfg)
+    rows = MetricsLog(RunDir(out).metrics, []).rows()
+    scores = [float(r["eval_success"]) for r in rows]
+    assert all(s != s for s in scores[:1])  # NaN until the first check (iteration 10)
+    checked = [s for s in scores if s == s]
+    assert checked and all(0.0 <= s <= 1.0 for s in checked)
+    best = torch.load(RunDir(out).best, weights_only=False)
+    assert best["kind"] == "best" and best["score"] == max(max(checked), 0.0)

@@ -4,6 +4,7 @@ ensemble == per-module loop, (sin, cos) head, ε-choices, config and divergence 
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,14 +12,14 @@ import torch
 from env_automata import fga_ldba, melas_ldba
 from learn_fixtures import make_map, reach_avoid_labels, reach_avoid_ldba
 
-from ltlsynth.env.maps import StartSpec
+from ltlsynth.env.maps import StartSpec, load_map
 from ltlsynth.env.product import ProductEnv
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml, load_config
 from ltlsynth.learn.ensemble import ActorCriticEnsemble, BatchedAdam, normalise_heading
 from ltlsynth.learn.modular_ddpg import ModularDDPG, critic_target
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
-from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay
+from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay, SegmentStager, n_step
 
 torch.set_num_threads(1)
 
@@ -55,6 +56,7 @@ def batch_of(next_q, reward=None, terminal=None, obs_dim=2, q=0) -> Batch:
         terminal=torch.zeros(1, n)
         if terminal is None
         else torch.tensor([terminal], dtype=torch.float32),
+        steps=torch.ones(1, n),
     )
 
 
@@ -106,6 +108,52 @@ def test_clipped_targets_stay_in_the_range_of_true_values():
     env = ProductEnv(melas_ldba(), make_map(reach_avoid_labels(), ("t1", "u", "t2")), num_envs=2)
     learner = ModularDDPG(env, melas_ldba(), DDPGConfig(hidden=(8, 8), clip_targets=True))
     assert learner.target_bounds == pytest.approx((-100.0, 100.0))
+
+
+def test_n_step_transitions_sum_rewards_inside_the_segment_and_discount_by_their_length():
+    seg = {
+        "obs": np.arange(4, dtype=np.float32)[:, None].repeat(2, 1),
+        "q": np.zeros(4, np.int64),
+        "action": np.zeros((4, 2), np.float32),
+        "reward": np.array([0.0, 0.0, 1.0, 2.0], np.float32),
+        "next_obs": np.arange(1, 5, dtype=np.float32)[:, None].repeat(2, 1),
+        "next_q": np.array([0, 0, 0, 1]),
+        "terminal": np.zeros(4, np.float32),
+    }
+    out = n_step(seg, 3, 0.5)
+    assert out["reward"].tolist() == [0.25, 0.5 + 0.5, 1.0 + 1.0, 2.0]
+    assert out["steps"].tolist() == [3, 3, 2, 1]  # windows stop at the segment's end
+    assert out["next_obs"][:, 0].tolist() == [3, 4, 4, 4]
+    assert out["next_q"].tolist() == [0, 1, 1, 1]  # the bootstrap reads the new state's module
+    assert n_step(seg, 1, 0.5)["reward"].tolist() == seg["reward"].tolist()
+    replay = ModuleReplay(1, 10, 2)
+    stager = SegmentStager(1, 2, n=3, gamma=0.5)
+    for t in range(4):
+        stager.push(np.array([0]), **{k: v[t : t + 1] for k, v in seg.items()})
+    assert stager.flush(0, SUCCESS, 0, replay) == 4
+    assert replay.steps[SUCCESS, 0, :4].tolist() == [3, 3, 2, 1]
+
+
+def test_n_step_target_discounts_the_bootstrap_by_gamma_to_the_k():
+    layout = ModuleLayout.from_ldba(melas_ldba(), "modular")
+    model = ensemble(3)
+    constant_critic(model.critic_target, 1, 4.0)
+    b = batch_of([1, 1], reward=[1.0, 1.0])._replace(steps=torch.tensor([[1.0, 3.0]]))
+    y = critic_target(model, layout, torch.tensor([0]), b, 0.5)
+    assert torch.allclose(y, torch.tensor([[1.0 + 0.5 * 4.0, 1.0 + 0.125 * 4.0]]))
+
+
+def test_fourier_features_encode_the_position_only():
+    layout = ModuleLayout.from_ldba(melas_ldba(), "modular", fourier=3)
+    obs = torch.tensor([[0.5, -0.25, 1.0]])  # (x, y) and one frontier bit
+    feat = layout.features(obs, torch.tensor([0]))
+    assert layout.feature_dim(3) == feat.shape[-1] == 3 + 12
+    angles = torch.pi * torch.tensor([0.5, 1.0, 2.0, -0.25, -0.5, -1.0])
+    assert torch.allclose(feat[0, :3], obs[0])
+    assert torch.allclose(feat[0, 3:9], torch.sin(angles), atol=1e-6)
+    assert torch.allclose(feat[0, 9:], torch.cos(angles), atol=1e-6)
+    std = ModuleLayout.from_ldba(melas_ldba(), "standard", fourier=2)
+    assert std.feature_dim(2) == 2 + 8 + 4  # + one-hot over the 4 automaton states
 
 
 def test_epsilon_targets_take_the_best_of_staying_and_jumping():
@@ -216,6 +264,7 @@ def fill(buf: ModuleReplay, split: int, module: int, n: int, reward: float) -> N
         next_obs=np.zeros((n, 2), np.float32),
         next_q=np.zeros(n, np.int64),
         terminal=np.zeros(n, np.float32),
+        steps=np.ones(n, np.float32),
     )
 
 
@@ -429,3 +478,17 @@ def test_potential_shaping_adds_gamma_phi_next_minus_phi():
             assert np.allclose(rep.reward[split, m, :n], expect, atol=1e-5)
             seen |= set(zip(q.tolist(), q2.tolist(), strict=True))
     assert {(0, 0), (0, 1)} <= seen
+
+
+def test_explorers_restart_in_their_own_automaton_state_and_stay_out_of_the_rates():
+    melas = load_map(Path(__file__).parents[1] / "specs" / "maps" / "melas.toml")
+    env = ProductEnv(melas_ldba(), melas, num_envs=8, seed=0)
+    cfg = DDPGConfig(hidden=(8, 8), exploring_starts=0.5, learning_starts=10**9)
+    learner = ModularDDPG(env, melas_ldba(), cfg)
+    assert learner.explorer_state.tolist() == [-1, -1, -1, -1, 0, 1, 2, 0]
+    assert learner.explored.tolist() == [False] * 4 + [True] * 4
+    assert learner.q[6] == 2  # the accepting loop's explorer starts on t2
+    for _ in range(300):
+        learner.iterate()
+    assert learner.episodes > len(learner.recent)  # explorers' episodes are not in the rates
+    assert learner.explored.tolist() == [False] * 4 + [True] * 4

@@ -128,5 +128,12 @@ def run(args: argparse.Namespace) -> int:
         f"success over the last 100 episodes {summary['success_rate_last_100']:.1%}, "
         f"furthest automaton state q{summary['furthest_state']}"
     )
-    print(f"run folder: {out}  (next: ltlsynth evaluate {out})")
+    if summary["greedy_checks"]:
+        print(
+            f"best greedy check: {summary['best_score']:.1%} success from "
+            f"{summary['eval_starts']} starts (saved as checkpoints/best.pt)"
+        )
+        print(f"run folder: {out}  (next: ltlsynth evaluate {out} --checkpoint best)")
+    else:
+        print(f"run folder: {out}  (next: ltlsynth evaluate {out})")
     return 0

@@ -226,6 +226,7 @@ class ProductEnv:
         first = t.next_z[t.initial_z * t.num_symbols + np.arange(t.num_classes)]
         self._safe_classes = ~t.sink_of_z[first]
         self._safe_pixels = self._start_pixels()
+        self._explore_pixels: dict[int, np.ndarray] | None = None  # built on first use
         self.positions = np.zeros((self.num_envs, 2))
         self._z = np.full(self.num_envs, t.initial_z, dtype=np.int64)
         self._fast = self.num_envs == 1 and config.disturbance == 0
@@ -304,14 +305,32 @@ class ProductEnv:
         self._reset_where(np.ones(self.num_envs, dtype=bool), starts)
         return self.observe(), self.q
 
-    def reset_done(self, done: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Reset the rovers where ``done`` (bool [N]) is true; returns (obs, q) of all rovers."""
+    def reset_done(
+        self, done: np.ndarray, start_states: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Reset the rovers where ``done`` (bool [N]) is true; returns (obs, q) of all rovers.
+
+        ``start_states`` (int [N], optional) asks for exploring starts: where it holds a live
+        automaton state q (one of ``exploring_states``) instead of -1, the rover starts in q at a
+        random point of the whole map whose label keeps q out of the sink, and the automaton
+        reads that label from q as usual; elsewhere the map's start rule applies.
+        """
         done = np.asarray(done, dtype=bool).reshape(self.num_envs)
         if done.any():
-            self._reset_where(done, None)
+            chosen = None
+            if start_states is not None:
+                chosen = np.asarray(start_states, dtype=np.int64).reshape(-1)[done]
+            self._reset_where(done, None, chosen)
         return self.observe(), self.q
 
-    def _reset_where(self, where: np.ndarray, starts: np.ndarray | None) -> None:
+    @property
+    def exploring_states(self) -> np.ndarray:
+        """Live automaton states an exploring start can use (some map pixel keeps them alive)."""
+        return np.array(sorted(self._exploring_pixels()), dtype=np.int64)
+
+    def _reset_where(
+        self, where: np.ndarray, starts: np.ndarray | None, chosen: np.ndarray | None = None
+    ) -> None:
         k = int(where.sum())
         if starts is not None:
             pts = np.asarray(starts, dtype=np.float64).reshape(-1, 2)
@@ -329,8 +348,12 @@ class ProductEnv:
         else:
             pts = self._draw_starts(k)
         t = self.tables
+        z0 = np.full(k, t.initial_z, dtype=np.int64)
+        if chosen is not None and (chosen >= 0).any():
+            ex = chosen >= 0
+            z0[ex], pts[ex] = self._draw_exploring(chosen[ex])
         label = self._labels_at(pts)
-        z = t.initial_z * t.num_symbols + label
+        z = z0 * t.num_symbols + label
         self._z[where] = t.next_z[z]
         self.positions[where] = pts
         self.steps[where] = 0
@@ -372,19 +395,53 @@ class ProductEnv:
             return np.tile(np.array(spec.point, dtype=np.float64), (k, 1))
         assert self._safe_pixels is not None
         rng = self.rover.rng
-        pix = self._safe_pixels[rng.integers(0, self._safe_pixels.size, size=k)]
-        u = rng.random((k, 2))
-        pts = np.empty((k, 2))
-        pts[:, 0] = (pix % self._cols + u[:, 0]) / self._sx
-        pts[:, 1] = (pix // self._cols + u[:, 1]) / self._sy
+        pts = self._points_in(self._safe_pixels[rng.integers(0, self._safe_pixels.size, size=k)])
         if spec.kind == "region":
             assert spec.region is not None
             x0, y0, x1, y1 = spec.region
             np.clip(pts[:, 0], x0, x1, out=pts[:, 0])
             np.clip(pts[:, 1], y0, y1, out=pts[:, 1])
+        return pts
+
+    def _points_in(self, pix: np.ndarray) -> np.ndarray:
+        """A uniformly random point (metres) inside each of the flat pixel indices ``pix``."""
+        u = self.rover.rng.random((pix.size, 2))
+        pts = np.empty((pix.size, 2))
+        pts[:, 0] = (pix % self._cols + u[:, 0]) / self._sx
+        pts[:, 1] = (pix // self._cols + u[:, 1]) / self._sy
         np.minimum(pts[:, 0], self.map.width_m, out=pts[:, 0])
         np.minimum(pts[:, 1], self.map.height_m, out=pts[:, 1])
         return pts
+
+    def _exploring_pixels(self) -> dict[int, np.ndarray]:
+        """Per live automaton state q: the flat pixels whose label, read from q, avoids the sink."""
+        if self._explore_pixels is None:
+            t = self.tables
+            classes = self.map.labels.astype(np.int64).ravel()
+            pixels = {}
+            for q in np.flatnonzero(~t.sinks):
+                z = q * t.num_frontiers  # q with the initial frontier (all sets)
+                alive = ~t.sink_of_z[t.next_z[z * t.num_symbols + np.arange(t.num_classes)]]
+                pix = np.flatnonzero(alive[classes])
+                if pix.size:
+                    pixels[int(q)] = pix
+            self._explore_pixels = pixels
+        return self._explore_pixels
+
+    def _draw_exploring(self, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Exploring starts in automaton ``states`` [k]: (z before reading the start label,
+        points [k, 2] metres)."""
+        pixels = self._exploring_pixels()
+        unknown = sorted(set(states.tolist()) - set(pixels))
+        if unknown:
+            raise ValueError(f"automaton state {unknown[0]} has no exploring start on this map")
+        rng = self.rover.rng
+        pix = np.empty(states.size, dtype=np.int64)
+        for q in np.unique(states):
+            sel = np.flatnonzero(states == q)
+            cand = pixels[int(q)]
+            pix[sel] = cand[rng.integers(0, cand.size, size=sel.size)]
+        return states * self.tables.num_frontiers, self._points_in(pix)
 
     def _labels_at(self, pts: np.ndarray) -> np.ndarray:
         rows = self.map.labels.shape[0]

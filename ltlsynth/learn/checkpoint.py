@@ -8,6 +8,7 @@ Layout of a run folder::
       config.toml        the resolved DDPGConfig
       run.json           map path, env settings, algo, seed, module names
       metrics.csv        one row per logging interval (appended; never a half row)
+      tensorboard/       the same rows as TensorBoard scalars (only if tensorboard is installed)
       checkpoints/last.pt   full training state (resume bit-for-bit)
       checkpoints/best.pt   deployed policy with the best rolling success rate
       eval.json          written by ``ltlsynth evaluate``

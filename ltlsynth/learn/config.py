@@ -27,8 +27,25 @@ class DDPGConfig:
     network fed (s, one-hot q), the paper's Table 1 baseline."""
     hidden: tuple[int, ...] = (400, 400)
     """Hidden layer widths of every actor and critic: 2 × 400 ReLU (paper, Sec. 4)."""
+    fourier_features: int = 0
+    """Octaves K of a sinusoidal encoding of the position in the network input: sin and cos of
+    2^k·π·(x, y) for k < K beside (x, y) (Tancik et al., 2020). 0 = raw (x, y), as the paper;
+    the Melas targets are 3–4 km dots on a 457 km map, a scale a small MLP on raw coordinates
+    fits only slowly (ours)."""
+    exploring_starts: float = 0.0
+    """Share of the rovers that are explorers (exploring starts, Sutton & Barto, 2018, Sec. 5.3):
+    each is given a live automaton state (round robin) and starts every episode in it, at a
+    random position whose label keeps it out of the sink (``ProductEnv.reset_done``). Every
+    module then gets a steady share of the data from the start, however short its episodes (an
+    accepting loop's end at the first slip) and however rarely rovers reach its state; explorers
+    run until the sink or the step limit and are left out of the success rates. 0 = the paper."""
     gamma: float = 0.99
     """Discount factor γ of the critic target (Alg. 1 line 13); the paper does not state it."""
+    n_step: int = 1
+    """n of n-step critic targets (Sutton & Barto, 2018, Sec. 7.1; as in Rainbow and D4PG): a
+    stored transition sums up to n rewards of the rover's own segment and bootstraps γ^k·V' from
+    where it ends, so a sparse reward travels n steps back per update instead of one. 1 = the
+    paper's one-step target (Alg. 1 line 13); counterfactual transitions are always one-step."""
     tau: float = 0.005
     """Soft target update rate θ' ← τθ + (1−τ)θ' (Alg. 1 line 18); CleanRL's DDPG default."""
     actor_lr: float = 3e-4
@@ -98,8 +115,16 @@ class DDPGConfig:
     """Counterfactual experience across automaton states (CRM: Toro Icarte et al., 2018/2022):
     each move is also stored, relabelled, in the buffer of every other live automaton state, so
     every module trains from the start and learns from any rover that crosses its targets. Off =
-    Alg. 1 (the paper); on in bench/configs/melas-fast.toml (without it no Melas rover reached t2
-    in 15 minutes). Known limit: on the F G a test map it stops the ε-jump from being learnt."""
+    Alg. 1 (the paper). Known limits: relabelled moves are one-step, and on Melas they crowded
+    out the ``n_step`` transitions (exploring starts feed every module better, docs/results.md);
+    on the F G a test map it stops the ε-jump from being learnt."""
+    eval_every: int = 0
+    """Batched environment steps between two greedy checks of the deployed policy from
+    ``eval_starts`` fixed starts (metrics.csv ``eval_success``); the best check keeps the 'best'
+    checkpoint. 0 = off: 'best' then follows the training success rate, which exploration noise
+    lowers (ours; SB3's EvalCallback)."""
+    eval_starts: int = 256
+    """Starts of each greedy check, drawn once by the map's start rule (seed + 1)."""
     log_every: int = 50
     """Batched environment steps between two metrics.csv rows."""
     checkpoint_every: int = 2000
@@ -124,6 +149,8 @@ class DDPGConfig:
             (0.0 < self.tau <= 1.0, "tau must be in (0, 1]"),
             (0.0 <= self.success_fraction <= 1.0, "success_fraction must be in [0, 1]"),
             (0.0 <= self.epsilon_explore <= 1.0, "epsilon_explore must be in [0, 1]"),
+            (0.0 <= self.exploring_starts <= 1.0, "exploring_starts must be in [0, 1]"),
+            (0 <= self.fourier_features <= 16, "fourier_features must be in 0..16"),
             (len(self.hidden) >= 1 and min(self.hidden) >= 1, "hidden needs positive widths"),
         ]
         for name in (
@@ -131,16 +158,18 @@ class DDPGConfig:
             "buffer_size",
             "num_envs",
             "gradient_steps",
+            "n_step",
             "policy_frequency",
             "swa_after",
             "split_min",
             "swa_every",
             "log_every",
+            "eval_starts",
             "checkpoint_every",
             "threads",
         ):
             checks.append((getattr(self, name) >= 1, f"{name} must be at least 1"))
-        for name in ("learning_starts", "learning_starts_long"):
+        for name in ("learning_starts", "learning_starts_long", "eval_every"):
             checks.append((getattr(self, name) >= 0, f"{name} must be at least 0"))
         for ok, msg in checks:
             if not ok:

@@ -34,6 +34,13 @@ its target: Melas's t2), else in the failure split; ``split_min`` keeps a near-e
 taking its fixed share of the minibatch. An episode
 ends at the environment's success flag (after its ``success_dwell`` steps), bootstrapped like a
 time-out.
+
+Three more opt-in departures for long sparse missions (all off by default, on in
+``bench/configs/melas-fast.toml``): ``n_step`` targets computed inside each rover's segment when
+it is flushed (``replay.n_step``), ``exploring_starts`` (a share of the rovers are explorers that
+restart every episode in their own live automaton state, left out of the success rates), and
+``fourier_features`` (a sinusoidal
+encoding of the position in every network's input, ``ModuleLayout.features``).
 """
 
 from __future__ import annotations
@@ -88,7 +95,8 @@ def critic_target(
     gamma: float,
     bounds: tuple[float, float] | None = None,
 ) -> torch.Tensor:
-    """y = r + γ·(1 − terminal)·V'_{q'}(s') for a batch of modules idx, shaped [M', B].
+    """y = r + γ^k·(1 − terminal)·V'_{q'}(s') for a batch of modules idx, shaped [M', B]
+    (k = ``batch.steps``: 1, or the length of an n-step transition).
 
     V'_{q'} uses the target actor and critic of q''s module (max over staying and q''s
     ε-targets); 0 when q' is a sink (no module). K passes over all modules, K = slots per module.
@@ -107,7 +115,7 @@ def critic_target(
         values.append(model.value(model.take("critic_target", mods), feat, a))
     v = torch.stack(values, dim=-1).masked_fill(~valid, -math.inf).amax(dim=-1)
     v = torch.where(valid.any(dim=-1), v, torch.zeros_like(v))
-    y = batch.reward + gamma * (1.0 - batch.terminal) * v
+    y = batch.reward + gamma**batch.steps * (1.0 - batch.terminal) * v
     return y if bounds is None else y.clamp(*bounds)
 
 
@@ -118,7 +126,7 @@ class ModularDDPG:
         self.env, self.ldba, self.cfg = env, ldba, config
         torch.set_num_threads(config.threads)
         self.device = resolve_device(config.device)
-        self.layout = lay = ModuleLayout.from_ldba(ldba, config.algo)
+        self.layout = lay = ModuleLayout.from_ldba(ldba, config.algo, config.fourier_features)
         n, m = env.num_envs, lay.num_modules
         self.learning_starts = config.learning_starts_for(int((~lay.sinks).sum()))
         self.rng = np.random.default_rng(config.seed)
@@ -142,7 +150,9 @@ class ModularDDPG:
             success_fraction=config.success_fraction,
             split_min=config.split_min,
         )
-        self.stager = SegmentStager(n, env.obs_dim, env.action_dim)
+        self.stager = SegmentStager(
+            n, env.obs_dim, env.action_dim, n=config.n_step, gamma=config.gamma
+        )
         self.noise = make_noise(
             config.noise,
             n,
@@ -158,6 +168,12 @@ class ModularDDPG:
         self.sample_updates = 0
         self.ep_return = np.zeros(n, np.float64)
         self.ep_depth = np.zeros(n, np.int64)
+        self.explorer_state = np.full(n, -1, np.int64)  # the explorers' automaton states
+        explorers = round(config.exploring_starts * n)
+        if explorers:
+            states = env.exploring_states
+            self.explorer_state[n - explorers :] = states[np.arange(explorers) % states.size]
+        self.explored = self.explorer_state >= 0  # explorers' episodes are not in the rates
         depth = np.where(lay.sinks, 0, np.maximum(lay.depth, 0)).astype(np.float32)
         self.potential = np.float32(config.progress_potential) * depth  # Φ(q) for shaping
         self.live_states = np.flatnonzero(~lay.sinks)
@@ -171,6 +187,8 @@ class ModularDDPG:
         self.loss_sum = torch.zeros(2, m, dtype=torch.float64, device=self.device)
         self.loss_count = torch.zeros(2, m, dtype=torch.float64, device=self.device)
         self.obs, self.q = env.reset(seed=config.seed)
+        if explorers:
+            self.obs, self.q = env.reset_done(self.explored, self.explorer_state)
         self.ep_depth[:] = lay.depth[self.q]
 
     # ----- acting -----------------------------------------------------------------------------
@@ -237,7 +255,9 @@ class ModularDDPG:
         frontier = env.frontier_index
         st = env.step(action, eps)
         moved = np.ones(len(q), bool) if eps is None else eps == 0
-        succeeded = st.success  # the env's rule: K accepting cycles, then success_dwell steps
+        # the env's rule: K accepting cycles, then success_dwell steps; an exploring start
+        # runs on (in an accepting loop it would otherwise end after success_dwell steps)
+        succeeded = st.success & ~self.explored
         terminal = st.terminated  # only the sink zeroes the future; time-outs bootstrap
         reward = self.shaped(st.reward, q, st.q)
         rovers = np.flatnonzero(moved)
@@ -257,7 +277,7 @@ class ModularDDPG:
         ready = self.ready()
         for r in np.flatnonzero((st.q != q) | done):
             progressed = (st.q[r] != q[r] and not lay.sinks[st.q[r]]) or bool(
-                done[r] and succeeded[r]
+                done[r] and st.success[r]
             )
             self.stager.flush(int(r), SUCCESS if progressed else FAILURE, int(mods[r]), self.replay)
             m = int(mods[r])
@@ -268,7 +288,7 @@ class ModularDDPG:
                 self.model.swa_start(torch.tensor([m], device=self.device))
         self.ep_return += st.reward
         self.ep_depth = np.maximum(self.ep_depth, lay.depth[st.q])
-        for r in np.flatnonzero(done):
+        for r in np.flatnonzero(done & ~self.explored):
             outcome = (
                 int(succeeded[r]),
                 int(st.terminated[r]),
@@ -281,7 +301,8 @@ class ModularDDPG:
         self.ep_return[done] = 0.0
         self.noise.reset(done)
         if done.any():
-            self.obs, self.q = env.reset_done(done)
+            starts = np.where(done, self.explorer_state, -1) if self.explored.any() else None
+            self.obs, self.q = env.reset_done(done, starts)
             self.ep_depth[done] = lay.depth[self.q[done]]
         else:
             self.obs, self.q = st.obs, st.q
@@ -320,6 +341,7 @@ class ModularDDPG:
                 "next_obs": next_obs,
                 "next_q": cf.q,
                 "terminal": cf.terminal.astype(np.float32),
+                "steps": np.ones(r.size, np.float32),
             }
             progressed = ((cf.q != qt) & ~sinks[cf.q]) | (cf.reward > 0)
             for split, mask in ((SUCCESS, progressed), (FAILURE, ~progressed)):

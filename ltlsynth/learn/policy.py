@@ -40,10 +40,12 @@ class ModuleLayout:
     epsilon_targets: tuple[tuple[int, ...], ...]
     depth: np.ndarray  # int64 [S]: BFS distance from q0 (labelled and ε-edges)
     sinks: np.ndarray  # bool [S]
+    fourier: int = 0  # octaves of the sinusoidal position encoding (0 = raw (x, y))
 
     @classmethod
-    def from_ldba(cls, ldba: LDBA, algo: str) -> ModuleLayout:
-        """The layout of ``algo`` ("modular" or "standard") for this LDBA."""
+    def from_ldba(cls, ldba: LDBA, algo: str, fourier: int = 0) -> ModuleLayout:
+        """The layout of ``algo`` ("modular" or "standard") for this LDBA; ``fourier`` octaves
+        of position encoding in the network input (``DDPGConfig.fourier_features``)."""
         n = ldba.num_states
         sinks = np.zeros(n, bool)
         sinks[list(ldba.sinks)] = True
@@ -85,19 +87,35 @@ class ModuleLayout:
                     depth[nxt] = depth[q] + 1
                     frontier.append(nxt)
         return cls(
-            n, num_modules, module_of, algo == "standard", slots, slot_valid, eps, depth, sinks
+            n,
+            num_modules,
+            module_of,
+            algo == "standard",
+            slots,
+            slot_valid,
+            eps,
+            depth,
+            sinks,
+            fourier,
         )
 
     def features(self, obs: torch.Tensor, q: torch.Tensor) -> torch.Tensor:
-        """Network input: s (modular), or (s, one-hot q) for the standard baseline."""
-        if not self.one_hot:
-            return obs
-        onehot = torch.nn.functional.one_hot(q.clamp(min=0), self.num_states).to(obs.dtype)
-        return torch.cat([obs, onehot], dim=-1)
+        """Network input: s (modular), or (s, one-hot q) for the standard baseline; with
+        ``fourier`` = K > 0, s is followed by sin and cos of 2^k·π·(x, y), k < K (Tancik et al.,
+        2020: an MLP on raw low-dimensional coordinates cannot fit features a few km wide)."""
+        parts = [obs]
+        if self.fourier:
+            octaves = torch.pi * 2.0 ** torch.arange(self.fourier, device=obs.device)
+            angles = (obs[..., :2, None] * octaves.to(obs.dtype)).flatten(-2)
+            parts += [torch.sin(angles), torch.cos(angles)]
+        if self.one_hot:
+            onehot = torch.nn.functional.one_hot(q.clamp(min=0), self.num_states).to(obs.dtype)
+            parts.append(onehot)
+        return parts[0] if len(parts) == 1 else torch.cat(parts, dim=-1)
 
     def feature_dim(self, obs_dim: int) -> int:
         """Length of the network input."""
-        return obs_dim + (self.num_states if self.one_hot else 0)
+        return obs_dim + 4 * self.fourier + (self.num_states if self.one_hot else 0)
 
     def module_names(self) -> list[str]:
         """A name per module for metrics: the automaton state it serves ("all" for standard)."""

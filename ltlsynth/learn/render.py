@@ -197,7 +197,10 @@ def _panel(
     cv2.putText(img, title, (left, 20), font, 0.55, (0, 0, 0), 1, cv2.LINE_AA)
     cv2.putText(img, xlabel, (w // 2 - 30, h - 10), font, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
     for k, (name, y, colour) in enumerate(ys):
-        pts = px(x, y)
+        ok = np.isfinite(y)  # a greedy check is NaN before its first run
+        if not ok.any():
+            continue
+        pts = px(x[ok], y[ok])
         cv2.polylines(img, [pts.reshape(-1, 1, 2)], False, colour, 2, cv2.LINE_AA)
         cv2.putText(
             img, name, (w - right - 150, top + 18 + 16 * k), font, 0.45, colour, 1, cv2.LINE_AA
@@ -206,13 +209,16 @@ def _panel(
 
 
 def plot_curves(metrics_csv: str | Path, out: str | Path) -> Path:
-    """Learning curves (rolling success/fail rates and mean return vs rover-steps) as an image."""
+    """Learning curves (rolling success/fail rates, the greedy checks where the run made them,
+    and mean return vs rover-steps) as an image."""
     m = _read_metrics(Path(metrics_csv))
     x = m["env_steps"]
     rates = [
         ("success (last 100)", m["success_rate"], (44, 160, 44)),
         ("fail (last 100)", m["fail_rate"], (40, 39, 214)),
     ]
+    if "eval_success" in m and np.isfinite(m["eval_success"]).any():
+        rates.append(("greedy success", m["eval_success"], (0, 0, 0)))
     top = _panel(900, 340, x, rates, "Episode outcomes", "rover-steps")
     bottom = _panel(
         900,

@@ -17,7 +17,7 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
-__all__ = ["FAILURE", "SUCCESS", "Batch", "ModuleReplay", "SegmentStager"]
+__all__ = ["FAILURE", "SUCCESS", "Batch", "ModuleReplay", "SegmentStager", "n_step"]
 
 SUCCESS, FAILURE = 0, 1
 
@@ -32,9 +32,10 @@ class Batch(NamedTuple):
     next_obs: torch.Tensor
     next_q: torch.Tensor
     terminal: torch.Tensor
+    steps: torch.Tensor  # k of an n-step transition: the target discounts V' by γ^k
 
 
-_FIELDS = ("obs", "q", "action", "reward", "next_obs", "next_q", "terminal")
+_FIELDS = ("obs", "q", "action", "reward", "next_obs", "next_q", "terminal", "steps")
 
 
 class ModuleReplay:
@@ -62,6 +63,7 @@ class ModuleReplay:
         self.next_obs = np.zeros((*shape, obs_dim), np.float32)
         self.next_q = np.zeros(shape, np.int64)
         self.terminal = np.zeros(shape, np.float32)
+        self.steps = np.zeros(shape, np.float32)
         self.pos = np.zeros((2, num_modules), np.int64)
         self.size = np.zeros((2, num_modules), np.int64)
 
@@ -131,11 +133,44 @@ class ModuleReplay:
         self.size[...] = state["size"]
 
 
+def n_step(segment: dict[str, np.ndarray], n: int, gamma: float) -> dict[str, np.ndarray]:
+    """The segment's one-step transitions as n-step ones (Sutton & Barto, 2018, Sec. 7.1).
+
+    Transition t gets R = Σ_{i<k} γ^i r_{t+i} and the next state, terminal flag and automaton
+    state of transition t + k − 1, with k = min(n, T − t): windows never cross the segment's
+    end, so a bootstrap never skips an automaton-state change (the target reads q''s module).
+    """
+    reward = segment["reward"]
+    t_len = len(reward)
+    t = np.arange(t_len)
+    k = np.minimum(n, t_len - t)
+    i = np.arange(n)
+    idx = np.minimum(t[:, None] + i[None, :], t_len - 1)
+    weight = np.where(i[None, :] < k[:, None], gamma ** i[None, :], 0.0)
+    last = t + k - 1
+    out = dict(segment)
+    out["reward"] = (reward[idx] * weight).sum(axis=1).astype(np.float32)
+    for name in ("next_obs", "next_q", "terminal"):
+        out[name] = segment[name][last]
+    out["steps"] = k.astype(np.float32)
+    return out
+
+
 class SegmentStager:
     """Each rover's open segment (transitions since it entered its current automaton state)."""
 
-    def __init__(self, num_envs: int, obs_dim: int, action_dim: int = 2, length: int = 256) -> None:
+    def __init__(
+        self,
+        num_envs: int,
+        obs_dim: int,
+        action_dim: int = 2,
+        length: int = 256,
+        *,
+        n: int = 1,
+        gamma: float = 0.99,
+    ) -> None:
         self.num_envs, self.length = num_envs, length
+        self.n, self.gamma = n, gamma
         self.data = {
             "obs": np.zeros((num_envs, length, obs_dim), np.float32),
             "q": np.zeros((num_envs, length), np.int64),
@@ -166,10 +201,12 @@ class SegmentStager:
         self.length *= 2
 
     def flush(self, rover: int, split: int, module: int, replay: ModuleReplay) -> int:
-        """Move rover's open segment into ``replay`` (split, module); returns its length."""
+        """Move rover's open segment into ``replay`` (split, module) as n-step transitions;
+        returns its length."""
         n = int(self.count[rover])
         if n:
-            replay.add(split, module, **{k: v[rover, :n] for k, v in self.data.items()})
+            segment = {k: v[rover, :n] for k, v in self.data.items()}
+            replay.add(split, module, **n_step(segment, self.n, self.gamma))
         self.count[rover] = 0
         return n
 

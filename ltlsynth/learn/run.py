@@ -8,6 +8,7 @@ then saves its last checkpoint and re-raises KeyboardInterrupt (the CLI exits 13
 from __future__ import annotations
 
 import dataclasses
+import math
 import pickle
 import signal
 import time
@@ -25,8 +26,10 @@ from ltlsynth.env.product import ProductEnv
 from ltlsynth.errors import CheckpointError
 from ltlsynth.learn.checkpoint import MetricsLog, RunDir, load_checkpoint, save_checkpoint
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml
+from ltlsynth.learn.evaluate import rollout, start_positions
 from ltlsynth.learn.modular_ddpg import RECENT, Budget, ModularDDPG, resolve_device
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
+from ltlsynth.learn.tensorboard import ScalarLog
 
 __all__ = ["TIME_COLUMNS", "LoadedRun", "load_policy", "synthesize"]
 
@@ -80,7 +83,31 @@ def _write_static_files(
 def _columns(learner: ModularDDPG) -> list[str]:
     row = learner.metrics()
     learner.loss_sum.zero_()
-    return [*row.keys(), *TIME_COLUMNS]
+    return [*row.keys(), "eval_success", *TIME_COLUMNS]
+
+
+class GreedyCheck:
+    """Greedy success of the deployed policy from a fixed set of starts drawn by the map's
+    start rule (SB3's EvalCallback idea): the score that picks the 'best' checkpoint, since the
+    training success rate is measured under exploration noise and says little about the policy.
+    """
+
+    def __init__(self, ldba: LDBA, lmap: LabelledMap, env_config: EnvConfig, cfg: DDPGConfig):
+        self.ldba, self.lmap, self.env_config = ldba, lmap, env_config
+        self.starts = start_positions(f"random:{cfg.eval_starts}", ldba, lmap, seed=cfg.seed + 1)
+        self.seed = cfg.seed + 1
+
+    def __call__(self, learner: ModularDDPG) -> float:
+        """Success rate of learner's deployed (SWA where active) greedy policy."""
+        res = rollout(
+            learner.policy(swa=True),
+            self.ldba,
+            self.lmap,
+            self.starts,
+            env_config=self.env_config,
+            seed=self.seed,
+        )
+        return float((res.outcome == 0).mean())
 
 
 def synthesize(
@@ -114,6 +141,7 @@ def synthesize(
         except (KeyError, ValueError, RuntimeError) as exc:
             raise CheckpointError(f"{run.last}: incompatible checkpoint ({exc})") from None
         best_score = float(state["best_score"])
+        eval_success = float(state["eval_success"])
         log = MetricsLog(run.metrics, _columns_from_file(run) or _columns(learner))
         log.truncate(int(state["metrics_rows"]))
         rows = int(state["metrics_rows"])
@@ -138,6 +166,7 @@ def synthesize(
             run.metrics.unlink()
         log = MetricsLog(run.metrics, _columns(learner))
         best_score, rows = -1.0, 0
+        eval_success = math.nan
 
     def save_last() -> None:
         save_checkpoint(
@@ -149,6 +178,7 @@ def synthesize(
                 "env": pickle.dumps(learner.env),
                 "learner": learner.state(),
                 "best_score": best_score,
+                "eval_success": eval_success,
                 "metrics_rows": rows,
             },
         )
@@ -172,6 +202,9 @@ def synthesize(
     started = time.monotonic()
     last_t, last_steps, last_updates = started, learner.env_steps, learner.sample_updates
     bar = _progress_bar(budget, learner, progress)
+    check = GreedyCheck(ldba, lmap, env_config, config) if config.eval_every else None
+    # Events after the checkpoint (logged before a crash) are purged, as metrics.csv is truncated.
+    scalars = ScalarLog(run.root / "tensorboard", purge_step=learner.env_steps + 1 if resume else 0)
     interrupted = False
     with _sigint_flag() as flag:
         try:
@@ -179,10 +212,16 @@ def synthesize(
                 before_eps, before_steps = learner.episodes, learner.env_steps
                 learner.iterate()
                 if bar is not None:
-                    _advance(bar, budget, learner, before_eps, before_steps, started)
+                    _advance(bar, budget, learner, before_eps, before_steps, started, eval_success)
+                if check is not None and learner.iterations % config.eval_every == 0:
+                    eval_success = check(learner)
+                    if eval_success > best_score:
+                        best_score = eval_success
+                        save_best(best_score)
                 if learner.iterations % config.log_every == 0:
                     now = time.monotonic()
                     row = learner.metrics()
+                    row["eval_success"] = eval_success
                     dt = max(now - last_t, 1e-9)
                     row["wall_s"] = now - started
                     row["steps_per_s"] = (learner.env_steps - last_steps) / dt
@@ -193,8 +232,13 @@ def synthesize(
                         learner.sample_updates,
                     )
                     log.append(row)
+                    scalars.append(row)
                     rows += 1
-                    if len(learner.recent) >= min(RECENT, 20) and row["success_rate"] > best_score:
+                    if (
+                        check is None
+                        and len(learner.recent) >= min(RECENT, 20)
+                        and row["success_rate"] > best_score
+                    ):
                         best_score = float(row["success_rate"])
                         save_best(best_score)
                 if learner.iterations % config.checkpoint_every == 0:
@@ -203,6 +247,7 @@ def synthesize(
                     interrupted = True
                     break
         finally:
+            scalars.close()
             if bar is not None:
                 bar.close()
     save_last()
@@ -221,6 +266,8 @@ def synthesize(
         "success_rate_last_100": rec["success_rate"],
         "furthest_state": learner.furthest_state(),
         "best_score": best_score,
+        "greedy_checks": check is not None,
+        "eval_starts": config.eval_starts,
     }
 
 
@@ -256,7 +303,13 @@ def _progress_bar(budget: Budget, learner: ModularDDPG, enabled: bool) -> Any:
 
 
 def _advance(
-    bar: Any, budget: Budget, learner: ModularDDPG, eps: int, steps: int, started: float
+    bar: Any,
+    budget: Budget,
+    learner: ModularDDPG,
+    eps: int,
+    steps: int,
+    started: float,
+    greedy: float,
 ) -> None:
     if budget.episodes is not None:
         bar.update(min(learner.episodes, bar.total) - min(eps, bar.total))
@@ -268,9 +321,11 @@ def _advance(
         rec = learner.recent
         rate = sum(r[0] for r in rec) / max(len(rec), 1)
         elapsed = max(time.monotonic() - started, 1e-9)
+        extra = {} if math.isnan(greedy) else {"greedy": f"{greedy:.0%}"}
         bar.set_postfix(
             episodes=learner.episodes,
             succ100=f"{rate:.0%}",
+            **extra,
             furthest=f"q{learner.furthest_state()}",
             steps_s=f"{learner.env_steps / elapsed:,.0f}",
             refresh=False,
@@ -291,7 +346,9 @@ class LoadedRun:
         except Exception as exc:
             raise CheckpointError(f"{path}: corrupt checkpoint ({exc})") from None
         self.device = resolve_device(device)
-        self.layout = ModuleLayout.from_ldba(self.ldba, self.config.algo)
+        self.layout = ModuleLayout.from_ldba(
+            self.ldba, self.config.algo, self.config.fourier_features
+        )
         if state["kind"] == "best":
             actor, critic = state["actor"], state["critic"]
         else:
