@@ -15,8 +15,10 @@ import numpy as np
 from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.ldba import LDBA
-from ltlsynth.env.maps import LabelledMap, StartSpec
+from ltlsynth.env.maps import LabelledMap, StartSpec, load_map
 from ltlsynth.learn.config import DDPGConfig
+from ltlsynth.learn.modular_ddpg import Budget
+from ltlsynth.learn.run import synthesize
 
 SPEC = "F g & G !u\n"
 """The reach-avoid mission of ``reach_avoid_ldba`` as spec text (run folders keep it)."""
@@ -115,3 +117,19 @@ def write_map_files(
     legend = folder / "map.toml"
     legend.write_text("\n".join(lines) + "\n")
     return legend
+
+
+def train_reach_avoid(
+    legend: Path, out: Path, steps: int, config: DDPGConfig = TINY, resume: bool = False
+) -> dict:
+    """``synthesize`` the reach-avoid mission on the map at ``legend`` for ``steps`` rover-steps."""
+    return synthesize(
+        spec_text=SPEC,
+        ldba=reach_avoid_ldba(),
+        lmap=load_map(legend),
+        map_path=legend,
+        out=out,
+        config=config,
+        budget=Budget(steps=steps),
+        resume=resume,
+    )

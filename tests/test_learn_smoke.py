@@ -9,14 +9,19 @@ import signal
 
 import pytest
 import torch
-from learn_fixtures import SPEC, TINY, reach_avoid_labels, reach_avoid_ldba, write_map_files
+from learn_fixtures import (
+    SPEC,
+    TINY,
+    reach_avoid_labels,
+    train_reach_avoid,
+    write_map_files,
+)
 
 from ltlsynth.cli.main import main
-from ltlsynth.env.maps import load_map
 from ltlsynth.errors import CheckpointError
 from ltlsynth.learn.checkpoint import MetricsLog, RunDir
-from ltlsynth.learn.modular_ddpg import Budget, ModularDDPG
-from ltlsynth.learn.run import TIME_COLUMNS, synthesize
+from ltlsynth.learn.modular_ddpg import ModularDDPG
+from ltlsynth.learn.run import TIME_COLUMNS
 
 torch.set_num_threads(1)
 
@@ -26,26 +31,13 @@ def legend(tmp_path):
     return write_map_files(tmp_path, reach_avoid_labels(), ("g", "u"))
 
 
-def train(legend, out, steps, config=TINY, resume=False):
-    return synthesize(
-        spec_text=SPEC,
-        ldba=reach_avoid_ldba(),
-        lmap=load_map(legend),
-        map_path=legend,
-        out=out,
-        config=config,
-        budget=Budget(steps=steps),
-        resume=resume,
-    )
-
-
 def reproducible(rows):
     return [{k: v for k, v in r.items() if k not in TIME_COLUMNS} for r in rows]
 
 
 def test_synthesize_then_evaluate_render_plot(legend, tmp_path, capsys):
     out = tmp_path / "run"
-    summary = train(legend, out, 480)
+    summary = train_reach_avoid(legend, out, 480)
     assert summary["env_steps"] == 480 and summary["grad_steps"] > 0
     run = RunDir(out)
     for path in (run.spec, run.config, run.info, run.metrics, run.last, run.best):
@@ -89,7 +81,7 @@ def test_synthesize_then_evaluate_render_plot(legend, tmp_path, capsys):
 
 def test_ctrl_c_then_resume_matches_an_uninterrupted_run(legend, tmp_path, monkeypatch):
     full, cut = tmp_path / "full", tmp_path / "cut"
-    train(legend, full, 640)
+    train_reach_avoid(legend, full, 640)
 
     original = ModularDDPG.iterate
 
@@ -100,9 +92,9 @@ def test_ctrl_c_then_resume_matches_an_uninterrupted_run(legend, tmp_path, monke
 
     monkeypatch.setattr(ModularDDPG, "iterate", interrupt_at_37)
     with pytest.raises(KeyboardInterrupt):
-        train(legend, cut, 640)
+        train_reach_avoid(legend, cut, 640)
     monkeypatch.setattr(ModularDDPG, "iterate", original)
-    summary = train(legend, cut, 640, resume=True)
+    summary = train_reach_avoid(legend, cut, 640, resume=True)
     assert summary["env_steps"] == 640
     a = MetricsLog(RunDir(full).metrics, []).rows()
     b = MetricsLog(RunDir(cut).metrics, []).rows()
@@ -112,14 +104,14 @@ def test_ctrl_c_then_resume_matches_an_uninterrupted_run(legend, tmp_path, monke
 
 def test_same_seed_same_metrics_and_metrics_rows_after_the_checkpoint_are_dropped(legend, tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
-    train(legend, a, 400)
-    train(legend, b, 400)
+    train_reach_avoid(legend, a, 400)
+    train_reach_avoid(legend, b, 400)
     rows_a = MetricsLog(RunDir(a).metrics, []).rows()
     assert reproducible(rows_a) == reproducible(MetricsLog(RunDir(b).metrics, []).rows())
     # a crash after the last checkpoint leaves extra rows; resuming drops them and re-logs
     with RunDir(b).metrics.open("a") as fh:
         fh.write(",".join(["999"] * len(rows_a[0])) + "\n")
-    train(legend, b, 480, resume=True)
+    train_reach_avoid(legend, b, 480, resume=True)
     rows_b = MetricsLog(RunDir(b).metrics, []).rows()
     assert reproducible(rows_b[: len(rows_a)]) == reproducible(rows_a)
     assert all(r["iteration"] != "999" for r in rows_b)
@@ -129,16 +121,16 @@ def test_bad_run_folders_are_clean_errors(legend, tmp_path, capsys):
     assert main(["evaluate", str(tmp_path / "nowhere")]) == 1
     assert "not a run folder" in capsys.readouterr().err
     out = tmp_path / "run"
-    train(legend, out, 80)
+    train_reach_avoid(legend, out, 80)
     with pytest.raises(CheckpointError, match="already holds a training run"):
-        train(legend, out, 80)
+        train_reach_avoid(legend, out, 80)
     RunDir(out).last.write_bytes(b"not a checkpoint")
     assert main(["evaluate", str(out)]) == 1
     assert "corrupt checkpoint" in capsys.readouterr().err
     assert main(["evaluate", str(out), "--checkpoint", "best", "--starts", "99,99"]) == 1
     assert "outside the map" in capsys.readouterr().err
     with pytest.raises(CheckpointError, match="corrupt checkpoint"):
-        train(legend, out, 160, resume=True)
+        train_reach_avoid(legend, out, 160, resume=True)
 
 
 def test_synthesize_command_end_to_end(legend, tmp_path, capsys):
@@ -197,7 +189,7 @@ def test_a_full_disk_leaves_the_old_checkpoint_and_no_temp_file(tmp_path, monkey
 def test_greedy_checks_are_logged_and_pick_the_best_checkpoint(legend, tmp_path):
     out = tmp_path / "run"
     cfg = TINY.replace(eval_every=10, eval_starts=16)
-    train(legend, out, 640, config=cfg)
+    train_reach_avoid(legend, out, 640, config=cfg)
     rows = MetricsLog(RunDir(out).metrics, []).rows()
     scores = [float(r["eval_success"]) for r in rows]
     assert all(s != s for s in scores[:1])  # NaN until the first check (iteration 10)

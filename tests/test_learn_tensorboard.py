@@ -12,12 +12,14 @@ import time
 
 import pytest
 import torch
-from learn_fixtures import SPEC, TINY, reach_avoid_labels, reach_avoid_ldba, write_map_files
+from learn_fixtures import (
+    reach_avoid_labels,
+    train_reach_avoid,
+    write_map_files,
+)
 
-from ltlsynth.env.maps import load_map
 from ltlsynth.learn.checkpoint import MetricsLog, RunDir
-from ltlsynth.learn.modular_ddpg import Budget, ModularDDPG
-from ltlsynth.learn.run import synthesize
+from ltlsynth.learn.modular_ddpg import ModularDDPG
 
 torch.set_num_threads(1)
 
@@ -27,19 +29,6 @@ COLUMNS = ("success_rate", "mean_return", "critic_loss_q0", "grad_steps")
 @pytest.fixture
 def legend(tmp_path):
     return write_map_files(tmp_path, reach_avoid_labels(), ("g", "u"))
-
-
-def train(legend, out, steps, resume=False):
-    return synthesize(
-        spec_text=SPEC,
-        ldba=reach_avoid_ldba(),
-        lmap=load_map(legend),
-        map_path=legend,
-        out=out,
-        config=TINY,
-        budget=Budget(steps=steps),
-        resume=resume,
-    )
 
 
 def scalars(out, tag):
@@ -64,7 +53,7 @@ def assert_events_match_csv(out):
 def test_event_files_hold_one_scalar_per_metrics_column_per_row(legend, tmp_path):
     pytest.importorskip("tensorboard")
     out = tmp_path / "run"
-    train(legend, out, 320)
+    train_reach_avoid(legend, out, 320)
     rows = assert_events_match_csv(out)
     assert len(rows) == 320 // 8 // 5
     assert {s for s, _ in scalars(out, "swa_modules")} == {int(r["env_steps"]) for r in rows}
@@ -82,13 +71,13 @@ def test_an_error_still_closes_the_events_and_resume_purges_the_tail(legend, tmp
 
     monkeypatch.setattr(ModularDDPG, "iterate", fail_at_47)
     with pytest.raises(RuntimeError, match="simulated crash"):
-        train(legend, out, 640)
+        train_reach_avoid(legend, out, 640)
     monkeypatch.setattr(ModularDDPG, "iterate", original)
     assert [s for s, _ in scalars(out, "success_rate")][-1] == 45 * 8  # flushed despite the error
     # Event file names carry a whole-second timestamp and are read in name order: make the
     # resumed session's file sort after the crashed one's, as it always does outside a test.
     time.sleep(1.1)
-    train(legend, out, 640, resume=True)
+    train_reach_avoid(legend, out, 640, resume=True)
     rows = assert_events_match_csv(out)
     assert len(rows) == 640 // 8 // 5  # the row at 45 is logged once, by the resumed session
 
@@ -99,7 +88,7 @@ def test_without_tensorboard_the_run_works_and_writes_no_events(
     monkeypatch.setitem(sys.modules, "tensorboard", None)  # import now raises ImportError
     monkeypatch.setitem(sys.modules, "torch.utils.tensorboard", None)
     out = tmp_path / "run"
-    summary = train(legend, out, 160)
+    summary = train_reach_avoid(legend, out, 160)
     assert summary["env_steps"] == 160
     assert len(MetricsLog(RunDir(out).metrics, []).rows()) == 160 // 8 // 5
     assert not (out / "tensorboard").exists()

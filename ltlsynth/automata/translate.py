@@ -110,6 +110,11 @@ def translate(
         return negation
 
     bound = max_states  # a reduced GBA above this will not give the smallest LDBA
+
+    def hopeless(raw: Automaton) -> bool:
+        """A raw tableau too big to reduce below ``bound`` (they reduce a lot, not that much)."""
+        return raw.num_states > 8 * bound
+
     terms = persistence_terms(normalized, alphabet) if simplify else None
     fragment = None
     if terms is not None:
@@ -121,7 +126,7 @@ def translate(
     for form in forms:
         raw = tableau(form, alphabet, max_states=max_states)
         lap("tableau")
-        if raw.num_states > 8 * bound:  # raw tableaux reduce a lot, but not that much
+        if hopeless(raw):
             if not candidates:  # the GBA to report: without the costly simulation
                 candidates.append((form, reduce(raw, simulation=False)))
                 lap("reduce")
@@ -133,7 +138,7 @@ def translate(
             # GF a & GF b & GF c ...; `_choose` keeps the several-set LDBA on ties
             raw = tableau(form, alphabet, max_states=max_states, degeneralize=True)
             lap("tableau")
-            if raw.num_states <= 8 * bound:
+            if not hopeless(raw):
                 candidates.append((form, reduce(raw, simulation=simplify)))
                 lap("reduce")
     if not all(c.is_deterministic for _, c in candidates):

@@ -223,8 +223,7 @@ class ProductEnv:
         self._reward = np.where(
             t.in_frontier, np.float32(config.r_pos), np.where(t.sink_next, config.r_neg, 0.0)
         ).astype(np.float32)
-        first = t.next_z[t.initial_z * t.num_symbols + np.arange(t.num_classes)]
-        self._safe_classes = ~t.sink_of_z[first]
+        self._safe_classes = self._alive_classes(t.initial_z)
         self._safe_pixels = self._start_pixels()
         self._explore_pixels: dict[int, np.ndarray] | None = None  # built on first use
         self.positions = np.zeros((self.num_envs, 2))
@@ -413,6 +412,11 @@ class ProductEnv:
         np.minimum(pts[:, 1], self.map.height_m, out=pts[:, 1])
         return pts
 
+    def _alive_classes(self, z: int) -> np.ndarray:
+        """bool per label class: reading it from product state z does not lead into a sink."""
+        t = self.tables
+        return ~t.sink_of_z[t.next_z[z * t.num_symbols + np.arange(t.num_classes)]]
+
     def _exploring_pixels(self) -> dict[int, np.ndarray]:
         """Per live automaton state q: the flat pixels whose label, read from q, avoids the sink."""
         if self._explore_pixels is None:
@@ -420,8 +424,7 @@ class ProductEnv:
             classes = self.map.labels.astype(np.int64).ravel()
             pixels = {}
             for q in np.flatnonzero(~t.sinks):
-                z = q * t.num_frontiers  # q with the initial frontier (all sets)
-                alive = ~t.sink_of_z[t.next_z[z * t.num_symbols + np.arange(t.num_classes)]]
+                alive = self._alive_classes(q * t.num_frontiers)  # q, initial frontier
                 pix = np.flatnonzero(alive[classes])
                 if pix.size:
                     pixels[int(q)] = pix
