@@ -1,10 +1,9 @@
 """Short learning tests: modular DDPG must solve a small reach-avoid mission (F g & G !u) from
-every safe start of its start region, greedy, ≥ 90 % success, in well under a minute; and an
-F G mission, which needs the critic-scored ε-choice."""
+every safe start of its start region, greedy, ≥ 90 % success, after 1,500 iterations (well
+under a minute on one core; speed is bench/synthesis.py's business, not a timed assertion); and
+an F G mission, which needs the critic-scored ε-choice."""
 
 from __future__ import annotations
-
-import time
 
 import numpy as np
 import torch
@@ -31,11 +30,9 @@ def test_modular_ddpg_learns_reach_avoid():
         seed=4,
     )
     learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=cfg.num_envs, seed=cfg.seed), ldba, cfg)
-    t0 = time.monotonic()
     for _ in range(1500):
         learner.iterate()
     result = evaluate(learner.policy(swa=True), ldba, lmap, starts="grid")
-    assert time.monotonic() - t0 < 60
     assert result["trials"] == 120
     assert result["success_rate"] >= 0.9, result
 
@@ -51,9 +48,7 @@ def test_critic_scored_epsilon_choices_learn_f_g():
         num_envs=16, hidden=(64, 64), learning_starts=512, batch_size=64, actor_lr=1e-3, seed=1
     )
     learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=cfg.num_envs, seed=cfg.seed), ldba, cfg)
-    t0 = time.monotonic()
     for _ in range(1500):
         learner.iterate()
     result = evaluate(learner.policy(swa=True), ldba, lmap, starts="grid")
-    assert time.monotonic() - t0 < 60
     assert result["success_rate"] >= 0.8, result

@@ -16,7 +16,13 @@ from ltlsynth.env.maps import StartSpec, load_map
 from ltlsynth.env.product import ProductEnv
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml, load_config
-from ltlsynth.learn.ensemble import ActorCriticEnsemble, BatchedAdam, normalise_heading
+from ltlsynth.learn.ensemble import (
+    ActorCriticEnsemble,
+    BatchedAdam,
+    critic_heads,
+    critic_value,
+    normalise_heading,
+)
 from ltlsynth.learn.modular_ddpg import ModularDDPG, critic_target
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
 from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay, SegmentStager, n_step
@@ -24,7 +30,9 @@ from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay, Segment
 torch.set_num_threads(1)
 
 
-def ensemble(m: int, feat: int = 2, hidden: tuple[int, ...] = (8, 8), seed: int = 0):
+def ensemble(
+    m: int, feat: int = 2, hidden: tuple[int, ...] = (8, 8), seed: int = 0, twin: bool = False
+):
     return ActorCriticEnsemble(
         m,
         feat,
@@ -34,6 +42,7 @@ def ensemble(m: int, feat: int = 2, hidden: tuple[int, ...] = (8, 8), seed: int 
         critic_lr=1e-2,
         generator=torch.Generator().manual_seed(seed),
         device=torch.device("cpu"),
+        twin_critics=twin,
     )
 
 
@@ -89,6 +98,41 @@ def test_critic_target_uses_the_next_states_target_module_and_sinks_are_zero():
     assert y.tolist() == [[10.0, 15.0]]
 
 
+def test_twin_critics_are_independent_nets_and_the_target_takes_the_smaller():
+    layout = ModuleLayout.from_ldba(melas_ldba(), "modular")
+    model = ensemble(3, twin=True)
+    feat, act = torch.randn(3, 5, 2), normalise_heading(torch.randn(3, 5, 2))
+    heads = critic_heads(model.critic, feat, act)
+    assert heads.shape == (3, 2, 5)
+    for h in range(2):  # head h is exactly an MLP of its own weights
+        alone = [p[:, h] for p in model.critic]
+        assert torch.allclose(heads[:, h], critic_value(alone, feat, act))
+    with torch.no_grad():  # target critics of module 1: heads 4 and 7 everywhere
+        for h, c in enumerate([4.0, 7.0]):
+            model.critic_target[-2][1, h].zero_()
+            model.critic_target[-1][1, h].fill_(c)
+    y = critic_target(model, layout, torch.tensor([0]), batch_of([1, 1]), 0.5)
+    assert y.tolist() == [[2.0, 2.0]]
+
+
+def test_twin_critics_train_both_heads_on_one_target():
+    env = ProductEnv(melas_ldba(), make_map(reach_avoid_labels(), ("t1", "u", "t2")), num_envs=4)
+    cfg = DDPGConfig(hidden=(8, 8), twin_critics=True, learning_starts=1, batch_size=8)
+    learner = ModularDDPG(env, melas_ldba(), cfg)
+    before = [p.clone() for p in learner.model.critic]
+    idx = torch.tensor([0])
+    batch = batch_of([0, 1, 3, 1], reward=[0.0, 1.0, -1.0, 0.5], obs_dim=env.obs_dim)
+    batch = batch._replace(obs=torch.rand(1, 4, env.obs_dim))
+    with torch.no_grad():
+        y = critic_target(learner.model, learner.layout, idx, batch, cfg.gamma)
+    critic_loss, _ = learner.update(idx, batch)
+    for h in range(2):  # both heads moved; the loss is the sum of both heads' errors
+        assert not torch.equal(before[0][0, h], learner.model.critic[0][0, h])
+    feat = learner.layout.features(batch.obs, batch.q)
+    old = critic_heads([p[idx] for p in before], feat, batch.action)
+    assert critic_loss.item() == pytest.approx(((old - y[:, None]) ** 2).mean(2).sum().item())
+
+
 def test_terminal_zeroes_the_future_and_reward_is_added():
     layout = ModuleLayout.from_ldba(melas_ldba(), "modular")
     model = ensemble(3)
@@ -108,6 +152,8 @@ def test_clipped_targets_stay_in_the_range_of_true_values():
     env = ProductEnv(melas_ldba(), make_map(reach_avoid_labels(), ("t1", "u", "t2")), num_envs=2)
     learner = ModularDDPG(env, melas_ldba(), DDPGConfig(hidden=(8, 8), clip_targets=True))
     assert learner.target_bounds == pytest.approx((-100.0, 100.0))
+    scaled = DDPGConfig(hidden=(8, 8), clip_targets=True, reward_scale=0.01)
+    assert ModularDDPG(env, melas_ldba(), scaled).target_bounds == pytest.approx((-1.0, 1.0))
 
 
 def test_n_step_transitions_sum_rewards_inside_the_segment_and_discount_by_their_length():
@@ -457,11 +503,17 @@ def test_config_round_trips_through_toml(tmp_path):
     assert DDPGConfig().learning_starts_for(3) == 4096
 
 
-def test_potential_shaping_adds_gamma_phi_next_minus_phi():
+@pytest.mark.parametrize("scale", [1.0, 0.25])
+def test_potential_shaping_adds_gamma_phi_next_minus_phi_then_reward_scale(scale):
     ldba = reach_avoid_ldba()  # depth: q0 = 0, q1 = 1; the sink's potential is 0
     lmap = make_map(reach_avoid_labels(), ("g", "u"), step=3.0)
     cfg = DDPGConfig(
-        num_envs=16, hidden=(8,), learning_starts=10**6, progress_potential=2.0, seed=0
+        num_envs=16,
+        hidden=(8,),
+        learning_starts=10**6,
+        progress_potential=2.0,
+        reward_scale=scale,
+        seed=0,
     )
     learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=16, seed=0), ldba, cfg)
     for _ in range(200):
@@ -474,7 +526,7 @@ def test_potential_shaping_adds_gamma_phi_next_minus_phi():
             n = int(rep.size[split, m])
             q, q2 = rep.q[split, m, :n], rep.next_q[split, m, :n]
             env_r = np.select([q2 == 1, q2 == 2], [1.0, -1.0], 0.0)
-            expect = env_r + 0.99 * phi[q2] - phi[q]
+            expect = (env_r + 0.99 * phi[q2] - phi[q]) * scale
             assert np.allclose(rep.reward[split, m, :n], expect, atol=1e-5)
             seen |= set(zip(q.tolist(), q2.tolist(), strict=True))
     assert {(0, 0), (0, 1)} <= seen
@@ -492,3 +544,27 @@ def test_explorers_restart_in_their_own_automaton_state_and_stay_out_of_the_rate
         learner.iterate()
     assert learner.episodes > len(learner.recent)  # explorers' episodes are not in the rates
     assert learner.explored.tolist() == [False] * 4 + [True] * 4
+
+
+def test_explorers_explore_with_their_own_noise_scale():
+    melas = load_map(Path(__file__).parents[1] / "specs" / "maps" / "melas.toml")
+    env = ProductEnv(melas_ldba(), melas, num_envs=4, seed=0)
+    cfg = DDPGConfig(
+        hidden=(8, 8),
+        exploring_starts=0.5,
+        noise="gaussian",
+        noise_sigma=0.5,
+        explorer_noise_sigma=2.0,
+        learning_starts=0,
+    )
+    learner = ModularDDPG(env, melas_ldba(), cfg)
+    assert learner.noise_scale.tolist() == [1.0, 1.0, 4.0, 4.0]
+    learner.rng = np.random.default_rng(3)
+    wide = learner.explore_actions(learner.obs, learner.q)
+    plain = ModularDDPG(env, melas_ldba(), cfg.replace(explorer_noise_sigma=0.0))
+    assert plain.noise_scale.tolist() == [1.0] * 4
+    plain.rng = np.random.default_rng(3)
+    same = plain.explore_actions(learner.obs, learner.q)
+    assert np.allclose(wide[:2], same[:2]) and not np.allclose(wide[2:], same[2:])
+    with pytest.raises(ConfigError, match="needs noise_sigma"):
+        DDPGConfig(noise_sigma=0.0, explorer_noise_sigma=1.0)

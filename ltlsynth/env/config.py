@@ -14,11 +14,11 @@ class EnvConfig:
     """Reward constants, episode limit, disturbance and the success rule of ``ProductEnv``.
 
     The paper (eq. 6) only says r_p > 0 and r_n < 0. We default to r_p = 1 and r_n = -1:
-    rewards of unit size keep the critic's targets O(1) (with γ close to 1 they stay in
-    roughly [-1, 1/(1-γ)]) without any reward scaling, and a penalty as large as the
-    reward makes entering the sink N as bad as one step of progress is good — the
-    paper found the negative reward essential around Bottomless Bay, and a symmetric
-    pair is the neutral choice that does not favour caution over progress by fiat.
+    a penalty as large as the reward makes entering the sink N as bad as one step of progress
+    is good — the paper found the negative reward essential around Bottomless Bay, and a
+    symmetric pair is the neutral choice that does not favour caution over progress by fiat.
+    Values then lie in [-1, 1/(1-γ)]; the learner's ``reward_scale`` rescales what it stores
+    (Melas at γ = 0.998: returns up to 500 destabilised the critics, docs/results.md).
     """
 
     r_pos: float = 1.0

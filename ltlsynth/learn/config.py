@@ -91,6 +91,10 @@ class DDPGConfig:
     noise_sigma: float = 0.5
     """Noise scale on the (sin, cos) action before renormalisation (ours: 0.3 got stuck more often
     than 0.5 on the reach-avoid test map)."""
+    explorer_noise_sigma: float = 0.0
+    """noise_sigma of the explorers (``exploring_starts``); 0 = noise_sigma. Explorers exist to
+    gather data, not to succeed: wider noise lets them find rare targets (Melas's t2 dots) while
+    the other rovers follow the policy more closely (ours)."""
     ou_theta: float = 0.15
     """OU mean reversion θ (DDPG, Lillicrap et al., 2016)."""
     ou_dt: float = 1.0
@@ -106,7 +110,17 @@ class DDPGConfig:
     gradient_steps: int = 2
     """Ensemble gradient steps per batched environment step (ours: 16 rover-steps per update)."""
     policy_frequency: int = 1
-    """Actor and target updates every this many critic updates (1 = plain DDPG, as Alg. 1)."""
+    """Actor and target updates every this many critic updates (1 = plain DDPG, as Alg. 1;
+    TD3, Fujimoto et al., 2018: 2)."""
+    twin_critics: bool = False
+    """Two critics per module, each trained on the target from the smaller of their two target
+    values (TD3's clipped double-Q); the actor follows the first, ε-choices score with the
+    smaller. Off = one critic (Alg. 1)."""
+    reward_scale: float = 1.0
+    """Stored rewards (eq. 6, shaping included) are multiplied by this positive factor, which
+    changes no optimal policy (ours): eq. 6 pays 1 per accepting visit, so values reach
+    1/(1 − γ) = 500 at γ = 0.998, far from a fresh network's output scale; 1 − γ brings them
+    into [−1, 1]. 1 = the paper's rewards."""
     progress_potential: float = 0.0
     """Potential-based shaping (Ng et al., 1999; leaves optimal policies unchanged): stored rewards
     get γΦ(q') − Φ(q) with Φ(q) = this × BFS depth of q (0 at sinks). 0 = the paper's eq. 6 alone;
@@ -147,9 +161,15 @@ class DDPGConfig:
             (self.device in ("auto", "cpu", "cuda"), "device must be 'auto', 'cpu' or 'cuda'"),
             (0.0 < self.gamma <= 1.0, "gamma must be in (0, 1]"),
             (0.0 < self.tau <= 1.0, "tau must be in (0, 1]"),
+            (self.reward_scale > 0.0, "reward_scale must be positive"),
             (0.0 <= self.success_fraction <= 1.0, "success_fraction must be in [0, 1]"),
             (0.0 <= self.epsilon_explore <= 1.0, "epsilon_explore must be in [0, 1]"),
             (0.0 <= self.exploring_starts <= 1.0, "exploring_starts must be in [0, 1]"),
+            (self.explorer_noise_sigma >= 0.0, "explorer_noise_sigma must be at least 0"),
+            (
+                self.noise_sigma > 0.0 or self.explorer_noise_sigma == 0.0,
+                "explorer_noise_sigma scales the noise: it needs noise_sigma > 0",
+            ),
             (0 <= self.fourier_features <= 16, "fourier_features must be in 0..16"),
             (len(self.hidden) >= 1 and min(self.hidden) >= 1, "hidden needs positive widths"),
         ]

@@ -41,6 +41,9 @@ it is flushed (``replay.n_step``), ``exploring_starts`` (a share of the rovers a
 restart every episode in their own live automaton state, left out of the success rates), and
 ``fourier_features`` (a sinusoidal
 encoding of the position in every network's input, ``ModuleLayout.features``).
+``twin_critics`` (TD3's clipped double-Q, Fujimoto et al., 2018) gives each module two critics,
+both regressed on the target built from the smaller of their target values (V' above); with
+``policy_frequency`` = 2 the actor and targets move every second critic step, as in TD3.
 """
 
 from __future__ import annotations
@@ -58,7 +61,7 @@ from ltlsynth.automata.ldba import LDBA
 from ltlsynth.env.product import Step
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.config import DDPGConfig
-from ltlsynth.learn.ensemble import ActorCriticEnsemble, Params
+from ltlsynth.learn.ensemble import ActorCriticEnsemble, Params, critic_heads
 from ltlsynth.learn.noise import make_noise
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout, grouped_apply
 from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay, SegmentStager
@@ -140,6 +143,7 @@ class ModularDDPG:
             critic_lr=config.critic_lr,
             generator=gen,
             device=self.device,
+            twin_critics=config.twin_critics,
         )
         self.replay = ModuleReplay(
             m,
@@ -174,6 +178,8 @@ class ModularDDPG:
             states = env.exploring_states
             self.explorer_state[n - explorers :] = states[np.arange(explorers) % states.size]
         self.explored = self.explorer_state >= 0  # explorers' episodes are not in the rates
+        wide = config.explorer_noise_sigma / config.noise_sigma if config.noise_sigma else 1.0
+        self.noise_scale = np.where(self.explored & (wide > 0), wide, 1.0).astype(np.float32)
         depth = np.where(lay.sinks, 0, np.maximum(lay.depth, 0)).astype(np.float32)
         self.potential = np.float32(config.progress_potential) * depth  # Φ(q) for shaping
         self.live_states = np.flatnonzero(~lay.sinks)
@@ -182,7 +188,11 @@ class ModularDDPG:
             horizon = 1.0 / (1.0 - config.gamma) if config.gamma < 1 else math.inf
             r_pos, r_neg = env.config.r_pos, env.config.r_neg
             shaping = float(np.abs(self.potential).max(initial=0.0))
-            self.target_bounds = (r_neg * horizon - shaping, r_pos * horizon + shaping)
+            scale = config.reward_scale
+            self.target_bounds = (
+                scale * (r_neg * horizon - shaping),
+                scale * (r_pos * horizon + shaping),
+            )
         self.recent: deque[tuple[int, int, int, float, int]] = deque(maxlen=RECENT)
         self.loss_sum = torch.zeros(2, m, dtype=torch.float64, device=self.device)
         self.loss_count = torch.zeros(2, m, dtype=torch.float64, device=self.device)
@@ -216,7 +226,7 @@ class ModularDDPG:
         mu = grouped_apply(
             lambda x, i: self.model.policy(self.model.take("actor", i), x), feat, mods
         )
-        noise = self.noise.sample(mods, self.rng)
+        noise = self.noise.sample(mods, self.rng) * self.noise_scale[:, None]
         act = np.where(self.ready()[mods][:, None], mu.cpu().numpy() + noise, noise)
         norm = np.linalg.norm(act, axis=1, keepdims=True)
         tiny = norm[:, 0] < 1e-6
@@ -310,8 +320,11 @@ class ModularDDPG:
             self.train_step()
 
     def shaped(self, reward: np.ndarray, q: np.ndarray, next_q: np.ndarray) -> np.ndarray:
-        """Eq. 6 plus the optional potential-based shaping γΦ(q') − Φ(q) (Φ = 0 at sinks)."""
-        return reward + np.float32(self.cfg.gamma) * self.potential[next_q] - self.potential[q]
+        """The stored reward: eq. 6 plus the optional potential-based shaping γΦ(q') − Φ(q)
+        (Φ = 0 at sinks), times ``reward_scale``."""
+        cfg = self.cfg
+        shaping = np.float32(cfg.gamma) * self.potential[next_q] - self.potential[q]
+        return (reward + shaping) * np.float32(cfg.reward_scale)
 
     def store_counterfactual(
         self,
@@ -368,7 +381,8 @@ class ModularDDPG:
             y = critic_target(model, lay, idx, batch, cfg.gamma, self.target_bounds)
         feat = lay.features(batch.obs, batch.q)
         critic = _leaves(model.critic, full)
-        critic_loss = ((model.value(critic, feat, batch.action) - y) ** 2).mean(dim=1)  # [M']
+        q_heads = critic_heads(critic, feat, batch.action)  # [M', H, B]: H = 2 for twins
+        critic_loss = ((q_heads - y[:, None]) ** 2).mean(dim=2).sum(dim=1)  # [M']
         self._check_finite(critic_loss, idx, "critic")
         grads = torch.autograd.grad(critic_loss.sum(), critic)
         model.critic_opt.step(grads, full)
@@ -379,8 +393,8 @@ class ModularDDPG:
         actor_loss = None
         if self.grad_steps % cfg.policy_frequency == 0:
             actor = _leaves(model.actor, full)
-            q_now = model.take("critic", full)
-            actor_loss = -model.value(q_now, feat, model.policy(actor, feat)).mean(dim=1)
+            q_now = critic_heads(model.take("critic", full), feat, model.policy(actor, feat))
+            actor_loss = -q_now[:, 0].mean(dim=1)  # TD3: the actor follows the first critic
             self._check_finite(actor_loss, idx, "actor")
             grads = torch.autograd.grad(actor_loss.sum(), actor)
             model.actor_opt.step(grads, full)

@@ -22,7 +22,7 @@ import numpy as np
 import torch
 
 from ltlsynth.automata.ldba import LDBA
-from ltlsynth.learn.ensemble import Params, mlp_forward, normalise_heading
+from ltlsynth.learn.ensemble import Params, critic_value, mlp_forward, normalise_heading
 
 __all__ = ["GreedyPolicy", "ModuleLayout", "grouped_apply"]
 
@@ -177,7 +177,7 @@ class GreedyPolicy:
 
         def fn(x: torch.Tensor, mods: torch.Tensor) -> torch.Tensor:
             a = normalise_heading(mlp_forward(self._take(self.actor, mods), x))
-            return mlp_forward(self._take(self.critic, mods), torch.cat([x, a], -1))
+            return critic_value(self._take(self.critic, mods), x, a).unsqueeze(-1)
 
         return grouped_apply(fn, feat, lay.module_of[states]).squeeze(-1).cpu().numpy()
 
