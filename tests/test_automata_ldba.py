@@ -13,7 +13,7 @@ from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.analysis import accepts, is_limit_deterministic, sink_components
 from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.to_ldba import to_ldba
-from ltlsynth.automata.translate import translate
+from ltlsynth.automata.translate import _choose, translate
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.parser import parse
 from ltlsynth.logic.semantics import Lasso, satisfies
@@ -87,12 +87,35 @@ def test_f_g_a_jumps_by_epsilon():
 
 
 def test_fewest_states_first_then_more_accepting_sets():
-    # over {a, b} free, one Büchi set needs 3 states where two sets need 4: fewer states win
-    free = translate(parse("G F a & G F b")).ldba
-    assert (free.num_states, len(free.acceptance)) == (3, 1)
-    # with a, b exclusive both need 3 states: the tie keeps the two sets (finer frontier)
-    exclusive = translate(parse("G F a & G F b"), exclusive="all").ldba
-    assert (exclusive.num_states, len(exclusive.acceptance)) == (3, 2)
+    one_set = translate(parse("G F a")).ldba  # 2 states, 1 set
+    two_sets = translate(parse("G F a & G F b")).ldba  # the cyclic counter: 2 states, 2 sets
+    three = translate(parse("G F a & G F b & G F c")).ldba  # 3 states, 3 sets
+    assert (one_set.num_states, len(one_set.acceptance)) == (2, 1)
+    assert (two_sets.num_states, len(two_sets.acceptance)) == (2, 2)
+    assert (three.num_states, len(three.acceptance)) == (3, 3)
+    f = parse("G F a")
+    assert _choose([(f, None, one_set), (f, None, two_sets)])[2] is two_sets  # tie: more sets
+    assert _choose([(f, None, three), (f, None, one_set)])[2] is one_set  # fewer states first
+
+
+@pytest.mark.parametrize("exclusive", [(), "all"])
+def test_cyclic_counter_has_one_level_per_recurrence(exclusive):
+    # levels "waiting for a", "waiting for b", "waiting for c", level i+1 in F_i: no
+    # "round complete" level (the one-set counter needs 4 states)
+    text = "GF a & GF b & GF c"
+    t = translate(parse(text), exclusive=exclusive)
+    assert (t.ldba.num_states, len(t.ldba.acceptance)) == (3, 3)
+    assert not t.ldba.q_n
+    if not exclusive:
+        _agrees(text, t)
+
+
+def test_cyclic_counter_under_a_guess():
+    # three G F and an eventuality that needs a guess: 1 waiting + 1 entry + 3 levels + sink
+    text = "!((GFp1 & GFp2 & GFp3) -> G(q -> Fr))"
+    t = translate(parse(text))
+    assert t.ldba.num_states == 6  # 7 with the one-set counter
+    _agrees(text, t)
 
 
 def _all_lassos(aps, n):
@@ -231,8 +254,9 @@ def test_jumps_are_redirected_to_existing_states(text, states, jumps):
     [
         # powerset with "all members accepting" as acceptance, checked exactly
         ("G(p0 -> G((p1 & XFp2) -> X(!p2 U (p2 & Fp3))))", 5),
-        # subset-and-breakpoint over the whole GBA, checked exactly
-        ("G(p1 -> (p1 U (p2 & (p2 U p3))))", 9),
+        # subset-and-breakpoint over the whole GBA, checked exactly; then two of its four
+        # pairs of language-equivalent states go (dcopies): 9 states before
+        ("G(p1 -> (p1 U (p2 & (p2 U p3))))", 6),
     ],
 )
 def test_verified_deterministic_automata(text, states):

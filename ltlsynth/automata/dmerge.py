@@ -30,7 +30,7 @@ from collections.abc import Hashable
 from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.scc import cyclic_sccs
 
-__all__ = ["MERGE_LIMIT", "merge_equivalent"]
+__all__ = ["MERGE_LIMIT", "candidate_classes", "merge_equivalent"]
 
 MERGE_LIMIT = 160
 """Above this many Q_D states nothing is tried (the inclusion pair graph grows as |Q_D|²)."""
@@ -118,7 +118,7 @@ def _sound(
     return True
 
 
-def _candidates(aut: Automaton, det: list[int]) -> list[list[int]]:
+def candidate_classes(aut: Automaton, det: list[int]) -> list[list[int]]:
     """Classes of the coarsest congruence of Q_D that keeps each state's letter domain (a
     bisimulation that ignores the marks): language equivalence refines it, so only states
     in one class can merge; whether they may is for ``_sound`` to say."""
@@ -151,7 +151,7 @@ def merge_equivalent(
     det = [q for q in range(aut.num_states) if q not in q_n]
     if len(det) < 2 or len(det) > MERGE_LIMIT or not aut.acceptance:
         return None
-    groups = _candidates(aut, det)
+    groups = candidate_classes(aut, det)
     if not groups:
         return None
     old = {q: frozenset(j for j, s in enumerate(aut.acceptance) if q in s) for q in det}

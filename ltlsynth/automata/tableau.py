@@ -28,7 +28,9 @@ Gastin & Oddoux's LTL2BA (CAV 2001) and Babiak et al. (TACAS 2012):
   each other).
 * ``degeneralize=True`` replaces P by a level counter over the eventualities (the standard
   degeneralization of the transition marks): one Büchi set; ``translate`` keeps it when it
-  is clearly smaller (GF a & GF b & GF c ...).
+  is clearly smaller (GF a & GF b & GF c ...). ``cyclic=True`` counts k levels instead of
+  k + 1, advancing by one (mod k) when the level's eventuality is not postponed, with k
+  sets (level j + 1 in F_j): the "round complete" level goes (GF a & GF b: 2 states).
 
 The result is not reduced; see ``reduce``. The construction is pure and deterministic.
 """
@@ -281,6 +283,8 @@ class Expander:
         self._order: dict[Formula, tuple[int, str]] = {}
         self._simple: dict[frozenset[Formula], frozenset[Formula]] = {}
         self._eventual: dict[Formula, bool] = {}
+        self._covers: dict[frozenset[Formula], list[Cover]] = {}
+        self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
 
     def order(self, f: Formula) -> tuple[int, str]:
         """A total, deterministic order on formulas (size, then structure)."""
@@ -424,36 +428,54 @@ class Expander:
 
     def covers_of(self, state: frozenset[Formula]) -> list[Cover]:
         """Covers of a whole obligation set (conjunction of its members)."""
+        hit = self._covers.get(state)
+        if hit is not None:
+            return hit
         covers: list[Cover] = [(self.alphabet.true, frozenset(), frozenset())]
         for f in sorted(state, key=self.order):
             covers = self.product(covers, self.expand(f))
             if not covers:
                 break
-        return self.subsume(covers)
+        covers = self.subsume(covers)
+        self._covers[state] = covers
+        return covers
 
 
 def tableau(
-    formula: Formula, alphabet: Alphabet, *, max_states: int = 10_000, degeneralize: bool = False
+    formula: Formula,
+    alphabet: Alphabet,
+    *,
+    max_states: int = 10_000,
+    degeneralize: bool = False,
+    cyclic: bool = False,
+    expander: Expander | None = None,
 ) -> Automaton:
     """Translate ``formula`` (any LTL; put in NNF here) into a state-based GBA over ``alphabet``.
 
     With ``degeneralize`` the states are (N, level) instead of (N, P): the standard counter
     degeneralization of the transition marks (one Büchi set, the states where the level
     wrapped), which is much smaller for conjunctions of recurrences like GF a & GF b & GF c.
+    With ``cyclic`` (and at least two eventualities) the level instead counts k states,
+    advancing by one from level l when the edge does not postpone the l-th eventuality, and
+    F_j is the states at level j + 1 (mod k): k sets and k levels (``GF a & GF b & GF c``:
+    3 states, where one Büchi set needs 4).
     Raises ``TooManyStatesError`` naming the formula size when more than ``max_states``
     states are needed. The loop only does pure work, so Ctrl-C (KeyboardInterrupt)
-    propagates at once and leaves nothing behind.
+    propagates at once and leaves nothing behind. ``expander`` (over the same alphabet)
+    shares its memo between several tableaux of one formula.
     """
     missing = formula.atoms - set(alphabet.aps)
     if missing:
         raise AutomatonError(f"propositions {sorted(missing)} are not in the alphabet")
     phi = to_nnf(formula)
-    ex = Expander(alphabet)
+    ex = expander if expander is not None and expander.alphabet is alphabet else Expander(alphabet)
     start = (ex.simplify(frozenset() if phi is TRUE else frozenset((phi,))), frozenset())
     if phi is FALSE:
         return Automaton.build(alphabet, 1, [0], [], [[]], names=["false"])
     events = sorted({u for u in phi.subformulas() if isinstance(u, EVENTUALITIES)}, key=ex.order)
     k = len(events)
+    cyclic = cyclic and k > 1
+    degeneralize = degeneralize or cyclic
     if degeneralize:
         start = (start[0], 0)
     index = {start: 0}
@@ -464,7 +486,12 @@ def tableau(
         state = todo.popleft()
         src = index[state]
         for guard, nxt, postponed in ex.covers_of(state[0]):
-            if degeneralize:
+            if cyclic:
+                level = state[1]
+                if events[level] not in postponed:
+                    level = (level + 1) % k
+                target = (nxt, level)
+            elif degeneralize:
                 level = 0 if state[1] == k else state[1]
                 while level < k and events[level] not in postponed:
                     level += 1
@@ -485,9 +512,14 @@ def tableau(
                 todo.append(target)
             edges.append((src, dst, guard))
     if degeneralize:
-        accepting = [q for q, (_, level) in enumerate(states) if level == k]
         names = [_state_name(n, frozenset(), ex) + f"  [level {lv}]" for n, lv in states]
-        return Automaton.build(alphabet, len(states), [0], edges, [accepting], names=names)
+        if cyclic:
+            acceptance = [
+                [q for q, (_, level) in enumerate(states) if level == (j + 1) % k] for j in range(k)
+            ]
+        else:
+            acceptance = [[q for q, (_, level) in enumerate(states) if level == k]]
+        return Automaton.build(alphabet, len(states), [0], edges, acceptance, names=names)
     eventualities = sorted({u for _, p in states for u in p}, key=ex.order)
     if eventualities:
         acceptance = [[q for q, (_, p) in enumerate(states) if u not in p] for u in eventualities]
@@ -498,11 +530,13 @@ def tableau(
 
 
 def _state_name(n: frozenset[Formula], p: frozenset[Formula], ex: Expander) -> str:
-    members = sorted(n, key=ex.order)
-    conj = members[0] if members else TRUE
-    for f in members[1:]:
-        conj = And(conj, f)
-    body = to_string(conj)
+    body = ex.names.get(n)
+    if body is None:
+        members = sorted(n, key=ex.order)
+        conj = members[0] if members else TRUE
+        for f in members[1:]:
+            conj = And(conj, f)
+        body = ex.names[n] = to_string(conj)
     if p:
         body += "  [postponed: " + ", ".join(to_string(f) for f in sorted(p, key=ex.order)) + "]"
     return body

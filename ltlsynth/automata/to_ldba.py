@@ -37,8 +37,10 @@ The result is trimmed (states that cannot reach an accepting cycle go to the sin
 minimised (bisimulation on the deterministic labelled part with ε-targets, plus merging of
 transient states into states with the same moves — their marks are irrelevant as every run
 meets them at most once — and the verified merging of language-equivalent Q_D states of
-``dmerge``), completed with one sink and renumbered in BFS order (``finish_ldba``, also used
-by ``persistence``).
+``dmerge``), then jumps to targets with disjoint first letters are joined into one union
+state (``unions``) and redundant copies of a language in Q_D are dropped (``dcopies``),
+completed with one sink and renumbered in BFS order (``finish_ldba``, also used by
+``persistence``).
 """
 
 from __future__ import annotations
@@ -55,12 +57,15 @@ from ltlsynth.automata.analysis import (
     sink_components,
 )
 from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.dcopies import drop_copies
 from ltlsynth.automata.dmerge import merge_equivalent
 from ltlsynth.automata.inclusion import deterministic_inclusions
 from ltlsynth.automata.jumps import redirect_jumps
 from ltlsynth.automata.ldba import LDBA
 from ltlsynth.automata.powerset import breakpoint_dba, buchi_dba, weak_dba
 from ltlsynth.automata.reduce import transient_states
+from ltlsynth.automata.splits import split_unions
+from ltlsynth.automata.unions import join_jumps
 from ltlsynth.errors import AutomatonError, TooManyStatesError
 
 __all__ = ["complete_with_sink", "finish_ldba", "to_ldba"]
@@ -481,7 +486,8 @@ def finish_ldba(
     raw: Automaton, q_n: frozenset[int], names: list, negation: Automaton | None
 ) -> LDBA:
     """Trim, minimise (bisimulation, language-equivalent Q_D states), redirect the jumps
-    (exact checks against ``negation``), complete with a sink and renumber in BFS order.
+    (exact checks against ``negation``), join jumps into union states and drop redundant
+    Q_D copies (each kept only when smaller), complete with a sink and renumber in BFS order.
 
     ``raw`` has ε-edges only from ``q_n`` into the deterministic rest; ``names[q]`` names
     state q (anything with ``str``)."""
@@ -497,6 +503,21 @@ def finish_ldba(
             break
         aut, q_n, keys = _trim(redirected, q_n, keys)
         aut, q_n, keys = _shrink(aut, q_n, keys)
+    joined = join_jumps(aut, q_n, keys)
+    if joined is not None:
+        smaller = _shrink(*_trim(*joined))
+        if smaller[0].num_states < aut.num_states:
+            aut, q_n, keys = smaller
+    for _ in range(3):
+        dropped = drop_copies(aut, q_n, keys)
+        if dropped is None:
+            break
+        aut, q_n, keys = _shrink(*_trim(*dropped))
+    split = split_unions(aut, q_n, keys)
+    if split is not None:
+        smaller = _shrink(*_trim(*split))
+        if smaller[0].num_states < aut.num_states:
+            aut, q_n, keys = smaller
     names = [str(key) for key in keys]
     aut, _ = complete_with_sink(aut)
     names += ["sink: the task can no longer be satisfied"] * (aut.num_states - len(names))

@@ -18,7 +18,7 @@ from ltlsynth.automata.ldba import LDBA
 from ltlsynth.automata.persistence import persistence_ldba, persistence_terms
 from ltlsynth.automata.reduce import reduce
 from ltlsynth.automata.rewrite import deterministic_form
-from ltlsynth.automata.tableau import tableau, to_nnf
+from ltlsynth.automata.tableau import Expander, tableau, to_nnf
 from ltlsynth.automata.to_ldba import to_ldba
 from ltlsynth.errors import AutomatonError, TooManyStatesError
 from ltlsynth.logic.formula import Formula, Not
@@ -124,7 +124,8 @@ def translate(
         lap("ldba")
     candidates: list[tuple[Formula, Automaton]] = []
     for form in forms:
-        raw = tableau(form, alphabet, max_states=max_states)
+        expander = Expander(alphabet)  # the covers, shared by the tableaux of one form
+        raw = tableau(form, alphabet, max_states=max_states, expander=expander)
         lap("tableau")
         if hopeless(raw):
             if not candidates:  # the GBA to report: without the costly simulation
@@ -136,11 +137,31 @@ def translate(
         if len(raw.acceptance) > 1:
             # the counter-degeneralized tableau (one Büchi set) is often far smaller for
             # GF a & GF b & GF c ...; `_choose` keeps the several-set LDBA on ties
-            raw = tableau(form, alphabet, max_states=max_states, degeneralize=True)
+            raw = tableau(
+                form, alphabet, max_states=max_states, degeneralize=True, expander=expander
+            )
             lap("tableau")
-            if not hopeless(raw):
-                candidates.append((form, reduce(raw, simulation=simplify)))
+            if hopeless(raw):
+                continue
+            counter = reduce(raw, simulation=simplify)
+            candidates.append((form, counter))
+            lap("reduce")
+            # the cyclic counter (k levels, k sets) may save its wrap-around level; not
+            # reduced when its tableau is far larger (nested F chains: 531 states for 91)
+            cyclic = tableau(
+                form,
+                alphabet,
+                max_states=max_states,
+                degeneralize=True,
+                cyclic=True,
+                expander=expander,
+            )
+            lap("tableau")
+            if not hopeless(cyclic) and cyclic.num_states <= 2 * raw.num_states:
+                cyclic = reduce(cyclic, simulation=simplify)
                 lap("reduce")
+                if cyclic.num_states <= counter.num_states:
+                    candidates.append((form, cyclic))
     if not all(c.is_deterministic for _, c in candidates):
         complement()
     smallest = min(c.num_states for _, c in candidates)

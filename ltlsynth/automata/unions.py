@@ -1,0 +1,88 @@
+"""Join the ε-jumps of a Q_N state into one deterministic union state, where that is exact.
+
+A Q_N state S that jumps to t_1 … t_m ∈ Q_D accepts, through its jumps, the union
+L(t_1) ∪ … ∪ L(t_m). When the t_i move on pairwise disjoint sets of letters (their *domains*:
+every other letter goes to the rejecting sink), the first letter decides which t_i a run
+continues from, so one state u with all their moves (t_i's moves on t_i's domain) is
+deterministic and has exactly that union as its language. u is entered only by ε-jumps, so
+every run meets it at most once and its marks are irrelevant (it gets none). Replacing S's
+jumps to the t_i by one jump to u keeps S's language; when the t_i are entered only by
+such jumps they become unreachable and go, and the automaton shrinks by m - 1 states.
+
+This is how, in ``F(c & ((X a & G(d -> X a)) | (X b & G(d -> X b))) & X X c)`` with exclusive
+a and b, one jump serves both branches: which one is taken is visible on the next letter,
+so the learner need not guess it. Targets are grouped greedily (in state order) into sets
+with pairwise disjoint domains; ``finish_ldba`` keeps the result only when it is smaller.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable
+
+from ltlsynth.automata.automaton import Automaton
+
+__all__ = ["join_jumps"]
+
+
+class _Union:
+    """The key of a union state: the keys of the states it joins (named after them)."""
+
+    def __init__(self, parts: list[Hashable]) -> None:
+        self.parts = parts
+
+    def __str__(self) -> str:
+        names = sorted({str(p) for p in self.parts})
+        return names[0] if len(names) == 1 else "one of: " + " ; ".join(names)
+
+
+def join_jumps(
+    aut: Automaton, q_n: frozenset[int], keys: list[Hashable]
+) -> tuple[Automaton, frozenset[int], list[Hashable]] | None:
+    """``aut`` with the jumps of each Q_N state to targets with disjoint domains replaced by
+    one jump to their union state (see the module docstring), or None when no state has two
+    such targets. Unreachable states are left for the caller's trim."""
+    domain = {}
+    for q in range(aut.num_states):
+        g = 0
+        for e in aut.out(q):
+            g |= e.guard
+        domain[q] = g
+    jumps: dict[int, list[int]] = {}
+    for s, d in aut.epsilon:
+        jumps.setdefault(s, []).append(d)
+    unions: dict[frozenset[int], int] = {}
+    new_eps: list[tuple[int, int]] = []
+    for s in sorted(jumps):
+        groups: list[tuple[int, list[int]]] = []  # (joint domain, targets)
+        for t in sorted(jumps[s]):
+            for i, (g, members) in enumerate(groups):
+                if not g & domain[t]:
+                    groups[i] = (g | domain[t], [*members, t])
+                    break
+            else:
+                groups.append((domain[t], [t]))
+        for _, members in groups:
+            if len(members) == 1:
+                new_eps.append((s, members[0]))
+                continue
+            key = frozenset(members)
+            if key not in unions:
+                unions[key] = aut.num_states + len(unions)
+            new_eps.append((s, unions[key]))
+    if not unions:
+        return None
+    edges = [(e.src, e.dst, e.guard) for e in aut.edges]
+    names = list(keys)
+    for members, u in sorted(unions.items(), key=lambda x: x[1]):
+        for t in sorted(members):
+            edges += [(u, e.dst, e.guard) for e in aut.out(t)]
+        names.append(_Union([keys[t] for t in sorted(members)]))
+    joined = Automaton.build(
+        aut.alphabet,
+        aut.num_states + len(unions),
+        aut.initial,
+        edges,
+        [sorted(f) for f in aut.acceptance],
+        new_eps,
+    )
+    return joined, q_n, names
