@@ -35,15 +35,16 @@ taking its fixed share of the minibatch. An episode
 ends at the environment's success flag (after its ``success_dwell`` steps), bootstrapped like a
 time-out.
 
-Three more opt-in departures for long sparse missions (all off by default, on in
-``bench/configs/melas-fast.toml``): ``n_step`` targets computed inside each rover's segment when
-it is flushed (``replay.n_step``), ``exploring_starts`` (a share of the rovers are explorers that
-restart every episode in their own live automaton state, left out of the success rates), and
-``fourier_features`` (a sinusoidal
-encoding of the position in every network's input, ``ModuleLayout.features``).
-``twin_critics`` (TD3's clipped double-Q, Fujimoto et al., 2018) gives each module two critics,
-both regressed on the target built from the smaller of their target values (V' above); with
-``policy_frequency`` = 2 the actor and targets move every second critic step, as in TD3.
+More opt-in departures for long sparse missions (all off by default; all but the last on in
+``bench/configs/melas-fast.toml``; each measured in docs/results.md): ``n_step`` targets computed
+inside each rover's segment when it is flushed (``replay.n_step``); ``exploring_starts`` (a share
+of the rovers are explorers that restart every episode in their own live automaton state, left
+out of the success rates, with their own noise scale ``explorer_noise_sigma``);
+``fourier_features`` (a sinusoidal encoding of the position in every network's input,
+``ModuleLayout.features``); ``reward_scale`` (stored rewards times a positive factor, so values
+stay O(1) at γ close to 1); and ``twin_critics`` (TD3's clipped double-Q, Fujimoto et al., 2018:
+two critics per module, both regressed on the target built from the smaller of their target
+values; with ``policy_frequency`` = 2 the actor and targets move every second critic step).
 """
 
 from __future__ import annotations
