@@ -24,7 +24,7 @@ from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.guards import format_guard, guard_of_formula
 from ltlsynth.automata.ldba import LDBA
 from ltlsynth.automata.to_ldba import finish_ldba
-from ltlsynth.logic.formula import And, Atom, Const, Finally, Formula, Globally, Not, Or
+from ltlsynth.logic.formula import And, Const, Finally, Formula, Globally, Or, is_propositional
 from ltlsynth.logic.printer import to_string
 
 __all__ = ["TERM_LIMIT", "persistence_ldba", "persistence_terms"]
@@ -37,17 +37,6 @@ _Term = tuple[Guard, frozenset[Guard]]  # (A, {g_1 … g_k}) for F G A ∧ G F g
 
 class _TooMany(Exception):
     pass
-
-
-def _propositional(f: Formula) -> bool:
-    match f:
-        case Const() | Atom():
-            return True
-        case Not(arg=x):
-            return _propositional(x)
-        case And(left=x, right=y) | Or(left=x, right=y):
-            return _propositional(x) and _propositional(y)
-    return False
 
 
 def _normal(term: _Term) -> _Term | None:
@@ -84,9 +73,9 @@ def _dnf(f: Formula, alphabet: Alphabet) -> set[_Term] | None:
     match f:
         case Const(value=v):
             return {(true, frozenset())} if v else set()
-        case Globally(arg=Finally(arg=p)) if _propositional(p):
+        case Globally(arg=Finally(arg=p)) if is_propositional(p):
             return {(true, frozenset((guard_of_formula(p, alphabet),)))}
-        case Finally(arg=Globally(arg=p)) if _propositional(p):
+        case Finally(arg=Globally(arg=p)) if is_propositional(p):
             return {(guard_of_formula(p, alphabet), frozenset())}
         case Or(left=x, right=y):
             left, right = _dnf(x, alphabet), _dnf(y, alphabet)

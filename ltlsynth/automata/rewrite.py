@@ -39,20 +39,10 @@ from ltlsynth.logic.formula import (
     StrongRelease,
     Until,
     WeakUntil,
+    is_propositional,
 )
 
 __all__ = ["deterministic_form"]
-
-
-def _propositional(f: Formula) -> bool:
-    match f:
-        case Const() | Atom():
-            return True
-        case Not(arg=a):
-            return _propositional(a)
-        case And(left=a, right=b) | Or(left=a, right=b):
-            return _propositional(a) and _propositional(b)
-    return False
 
 
 def _closed(f: Formula) -> bool:
@@ -92,7 +82,11 @@ class _Rewriter:
     def same(self, a: Formula, b: Formula) -> bool:
         if a is b:
             return True
-        if _propositional(a) and _propositional(b) and a.atoms | b.atoms <= set(self.alphabet.aps):
+        if (
+            is_propositional(a)
+            and is_propositional(b)
+            and a.atoms | b.atoms <= set(self.alphabet.aps)
+        ):
             return guard_of_formula(a, self.alphabet) == guard_of_formula(b, self.alphabet)
         return False
 
@@ -113,8 +107,8 @@ class _Rewriter:
             case Finally(arg=a):
                 a = self.go(a)
                 conj = _parts(And, a)
-                props = [c for c in conj if _propositional(c)]
-                rest = [c for c in conj if not _propositional(c)]
+                props = [c for c in conj if is_propositional(c)]
+                rest = [c for c in conj if not is_propositional(c)]
                 if props and rest and all(_closed(r) for r in rest):
                     return Until(to_nnf(Not(_join(And, props, TRUE))), a)
                 return Finally(a)

@@ -14,6 +14,7 @@ from typing import ClassVar
 
 __all__ = [
     "Formula",
+    "is_propositional",
     "Const",
     "Atom",
     "Unary",
@@ -276,3 +277,16 @@ class StrongRelease(Binary):
 
 TRUE: Const = Const(True)
 FALSE: Const = Const(False)
+
+
+def is_propositional(f: Formula) -> bool:
+    """Whether f is a Boolean combination (!, &, |) of propositions and constants: a condition
+    on one letter, no temporal operator."""
+    match f:
+        case Const() | Atom():
+            return True
+        case Not(arg=a):
+            return is_propositional(a)
+        case And(left=a, right=b) | Or(left=a, right=b):
+            return is_propositional(a) and is_propositional(b)
+    return False
