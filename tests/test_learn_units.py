@@ -13,6 +13,7 @@ from env_automata import fga_ldba, melas_ldba
 from learn_fixtures import make_map, reach_avoid_labels, reach_avoid_ldba
 
 from ltlsynth.env.maps import StartSpec, load_map
+from ltlsynth.env.potential import distance_potential
 from ltlsynth.env.product import ProductEnv
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml, load_config
@@ -298,6 +299,26 @@ def test_swa_averages_the_collected_weights_of_active_modules():
     assert torch.equal(deployed[0][0], model.actor[0][0])  # module 0: no SWA, live weights
 
 
+@pytest.mark.parametrize("restart", [False, True])
+def test_swa_restart_restarts_the_modules_that_read_the_new_ones_values(restart):
+    melas = load_map(Path(__file__).parents[1] / "specs" / "maps" / "melas.toml")
+    env = ProductEnv(melas_ldba(), melas, num_envs=4, seed=0)
+    learner = ModularDDPG(env, melas_ldba(), DDPGConfig(hidden=(8, 8), swa_restart=restart))
+    assert [learner.layout.upstream_of(m) for m in range(3)] == [[], [0], [1]]
+    model = learner.model
+    learner.start_swa(0)
+    for _ in range(4):
+        with torch.no_grad():
+            for p in model.actor + model.critic:
+                p.add_(1.0)
+        model.swa_collect(torch.tensor([0, 1, 2]))
+    learner.start_swa(2)  # module q3: q1 reads its values, but q1 is not averaging yet
+    assert model.swa_count.tolist() == [5, 0, 1]
+    learner.start_swa(1)  # q0 reads q1's values: its average restarts from its live weights
+    assert model.swa_count.tolist() == ([1, 1, 1] if restart else [5, 1, 1])
+    assert torch.equal(model.swa_actor[0][0], model.actor[0][0]) == restart
+
+
 # ----- replay --------------------------------------------------------------------------------
 def fill(buf: ModuleReplay, split: int, module: int, n: int, reward: float) -> None:
     buf.add(
@@ -530,6 +551,31 @@ def test_potential_shaping_adds_gamma_phi_next_minus_phi_then_reward_scale(scale
             assert np.allclose(rep.reward[split, m, :n], expect, atol=1e-5)
             seen |= set(zip(q.tolist(), q2.tolist(), strict=True))
     assert {(0, 0), (0, 1)} <= seen
+
+
+def test_distance_potential_shapes_by_the_map_distance_of_both_ends_of_a_move():
+    ldba = reach_avoid_ldba()
+    lmap = make_map(reach_avoid_labels(), ("g", "u"), step=3.0)
+    cfg = DDPGConfig(num_envs=16, hidden=(8,), learning_starts=10**6, distance_potential=2.0)
+    learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=16, seed=0), ldba, cfg)
+    phi = distance_potential(ldba, lmap, 2.0)
+    assert np.array_equal(learner.map_potential.values, phi.values)
+    assert learner.target_bounds is None or learner.target_bounds[1] >= 2.0
+    for _ in range(200):
+        learner.iterate()
+    rep, seen = learner.replay, 0
+    for split in (SUCCESS, FAILURE):
+        for m in range(2):
+            n = int(rep.size[split, m])
+            q, q2 = rep.q[split, m, :n], rep.next_q[split, m, :n]
+            env_r = np.select([q2 == 1, q2 == 2], [1.0, -1.0], 0.0)
+            s, s2 = rep.obs[split, m, :n], rep.next_obs[split, m, :n]
+            expect = env_r + 0.99 * phi(s2, q2) - phi(s, q)
+            assert np.allclose(rep.reward[split, m, :n], expect, atol=1e-5)
+            seen += n
+    assert seen > 0
+    with pytest.raises(ConfigError, match="distance_potential must be at least 0"):
+        DDPGConfig(distance_potential=-1.0)
 
 
 def test_explorers_restart_in_their_own_automaton_state_and_stay_out_of_the_rates():

@@ -85,6 +85,10 @@ class DDPGConfig:
     swa_every: int = 50
     """Gradient steps between two SWA weight collections (Nikishin et al., 2018: a fixed
     frequency; 50 is our default)."""
+    swa_restart: bool = False
+    """Restart a module's average from its current weights when a module whose values its
+    critic targets read starts its own SWA (ours: the upstream module's targets only mean
+    something from then on, so what it averaged before aims at the wrong values)."""
     noise: str = "ou"
     """Exploration noise per module: "ou" (Ornstein–Uhlenbeck, Alg. 1 line 6), "gaussian", or
     "heading" (a slowly drifting random heading of size noise_sigma: exploration that travels)."""
@@ -125,6 +129,11 @@ class DDPGConfig:
     """Potential-based shaping (Ng et al., 1999; leaves optimal policies unchanged): stored rewards
     get γΦ(q') − Φ(q) with Φ(q) = this × BFS depth of q (0 at sinks). 0 = the paper's eq. 6 alone;
     an opt-in for long sequential missions whose only reward sits at the end (ours)."""
+    distance_potential: float = 0.0
+    """Potential-based shaping from the map (Ng et al., 1999): Φ(s, q) = this × (1 − D / D_max),
+    D the fewest pixel moves from s in state q to a move eq. 6 pays, through the product of map
+    and LDBA avoiding sinks (``ltlsynth.env.potential``), in eq. 6's reward units. It reads the
+    whole label map, which the paper's agent does not: ours, an opt-in; 0 = the paper."""
     counterfactual: bool = False
     """Counterfactual experience across automaton states (CRM: Toro Icarte et al., 2018/2022):
     each move is also stored, relabelled, in the buffer of every other live automaton state, so
@@ -166,6 +175,7 @@ class DDPGConfig:
             (0.0 <= self.epsilon_explore <= 1.0, "epsilon_explore must be in [0, 1]"),
             (0.0 <= self.exploring_starts <= 1.0, "exploring_starts must be in [0, 1]"),
             (self.explorer_noise_sigma >= 0.0, "explorer_noise_sigma must be at least 0"),
+            (self.distance_potential >= 0.0, "distance_potential must be at least 0"),
             (
                 self.noise_sigma > 0.0 or self.explorer_noise_sigma == 0.0,
                 "explorer_noise_sigma scales the noise: it needs noise_sigma > 0",

@@ -22,8 +22,10 @@ moves no rover and is not stored (it has no continuous action).
 Stochastic Weight Averaging (appendix B): once a training module's segments have reached the next
 automaton state ``swa_after`` times in a row (by labelled moves: ε-jumps, always possible, do not
 count), its actor and critic weights are averaged every ``swa_every`` gradient steps from then
-on; the deployed policy uses the average. ``--algo standard`` is the
-same code with one module fed (s, one-hot q).
+on; the deployed policy uses the average. With ``swa_restart`` (opt-in), a module's average starts
+again from its live weights when a module its critic targets read begins averaging: before that,
+its targets were the values of an untrained successor. ``--algo standard`` is the same code with
+one module fed (s, one-hot q).
 
 Counterfactual experience (``counterfactual``, opt-in — a departure from Alg. 1): the
 rover's motion does not depend on q, so each move (s, a, s') is also stored, relabelled by the
@@ -45,6 +47,9 @@ out of the success rates, with their own noise scale ``explorer_noise_sigma``);
 stay O(1) at γ close to 1); and ``twin_critics`` (TD3's clipped double-Q, Fujimoto et al., 2018:
 two critics per module, both regressed on the target built from the smaller of their target
 values; with ``policy_frequency`` = 2 the actor and targets move every second critic step).
+Potential-based shaping γΦ(s', q') − Φ(s, q) (Ng et al., 1999, every optimal policy kept) is
+opt-in twice: ``progress_potential`` (Φ from the automaton depth of q) and ``distance_potential``
+(Φ from the map: ``ltlsynth.env.potential``, the product's shortest paths to a paid move).
 """
 
 from __future__ import annotations
@@ -59,6 +64,7 @@ import numpy as np
 import torch
 
 from ltlsynth.automata.ldba import LDBA
+from ltlsynth.env.potential import distance_potential
 from ltlsynth.env.product import Step
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.config import DDPGConfig
@@ -183,12 +189,15 @@ class ModularDDPG:
         self.noise_scale = np.where(self.explored & (wide > 0), wide, 1.0).astype(np.float32)
         depth = np.where(lay.sinks, 0, np.maximum(lay.depth, 0)).astype(np.float32)
         self.potential = np.float32(config.progress_potential) * depth  # Φ(q) for shaping
+        self.map_potential = None  # Φ(s, q) from the map's distances, when asked for
+        if config.distance_potential > 0:
+            self.map_potential = distance_potential(ldba, env.map, config.distance_potential)
         self.live_states = np.flatnonzero(~lay.sinks)
         self.target_bounds = None
         if config.clip_targets:  # |returns| of eq. 6 rewards are bounded by max|r| / (1 − γ)
             horizon = 1.0 / (1.0 - config.gamma) if config.gamma < 1 else math.inf
             r_pos, r_neg = env.config.r_pos, env.config.r_neg
-            shaping = float(np.abs(self.potential).max(initial=0.0))
+            shaping = float(np.abs(self.potential).max(initial=0.0)) + config.distance_potential
             scale = config.reward_scale
             self.target_bounds = (
                 scale * (r_neg * horizon - shaping),
@@ -270,7 +279,7 @@ class ModularDDPG:
         # runs on (in an accepting loop it would otherwise end after success_dwell steps)
         succeeded = st.success & ~self.explored
         terminal = st.terminated  # only the sink zeroes the future; time-outs bootstrap
-        reward = self.shaped(st.reward, q, st.q)
+        reward = self.shaped(st.reward, q, st.q, obs, st.obs)
         rovers = np.flatnonzero(moved)
         self.stager.push(
             rovers,
@@ -296,7 +305,7 @@ class ModularDDPG:
                 continue  # the SWA streak counts the trained policy's labelled moves only
             self.streak[m] = self.streak[m] + 1 if progressed else 0
             if cfg.swa and self.streak[m] >= cfg.swa_after and self.model.swa_count[m] == 0:
-                self.model.swa_start(torch.tensor([m], device=self.device))
+                self.start_swa(m)
         self.ep_return += st.reward
         self.ep_depth = np.maximum(self.ep_depth, lay.depth[st.q])
         for r in np.flatnonzero(done & ~self.explored):
@@ -320,12 +329,32 @@ class ModularDDPG:
         for _ in range(cfg.gradient_steps):
             self.train_step()
 
-    def shaped(self, reward: np.ndarray, q: np.ndarray, next_q: np.ndarray) -> np.ndarray:
-        """The stored reward: eq. 6 plus the optional potential-based shaping γΦ(q') − Φ(q)
-        (Φ = 0 at sinks), times ``reward_scale``."""
-        cfg = self.cfg
-        shaping = np.float32(cfg.gamma) * self.potential[next_q] - self.potential[q]
-        return (reward + shaping) * np.float32(cfg.reward_scale)
+    def start_swa(self, m: int) -> None:
+        """Begin module m's weight average (appendix B); with ``swa_restart`` also restart the
+        averages of the active modules whose critic targets read module m's values."""
+        modules = [m]
+        if self.cfg.swa_restart:
+            counts = self.model.swa_count.cpu().numpy()
+            modules += [p for p in self.layout.upstream_of(m) if counts[p] > 0]
+        self.model.swa_start(torch.tensor(modules, device=self.device))
+
+    def shaped(
+        self,
+        reward: np.ndarray,
+        q: np.ndarray,
+        next_q: np.ndarray,
+        obs: np.ndarray,
+        next_obs: np.ndarray,
+    ) -> np.ndarray:
+        """The stored reward: eq. 6 plus the optional potential-based shaping γΦ(s', q') − Φ(s, q)
+        (Φ = 0 at sinks; ``progress_potential`` and ``distance_potential``), times
+        ``reward_scale``."""
+        phi, phi_next = self.potential[q], self.potential[next_q]
+        if self.map_potential is not None:
+            phi = phi + self.map_potential(obs, q)
+            phi_next = phi_next + self.map_potential(next_obs, next_q)
+        shaping = np.float32(self.cfg.gamma) * phi_next - phi
+        return (reward + shaping) * np.float32(self.cfg.reward_scale)
 
     def store_counterfactual(
         self,
@@ -351,7 +380,7 @@ class ModularDDPG:
                 "obs": obs[r],
                 "q": q_t,
                 "action": action[r],
-                "reward": self.shaped(cf.reward, q_t, cf.q),
+                "reward": self.shaped(cf.reward, q_t, cf.q, obs[r], next_obs),
                 "next_obs": next_obs,
                 "next_q": cf.q,
                 "terminal": cf.terminal.astype(np.float32),

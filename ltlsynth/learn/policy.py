@@ -117,6 +117,14 @@ class ModuleLayout:
         """Length of the network input."""
         return obs_dim + 4 * self.fourier + (self.num_states if self.one_hot else 0)
 
+    def upstream_of(self, m: int) -> list[int]:
+        """The other modules whose critic targets read module m's values (its predecessors)."""
+        return [
+            p
+            for p in range(self.num_modules)
+            if p != m and m in {int(self.module_of[q]) for q in self.slots[p]}
+        ]
+
     def module_names(self) -> list[str]:
         """A name per module for metrics: the automaton state it serves ("all" for standard)."""
         if self.one_hot:

@@ -1,0 +1,126 @@
+"""The map-distance potential: D against an independent BFS, Φ's range, the observation lookup."""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+from env_automata import fga_ldba, gfa_gfb_ldba, melas_ldba
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from learn_fixtures import make_map, reach_avoid_labels, reach_avoid_ldba
+
+from ltlsynth.env.potential import acceptance_distance, distance_potential
+from ltlsynth.env.product import build_tables
+
+
+def grid_bfs(labels: np.ndarray, goal: int, blocked: set[int]) -> np.ndarray:
+    """Fewest 8-connected moves from every pixel onto a ``goal`` pixel, never onto ``blocked``."""
+    rows, cols = labels.shape
+    graph = nx.DiGraph()
+    for r in range(rows):
+        for c in range(cols):
+            for dr in (-1, 0, 1):
+                for dc in (-1, 0, 1):
+                    r2, c2 = r + dr, c + dc
+                    if 0 <= r2 < rows and 0 <= c2 < cols and labels[r2, c2] not in blocked:
+                        graph.add_edge((r, c), (r2, c2) if labels[r2, c2] != goal else "goal")
+    graph.add_nodes_from((r, c) for r in range(rows) for c in range(cols))
+    dist = nx.single_source_shortest_path_length(graph.reverse(), "goal")
+    out = np.full(labels.shape, np.inf)
+    for node, d in dist.items():
+        if node != "goal":
+            out[node] = d
+    return out
+
+
+def bellman_distance(tables, labels: np.ndarray) -> np.ndarray:
+    """The definition iterated to its fixed point over the whole grid (slow, obviously right):
+    D(p, z) = 1 + min over p' in p's 3 × 3 block of (0 if the move pays else D(p', z'))."""
+    t, lab = tables, labels.astype(np.int64)
+    num_z = t.num_states * t.num_frontiers
+    k = np.arange(num_z)[:, None, None] * t.num_symbols + lab[None]
+    moved_to, paid, dead = t.next_z[k], t.in_frontier[k], t.sink_next[k]
+    flat = np.arange(lab.size).reshape(lab.shape)
+    d = np.full(moved_to.shape, np.inf)
+    while True:
+        enter = np.where(paid, 0.0, np.where(dead, np.inf, d.reshape(num_z, -1)[moved_to, flat]))
+        pad = np.pad(enter, ((0, 0), (1, 1), (1, 1)), constant_values=np.inf)
+        h, w = lab.shape
+        best = np.min([pad[:, i : i + h, j : j + w] for i in range(3) for j in range(3)], axis=0)
+        new = np.minimum(d, 1.0 + best)
+        for e in range(t.num_symbols - t.num_classes):
+            for z in range(num_z):
+                z2 = t.next_z[z * t.num_symbols + t.num_classes + e]
+                if z2 >= 0:
+                    pays = t.in_frontier[z * t.num_symbols + t.num_classes + e]
+                    new[z] = np.minimum(new[z], 0.0 if pays else new[z2])
+        new[t.sink_of_z] = np.inf
+        if np.array_equal(new, d):
+            return d
+        d = new
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    mission=st.sampled_from(["reach_avoid", "melas", "gfa_gfb", "fga"]),
+    rows=st.integers(1, 7),
+    cols=st.integers(1, 9),
+    data=st.data(),
+)
+def test_the_search_agrees_with_the_bellman_fixed_point(mission, rows, cols, data):
+    ldba, props = {
+        "reach_avoid": (reach_avoid_ldba(), ("g", "u")),
+        "melas": (melas_ldba(), ("t1", "t2", "u")),
+        "gfa_gfb": (gfa_gfb_ldba(), ("a", "b")),
+        "fga": (fga_ldba(), ("a",)),  # an ε-jump: D(q0) = D(q1) wherever that is less
+    }[mission]
+    cells = data.draw(
+        st.lists(st.integers(0, len(props)), min_size=rows * cols, max_size=rows * cols)
+    )
+    labels = np.array(cells, np.int16).reshape(rows, cols)
+    tables = build_tables(ldba, props)
+    assert np.array_equal(acceptance_distance(tables, labels), bellman_distance(tables, labels))
+
+
+def test_distance_is_the_shortest_path_round_the_wall_onto_the_goal():
+    labels = reach_avoid_labels()  # 1 = g, 2 = u: a wall with a gap at the bottom
+    d = acceptance_distance(build_tables(reach_avoid_ldba(), ("g", "u")), labels)
+    assert np.array_equal(d[0], grid_bfs(labels, goal=1, blocked={2}))
+    assert d[0, 0, 0] > abs(14 - 0) + 1  # the wall forces a detour (Chebyshev distance is 14)
+    # the accepting loop pays every move that avoids u; the sink pays nothing ever
+    assert np.all(d[1][labels != 2] == 1) and np.all(np.isinf(d[2]))
+
+
+def test_melas_distance_goes_through_t1_then_t2_and_t2_is_blocked_before_t1():
+    labels = np.zeros((5, 12), np.int16)
+    labels[2, 10] = 1  # t1 in the east
+    labels[2, 1] = 2  # t2 in the west
+    labels[:, 5] = 3  # u: a full wall ...
+    labels[4, 5] = 0  # ... with a gap in the bottom row
+    d = acceptance_distance(build_tables(melas_ldba(), ("t1", "t2", "u")), labels)
+    q0, q1, loop = d[0], d[1], d[2]  # the fixture's states: 0, 1, the t2 loop 2, the sink 3
+    assert loop[2, 1] == 1  # on t2 in the accepting loop, staying there pays at once
+    assert q1[2, 2] == 1 and q1[2, 0] == 1  # next to t2
+    # from q0 at t2's neighbour: round the wall to t1, then all the way back onto t2
+    assert q0[2, 2] == q1[2, 10] + grid_bfs(labels, 1, {2, 3})[2, 2]
+    assert np.isinf(d[3]).all()  # the sink
+
+
+def test_potential_is_zero_at_sinks_and_unreachable_pixels_and_largest_next_to_a_reward():
+    lmap = make_map(reach_avoid_labels(), ("g", "u"))
+    pot = distance_potential(reach_avoid_ldba(), lmap, 3.0)
+    assert pot.values.shape == (3, *lmap.shape)
+    assert np.all(pot.values[2] == 0)  # sink
+    assert pot.values[0].min() > 0 and pot.values[0].max() == pot.values[1].max() < 3.0
+    assert np.all(pot.values >= 0)
+
+
+def test_the_lookup_reads_the_pixel_under_the_observed_position():
+    lmap = make_map(reach_avoid_labels(), ("g", "u"))
+    pot = distance_potential(reach_avoid_ldba(), lmap, 1.0)
+    rng = np.random.default_rng(0)
+    xy = rng.uniform(0, 1, (200, 2)) * [lmap.width_m, lmap.height_m]
+    obs = (xy * [2 / lmap.width_m, 2 / lmap.height_m] - 1).astype(np.float32)
+    q = rng.integers(0, 3, 200)
+    row, col = lmap.pixel_of(xy)
+    assert np.array_equal(pot(obs, q), pot.values[q, row, col])
