@@ -14,7 +14,7 @@ from learn_fixtures import make_map, reach_avoid_labels, reach_avoid_ldba
 
 from ltlsynth.env.maps import StartSpec, load_map
 from ltlsynth.env.potential import distance_potential
-from ltlsynth.env.product import ProductEnv
+from ltlsynth.env.product import ProductEnv, build_tables
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml, load_config
 from ltlsynth.learn.ensemble import (
@@ -558,7 +558,7 @@ def test_distance_potential_shapes_by_the_map_distance_of_both_ends_of_a_move():
     lmap = make_map(reach_avoid_labels(), ("g", "u"), step=3.0)
     cfg = DDPGConfig(num_envs=16, hidden=(8,), learning_starts=10**6, distance_potential=2.0)
     learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=16, seed=0), ldba, cfg)
-    phi = distance_potential(ldba, lmap, 2.0)
+    phi = distance_potential(build_tables(ldba, ("g", "u")), lmap.labels, 2.0)
     assert np.array_equal(learner.map_potential.values, phi.values)
     assert learner.target_bounds is None or learner.target_bounds[1] >= 2.0
     for _ in range(200):

@@ -30,7 +30,7 @@ import itertools
 from collections.abc import Hashable
 
 from ltlsynth.automata.automaton import Automaton
-from ltlsynth.automata.dmerge import candidate_classes
+from ltlsynth.automata.dmerge import det_candidates
 from ltlsynth.automata.scc import cyclic_sccs
 
 __all__ = ["COPIES_LIMIT", "drop_copies"]
@@ -129,15 +129,12 @@ def _drop(
     """The work of ``drop_copies``, memoized: the LDBA variants of one translation often
     reach the same automaton. Returns the new automaton, its Q_N and, per new state, the
     old state it stands for."""
-    det = [q for q in range(aut.num_states) if q not in q_n]
-    if len(det) < 2 or len(det) > COPIES_LIMIT or not aut.acceptance:
+    found = det_candidates(aut, q_n, COPIES_LIMIT)
+    if found is None:
         return None
-    groups = candidate_classes(aut, det)
-    if not groups:
-        return None
+    det, groups, old_marks = found
     f = len(aut.acceptance)
     old_moves: Moves = {q: [(e.guard, e.dst) for e in aut.out(q)] for q in det}
-    old_marks = {q: frozenset(j for j, s in enumerate(aut.acceptance) if q in s) for q in det}
     rep = _classes(det, old_moves, old_marks, f, groups)
     if all(rep[q] == q for q in det):
         return None

@@ -30,7 +30,7 @@ from collections.abc import Hashable
 from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.scc import cyclic_sccs
 
-__all__ = ["MERGE_LIMIT", "candidate_classes", "merge_equivalent"]
+__all__ = ["MERGE_LIMIT", "candidate_classes", "det_candidates", "merge_equivalent"]
 
 MERGE_LIMIT = 160
 """Above this many Q_D states nothing is tried (the inclusion pair graph grows as |Q_D|²)."""
@@ -142,19 +142,31 @@ def candidate_classes(aut: Automaton, det: list[int]) -> list[list[int]]:
     return sorted(sorted(c) for c in classes.values() if len(c) > 1)
 
 
+def det_candidates(
+    aut: Automaton, q_n: frozenset[int], limit: int
+) -> tuple[list[int], list[list[int]], dict[int, frozenset[int]]] | None:
+    """Q_D's states, their candidate classes and each one's accepting marks, or None when Q_D
+    has fewer than two states or more than ``limit``, or nothing could merge."""
+    det = [q for q in range(aut.num_states) if q not in q_n]
+    if len(det) < 2 or len(det) > limit or not aut.acceptance:
+        return None
+    groups = candidate_classes(aut, det)
+    if not groups:
+        return None
+    marks = {q: frozenset(j for j, s in enumerate(aut.acceptance) if q in s) for q in det}
+    return det, groups, marks
+
+
 def merge_equivalent(
     aut: Automaton, q_n: frozenset[int], keys: list[Hashable]
 ) -> tuple[Automaton, frozenset[int], list[Hashable]] | None:
     """``aut`` with language-equivalent Q_D states merged (see the module docstring), its
     Q_N and state keys, or None when nothing merges. ``aut`` must be trimmed (every state
     has a non-empty language)."""
-    det = [q for q in range(aut.num_states) if q not in q_n]
-    if len(det) < 2 or len(det) > MERGE_LIMIT or not aut.acceptance:
+    found = det_candidates(aut, q_n, MERGE_LIMIT)
+    if found is None:
         return None
-    groups = candidate_classes(aut, det)
-    if not groups:
-        return None
-    old = {q: frozenset(j for j, s in enumerate(aut.acceptance) if q in s) for q in det}
+    det, groups, old = found
     blocks = _Blocks(det, old)
     succ = {q: sorted({e.dst for e in aut.out(q)}) for q in det}
     f = len(aut.acceptance)

@@ -15,9 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ltlsynth.automata.ldba import LDBA
-from ltlsynth.env.maps import LabelledMap
-from ltlsynth.env.product import ProductTables, build_tables
+from ltlsynth.env.product import ProductTables
 
 __all__ = ["DistancePotential", "acceptance_distance", "distance_potential"]
 
@@ -112,10 +110,12 @@ class DistancePotential:
         return self.values[q, row, col]
 
 
-def distance_potential(ldba: LDBA, lmap: LabelledMap, weight: float) -> DistancePotential:
-    """Φ(p, q) = weight · (1 − D(p, q) / D_max), D the least over q's frontiers; 0 where D = inf."""
-    tables = build_tables(ldba, lmap.propositions)
-    d = acceptance_distance(tables, lmap.labels)
+def distance_potential(
+    tables: ProductTables, labels: np.ndarray, weight: float
+) -> DistancePotential:
+    """Φ(p, q) = weight · (1 − D(p, q) / D_max), D the least over q's frontiers; 0 where D = inf.
+    ``tables`` are the environment's (``ProductEnv.tables``), ``labels`` its map's label grid."""
+    d = acceptance_distance(tables, labels)
     d = d.reshape(tables.num_states, tables.num_frontiers, *d.shape[1:]).min(axis=1)
     finite = np.isfinite(d)
     d_max = float(d[finite].max(initial=0.0)) + 1.0
