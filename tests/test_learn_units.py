@@ -4,14 +4,16 @@ ensemble == per-module loop, (sin, cos) head, ε-choices, config and divergence 
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 from env_automata import fga_ldba, melas_ldba
-from learn_fixtures import make_map, reach_avoid_labels, reach_avoid_ldba
+from learn_fixtures import make_map, open_reach_avoid_labels, reach_avoid_labels, reach_avoid_ldba
 
+from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import StartSpec, load_map
 from ltlsynth.env.potential import distance_potential
 from ltlsynth.env.product import ProductEnv, build_tables
@@ -27,6 +29,7 @@ from ltlsynth.learn.ensemble import (
 from ltlsynth.learn.modular_ddpg import ModularDDPG, critic_target
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
 from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay, SegmentStager, n_step
+from ltlsynth.learn.run import GreedyCheck
 
 torch.set_num_threads(1)
 
@@ -319,6 +322,24 @@ def test_swa_restart_restarts_the_modules_that_read_the_new_ones_values(restart)
     assert torch.equal(model.swa_actor[0][0], model.actor[0][0]) == restart
 
 
+def test_a_grid_check_is_a_coarser_stride_of_the_evaluation_grid():
+    melas = load_map(Path(__file__).parents[1] / "specs" / "maps" / "melas.toml")
+    ldba, env_config = melas_ldba(), EnvConfig()
+    cfg = DDPGConfig(eval_starts=256, eval_grid=True)
+    grid = GreedyCheck(ldba, melas, env_config, cfg).starts
+    assert 200 <= len(grid) <= 300  # the stride is set from the safe share of the map
+    assert np.array_equal(grid, GreedyCheck(ldba, melas, env_config, cfg.replace(seed=7)).starts)
+    width, height = melas.width_m, melas.height_m  # stratified: every quarter of the map has some
+    for x0, y0 in ((0, 0), (0.5, 0), (0, 0.5), (0.5, 0.5)):
+        inside = (grid[:, 0] >= x0 * width) & (grid[:, 0] < (x0 + 0.5) * width)
+        inside &= (grid[:, 1] >= y0 * height) & (grid[:, 1] < (y0 + 0.5) * height)
+        assert inside.any()
+    drawn = GreedyCheck(ldba, melas, env_config, cfg.replace(eval_grid=False)).starts
+    assert len(drawn) == 256 and not np.array_equal(drawn[: len(grid)], grid)
+    landed = replace(melas, start=StartSpec("point", point=(171_000.0, 143_000.0)))
+    assert GreedyCheck(ldba, landed, env_config, cfg).starts.shape == (256, 2)
+
+
 # ----- replay --------------------------------------------------------------------------------
 def fill(buf: ModuleReplay, split: int, module: int, n: int, reward: float) -> None:
     buf.add(
@@ -590,6 +611,26 @@ def test_explorers_restart_in_their_own_automaton_state_and_stay_out_of_the_rate
         learner.iterate()
     assert learner.episodes > len(learner.recent)  # explorers' episodes are not in the rates
     assert learner.explored.tolist() == [False] * 4 + [True] * 4
+
+
+@pytest.mark.parametrize("explorers", [0.0, 1.0])
+def test_only_the_rovers_at_the_base_noise_count_towards_the_swa_streak(explorers):
+    ldba = reach_avoid_ldba()
+    near_g = StartSpec("region", region=(12.0, 6.5, 13.5, 13.5))
+    lmap = make_map(open_reach_avoid_labels(), ("g", "u"), start=near_g)
+    env = ProductEnv(ldba, lmap, num_envs=8, seed=0)
+    cfg = DDPGConfig(
+        hidden=(8, 8), exploring_starts=explorers, learning_starts=0, batch_size=16, seed=1
+    )
+    learner = ModularDDPG(env, ldba, cfg)
+    longest = 0
+    for _ in range(200):
+        learner.iterate()
+        longest = max(longest, int(learner.streak.max()))
+    if explorers:  # explorers reach g too, but gather data only: no streak, no average
+        assert longest == 0 and int(learner.model.swa_count.sum()) == 0
+    else:
+        assert longest > 0
 
 
 def test_explorers_explore_with_their_own_noise_scale():

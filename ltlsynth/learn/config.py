@@ -81,7 +81,8 @@ class DDPGConfig:
     """Stochastic Weight Averaging of actor and critic (appendix B)."""
     swa_after: int = 8
     """SWA starts once a module reached its next automaton state this many times in a row
-    (appendix B: 8)."""
+    (appendix B: 8), counted over the rovers that are not explorers: an explorer's wider noise
+    and restarts gather data, and at Melas's t2 loop their slips kept the streak at 0."""
     swa_every: int = 50
     """Gradient steps between two SWA weight collections (Nikishin et al., 2018: a fixed
     frequency; 50 is our default)."""
@@ -148,6 +149,11 @@ class DDPGConfig:
     lowers (ours; SB3's EvalCallback)."""
     eval_starts: int = 256
     """Starts of each greedy check, drawn once by the map's start rule (seed + 1)."""
+    eval_grid: bool = False
+    """Take the check's starts from the evaluation grid at a wider stride (about
+    ``eval_starts`` of them) instead of random draws: a stratified sample cannot miss a pocket
+    of failing starts by chance, as Melas seed 0's random draw did (ours). A map that starts
+    every rover at one point keeps its ``eval_starts`` runs from there."""
     log_every: int = 50
     """Batched environment steps between two metrics.csv rows."""
     checkpoint_every: int = 2000

@@ -21,8 +21,9 @@ moves no rover and is not stored (it has no continuous action).
 
 Stochastic Weight Averaging (appendix B): once a training module's segments have reached the next
 automaton state ``swa_after`` times in a row (by labelled moves: ε-jumps, always possible, do not
-count), its actor and critic weights are averaged every ``swa_every`` gradient steps from then
-on; the deployed policy uses the average. With ``swa_restart`` (opt-in), a module's average starts
+count; nor do explorers, whose wider noise and restarts gather data), its actor and critic
+weights are averaged every ``swa_every`` gradient steps from then on; the deployed policy uses
+the average. With ``swa_restart`` (opt-in), a module's average starts
 again from its live weights when a module its critic targets read begins averaging: before that,
 its targets were the values of an untrained successor. ``--algo standard`` is the same code with
 one module fed (s, one-hot q).
@@ -303,7 +304,7 @@ class ModularDDPG:
             )
             self.stager.flush(int(r), SUCCESS if progressed else FAILURE, int(mods[r]), self.replay)
             m = int(mods[r])
-            if not ready[m] or not moved[r]:
+            if not ready[m] or not moved[r] or self.explored[r]:
                 continue  # the SWA streak counts the trained policy's labelled moves only
             self.streak[m] = self.streak[m] + 1 if progressed else 0
             if cfg.swa and self.streak[m] >= cfg.swa_after and self.model.swa_count[m] == 0:

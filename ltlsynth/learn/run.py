@@ -94,7 +94,9 @@ class GreedyCheck:
 
     def __init__(self, ldba: LDBA, lmap: LabelledMap, env_config: EnvConfig, cfg: DDPGConfig):
         self.ldba, self.lmap, self.env_config = ldba, lmap, env_config
-        self.starts = start_positions(f"random:{cfg.eval_starts}", ldba, lmap, seed=cfg.seed + 1)
+        grid = cfg.eval_grid and lmap.start.kind != "point"  # a point start: repeated runs
+        rule = "grid" if grid else f"random:{cfg.eval_starts}"
+        self.starts = start_positions(rule, ldba, lmap, seed=cfg.seed + 1, max_grid=cfg.eval_starts)
         self.seed = cfg.seed + 1
 
     def __call__(self, learner: ModularDDPG) -> float:
