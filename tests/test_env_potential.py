@@ -108,7 +108,7 @@ def test_melas_distance_goes_through_t1_then_t2_and_t2_is_blocked_before_t1():
 
 def test_potential_is_zero_at_sinks_and_unreachable_pixels_and_largest_next_to_a_reward():
     lmap = make_map(reach_avoid_labels(), ("g", "u"))
-    pot = distance_potential(build_tables(reach_avoid_ldba(), ("g", "u")), lmap.labels, 3.0)
+    pot = distance_potential(build_tables(reach_avoid_ldba(), ("g", "u")), lmap, 3.0)
     assert pot.values.shape == (3, *lmap.shape)
     assert np.all(pot.values[2] == 0)  # sink
     assert pot.values[0].min() > 0 and pot.values[0].max() == pot.values[1].max() < 3.0
@@ -117,7 +117,7 @@ def test_potential_is_zero_at_sinks_and_unreachable_pixels_and_largest_next_to_a
 
 def test_the_lookup_reads_the_pixel_under_the_observed_position():
     lmap = make_map(reach_avoid_labels(), ("g", "u"))
-    pot = distance_potential(build_tables(reach_avoid_ldba(), ("g", "u")), lmap.labels, 1.0)
+    pot = distance_potential(build_tables(reach_avoid_ldba(), ("g", "u")), lmap, 1.0)
     rng = np.random.default_rng(0)
     xy = rng.uniform(0, 1, (200, 2)) * [lmap.width_m, lmap.height_m]
     obs = (xy * [2 / lmap.width_m, 2 / lmap.height_m] - 1).astype(np.float32)

@@ -579,7 +579,7 @@ def test_distance_potential_shapes_by_the_map_distance_of_both_ends_of_a_move():
     lmap = make_map(reach_avoid_labels(), ("g", "u"), step=3.0)
     cfg = DDPGConfig(num_envs=16, hidden=(8,), learning_starts=10**6, distance_potential=2.0)
     learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=16, seed=0), ldba, cfg)
-    phi = distance_potential(build_tables(ldba, ("g", "u")), lmap.labels, 2.0)
+    phi = distance_potential(build_tables(ldba, ("g", "u")), lmap, 2.0)
     assert np.array_equal(learner.map_potential.values, phi.values)
     assert learner.target_bounds is None or learner.target_bounds[1] >= 2.0
     for _ in range(200):

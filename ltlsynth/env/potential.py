@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.product import ProductTables
 
 __all__ = ["DistancePotential", "acceptance_distance", "distance_potential"]
@@ -101,23 +102,23 @@ class DistancePotential:
     """Φ [S, H, W] per automaton state and map pixel, looked up from observations."""
 
     values: np.ndarray
+    map: LabelledMap
 
     def __call__(self, obs: np.ndarray, q: np.ndarray) -> np.ndarray:
         """Φ(s, q) for observations [N, obs_dim] (their (x, y) in [-1, 1]) and states q [N]."""
-        rows, cols = self.values.shape[1:]
-        col = np.clip(np.floor((obs[:, 0] + 1.0) * (cols / 2.0)), 0, cols - 1).astype(np.intp)
-        row = np.clip(np.floor((obs[:, 1] + 1.0) * (rows / 2.0)), 0, rows - 1).astype(np.intp)
+        half = np.array([self.map.width_m, self.map.height_m]) / 2.0
+        row, col = self.map.pixel_of((obs[:, :2].astype(np.float64) + 1.0) * half)
         return self.values[q, row, col]
 
 
 def distance_potential(
-    tables: ProductTables, labels: np.ndarray, weight: float
+    tables: ProductTables, lmap: LabelledMap, weight: float
 ) -> DistancePotential:
     """Φ(p, q) = weight · (1 − D(p, q) / D_max), D the least over q's frontiers; 0 where D = inf.
-    ``tables`` are the environment's (``ProductEnv.tables``), ``labels`` its map's label grid."""
-    d = acceptance_distance(tables, labels)
+    ``tables`` are the environment's (``ProductEnv.tables``), ``lmap`` its map."""
+    d = acceptance_distance(tables, lmap.labels)
     d = d.reshape(tables.num_states, tables.num_frontiers, *d.shape[1:]).min(axis=1)
     finite = np.isfinite(d)
     d_max = float(d[finite].max(initial=0.0)) + 1.0
     phi = np.where(finite, weight * (1.0 - d / d_max), 0.0)
-    return DistancePotential(phi.astype(np.float32))
+    return DistancePotential(phi.astype(np.float32), lmap)

@@ -192,9 +192,7 @@ class ModularDDPG:
         self.potential = np.float32(config.progress_potential) * depth  # Φ(q) for shaping
         self.map_potential = None  # Φ(s, q) from the map's distances, when asked for
         if config.distance_potential > 0:
-            self.map_potential = distance_potential(
-                env.tables, env.map.labels, config.distance_potential
-            )
+            self.map_potential = distance_potential(env.tables, env.map, config.distance_potential)
         self.live_states = np.flatnonzero(~lay.sinks)
         self.target_bounds = None
         if config.clip_targets:  # |returns| of eq. 6 rewards are bounded by max|r| / (1 − γ)
