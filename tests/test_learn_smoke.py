@@ -197,3 +197,33 @@ def test_greedy_checks_are_logged_and_pick_the_best_checkpoint(legend, tmp_path)
     assert checked and all(0.0 <= s <= 1.0 for s in checked)
     best = torch.load(RunDir(out).best, weights_only=False)
     assert best["kind"] == "best" and best["score"] == max(max(checked), 0.0)
+
+
+def test_module_wise_checks_survive_ctrl_c_and_resume(legend, tmp_path, monkeypatch):
+    cfg = TINY.replace(eval_every=10, eval_starts=16, eval_modules=True)
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    train_reach_avoid(legend, full, 640, config=cfg)
+    original = ModularDDPG.iterate
+
+    def interrupt_at_37(self):
+        original(self)
+        if self.iterations == 37:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    monkeypatch.setattr(ModularDDPG, "iterate", interrupt_at_37)
+    with pytest.raises(KeyboardInterrupt):
+        train_reach_avoid(legend, cut, 640, config=cfg)
+    monkeypatch.setattr(ModularDDPG, "iterate", original)
+    summary = train_reach_avoid(legend, cut, 640, config=cfg, resume=True)
+    a, b = (torch.load(RunDir(r).best, weights_only=False) for r in (full, cut))
+    assert a["source"] == b["source"] == summary["best_source"]
+    assert a["score"] == b["score"]
+    assert all(torch.equal(x, y) for x, y in zip(a["actor"], b["actor"], strict=True))
+    records = [
+        [
+            r and (r["source"], r["estimate"])
+            for r in torch.load(RunDir(x).last, weights_only=False)["check"]["records"]
+        ]
+        for x in (full, cut)
+    ]
+    assert records[0] == records[1] and len(records[0]) == 2

@@ -18,6 +18,7 @@ from ltlsynth.env.maps import StartSpec, load_map
 from ltlsynth.env.potential import distance_potential
 from ltlsynth.env.product import ProductEnv, build_tables
 from ltlsynth.errors import ConfigError, TrainingError
+from ltlsynth.learn.checks import GreedyCheck
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml, load_config
 from ltlsynth.learn.ensemble import (
     ActorCriticEnsemble,
@@ -29,7 +30,6 @@ from ltlsynth.learn.ensemble import (
 from ltlsynth.learn.modular_ddpg import ModularDDPG, critic_target
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
 from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay, SegmentStager, n_step
-from ltlsynth.learn.run import GreedyCheck
 
 torch.set_num_threads(1)
 

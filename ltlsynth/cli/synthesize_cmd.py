@@ -131,7 +131,8 @@ def run(args: argparse.Namespace) -> int:
     if summary["greedy_checks"]:
         print(
             f"best greedy check: {summary['best_score']:.1%} success from "
-            f"{summary['eval_starts']} starts (saved as checkpoints/best.pt)"
+            f"{summary['eval_starts']} starts, {summary['best_source']} "
+            "(saved as checkpoints/best.pt)"
         )
         print(f"run folder: {out}  (next: ltlsynth evaluate {out} --checkpoint best)")
     else:

@@ -154,6 +154,12 @@ class DDPGConfig:
     ``eval_starts`` of them) instead of random draws: a stratified sample cannot miss a pocket
     of failing starts by chance, as Melas seed 0's random draw did (ours). A map that starts
     every rover at one point keeps its ``eval_starts`` runs from there."""
+    eval_modules: bool = False
+    """Also score the live weights at each check, every module on its own (the share of its
+    segments that reach the next automaton state), and the assembly of each module's best
+    weights from any check; 'best' is the best of all of them (``ltlsynth.learn.checks``).
+    Melas seed 0's q0 average lost 12 points in its last minute while its live weights held
+    (ours; docs/results.md)."""
     log_every: int = 50
     """Batched environment steps between two metrics.csv rows."""
     checkpoint_every: int = 2000

@@ -25,8 +25,8 @@ from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.product import ProductEnv
 from ltlsynth.errors import CheckpointError
 from ltlsynth.learn.checkpoint import MetricsLog, RunDir, load_checkpoint, save_checkpoint
+from ltlsynth.learn.checks import Candidate, GreedyCheck, deployed
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml
-from ltlsynth.learn.evaluate import rollout, start_positions
 from ltlsynth.learn.modular_ddpg import RECENT, Budget, ModularDDPG, resolve_device
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
 from ltlsynth.learn.tensorboard import ScalarLog
@@ -86,32 +86,6 @@ def _columns(learner: ModularDDPG) -> list[str]:
     return [*row.keys(), "eval_success", *TIME_COLUMNS]
 
 
-class GreedyCheck:
-    """Greedy success of the deployed policy from a fixed set of starts drawn by the map's
-    start rule (SB3's EvalCallback idea): the score that picks the 'best' checkpoint, since the
-    training success rate is measured under exploration noise and says little about the policy.
-    """
-
-    def __init__(self, ldba: LDBA, lmap: LabelledMap, env_config: EnvConfig, cfg: DDPGConfig):
-        self.ldba, self.lmap, self.env_config = ldba, lmap, env_config
-        grid = cfg.eval_grid and lmap.start.kind != "point"  # a point start: repeated runs
-        rule = "grid" if grid else f"random:{cfg.eval_starts}"
-        self.starts = start_positions(rule, ldba, lmap, seed=cfg.seed + 1, max_grid=cfg.eval_starts)
-        self.seed = cfg.seed + 1
-
-    def __call__(self, learner: ModularDDPG) -> float:
-        """Success rate of learner's deployed (SWA where active) greedy policy."""
-        res = rollout(
-            learner.policy(swa=True),
-            self.ldba,
-            self.lmap,
-            self.starts,
-            env_config=self.env_config,
-            seed=self.seed,
-        )
-        return float((res.outcome == 0).mean())
-
-
 def synthesize(
     *,
     spec_text: str,
@@ -143,6 +117,7 @@ def synthesize(
         except (KeyError, ValueError, RuntimeError) as exc:
             raise CheckpointError(f"{run.last}: incompatible checkpoint ({exc})") from None
         best_score = float(state["best_score"])
+        check_state = state.get("check")
         eval_success = float(state["eval_success"])
         log = MetricsLog(run.metrics, _columns_from_file(run) or _columns(learner))
         log.truncate(int(state["metrics_rows"]))
@@ -168,6 +143,7 @@ def synthesize(
             run.metrics.unlink()
         log = MetricsLog(run.metrics, _columns(learner))
         best_score, rows = -1.0, 0
+        check_state = None
         eval_success = math.nan
 
     def save_last() -> None:
@@ -180,22 +156,23 @@ def synthesize(
                 "env": pickle.dumps(learner.env),
                 "learner": learner.state(),
                 "best_score": best_score,
+                "check": None if check is None else check.state(),
                 "eval_success": eval_success,
                 "metrics_rows": rows,
             },
         )
 
-    def save_best(score: float) -> None:
-        model = learner.model
+    def save_best(best: Candidate) -> None:
         save_checkpoint(
             run.best,
             {
                 "kind": "best",
                 "config": dataclasses.asdict(config),
                 "ldba": pickle.dumps(ldba),
-                "actor": [p.cpu() for p in model.policy_params()],
-                "critic": [p.cpu() for p in model.deployed_critic()],
-                "score": score,
+                "actor": [p.cpu() for p in best.actor],
+                "critic": [p.cpu() for p in best.critic],
+                "score": best.score,
+                "source": best.source,
                 "episodes": learner.episodes,
                 "env_steps": learner.env_steps,
             },
@@ -205,6 +182,8 @@ def synthesize(
     last_t, last_steps, last_updates = started, learner.env_steps, learner.sample_updates
     bar = _progress_bar(budget, learner, progress)
     check = GreedyCheck(ldba, lmap, env_config, config) if config.eval_every else None
+    if check is not None and check_state is not None:
+        check.load(check_state)
     # Events after the checkpoint (logged before a crash) are purged, as metrics.csv is truncated.
     scalars = ScalarLog(run.root / "tensorboard", purge_step=learner.env_steps + 1 if resume else 0)
     interrupted = False
@@ -216,10 +195,12 @@ def synthesize(
                 if bar is not None:
                     _advance(bar, budget, learner, before_eps, before_steps, started, eval_success)
                 if check is not None and learner.iterations % config.eval_every == 0:
-                    eval_success = check(learner)
-                    if eval_success > best_score:
-                        best_score = eval_success
-                        save_best(best_score)
+                    scored = check(learner)
+                    eval_success = scored[0].score
+                    top = max(scored, key=lambda c: c.score)
+                    if top.score > best_score:
+                        best_score = top.score
+                        save_best(top)
                 if learner.iterations % config.log_every == 0:
                     now = time.monotonic()
                     row = learner.metrics()
@@ -242,7 +223,7 @@ def synthesize(
                         and row["success_rate"] > best_score
                     ):
                         best_score = float(row["success_rate"])
-                        save_best(best_score)
+                        save_best(deployed(learner, best_score))
                 if learner.iterations % config.checkpoint_every == 0:
                     save_last()
                 if flag["stop"]:
@@ -254,7 +235,7 @@ def synthesize(
                 bar.close()
     save_last()
     if not run.best.exists():
-        save_best(max(best_score, 0.0))
+        save_best(deployed(learner, max(best_score, 0.0)))
     if interrupted:
         raise KeyboardInterrupt
     rec = learner.metrics()
@@ -269,7 +250,8 @@ def synthesize(
         "furthest_state": learner.furthest_state(),
         "best_score": best_score,
         "greedy_checks": check is not None,
-        "eval_starts": config.eval_starts,
+        "eval_starts": config.eval_starts if check is None else len(check.starts),
+        "best_source": load_checkpoint(run.best).get("source", ""),
     }
 
 

@@ -1,0 +1,187 @@
+"""Greedy checks during training: the scores that pick the 'best' checkpoint.
+
+A check rolls the deployed policy (SWA averages where active) out without noise from a fixed set
+of starts drawn by the map's start rule (SB3's EvalCallback idea): the training success rate is
+measured under exploration noise and says little about the policy.
+
+With ``eval_modules`` (opt-in) a check also scores every module on its own. It rolls out the
+live weights as well as the deployed ones, and counts, per module, the segments (from entering
+its automaton state to leaving it) that end in a non-sink automaton state or at the success
+flag: the progress the SWA streak counts. Each module keeps the weights (live or averaged, from
+any check) with the best Laplace estimate (s + 1) / (n + 2) of that share, so that three lucky
+segments do not beat 240 good ones. Whenever a module's best weights change, the check also
+rolls out the assembly of every module's best. A module acts only in its own automaton state,
+so an assembly is a policy like any other; it is scored before it can become 'best', because a
+module's record holds only for the entry points its predecessor delivered at the time.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import torch
+
+from ltlsynth.automata.ldba import LDBA
+from ltlsynth.env.config import EnvConfig
+from ltlsynth.env.maps import LabelledMap
+from ltlsynth.learn.config import DDPGConfig
+from ltlsynth.learn.ensemble import Params
+from ltlsynth.learn.evaluate import Rollout, rollout, start_positions
+from ltlsynth.learn.modular_ddpg import ModularDDPG
+from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
+
+__all__ = ["Candidate", "GreedyCheck", "deployed", "module_segments"]
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A policy a check scored: where its weights come from, its success rate, the weights."""
+
+    source: str
+    score: float
+    actor: Params
+    critic: Params
+
+
+@dataclass(frozen=True)
+class _Record:
+    """A module's best weights so far (its slices of the stacked tensors) and their record."""
+
+    estimate: float
+    source: str
+    actor: Params
+    critic: Params
+
+
+def deployed(learner: ModularDDPG, score: float = math.nan) -> Candidate:
+    """The learner's deployed policy (SWA averages where a module averages) as a candidate."""
+    model = learner.model
+    source = f"deployed weights at iteration {learner.iterations}"
+    return Candidate(source, score, model.policy_params(), model.deployed_critic())
+
+
+def module_segments(res: Rollout, layout: ModuleLayout) -> tuple[np.ndarray, np.ndarray]:
+    """Per module, from a recorded rollout: (segments that progressed, segments), float [M].
+
+    A segment ends where the automaton state changes (progress unless the new state is a sink)
+    or where the run ends in a live state (progress only at the success flag).
+    """
+    if res.states is None:
+        raise ValueError("module_segments needs a rollout with record=True")
+    states, m = res.states, layout.num_modules
+    sinks, module_of = layout.sinks, layout.module_of
+    before, after = states[:-1], states[1:]
+    taken = np.arange(len(before))[:, None] < res.steps[None, :]
+    ends = taken & (before != after) & ~sinks[before]
+    mods = module_of[before[ends]]
+    progressed = np.bincount(mods, weights=~sinks[after[ends]], minlength=m).astype(np.float64)
+    total = np.bincount(mods, minlength=m).astype(np.float64)
+    final = states[res.steps, np.arange(states.shape[1])]
+    live = ~sinks[final]
+    mods = module_of[final[live]]
+    progressed += np.bincount(mods, weights=res.outcome[live] == 0, minlength=m)
+    total += np.bincount(mods, minlength=m)
+    return progressed, total
+
+
+class GreedyCheck:
+    """Scores a learner's greedy policies from fixed starts; ``__call__`` returns the candidates
+    it scored, the deployed policy first (its score is metrics.csv's ``eval_success``)."""
+
+    def __init__(self, ldba: LDBA, lmap: LabelledMap, env_config: EnvConfig, cfg: DDPGConfig):
+        self.ldba, self.lmap, self.env_config = ldba, lmap, env_config
+        grid = cfg.eval_grid and lmap.start.kind != "point"  # a point start: repeated runs
+        rule = "grid" if grid else f"random:{cfg.eval_starts}"
+        self.starts = start_positions(rule, ldba, lmap, seed=cfg.seed + 1, max_grid=cfg.eval_starts)
+        self.seed = cfg.seed + 1
+        self.by_module = cfg.eval_modules
+        self.records: list[_Record | None] = []
+
+    def __call__(self, learner: ModularDDPG) -> list[Candidate]:
+        """Score the deployed policy; with ``eval_modules`` also the live one and the assembly."""
+        model, layout = learner.model, learner.layout
+        variants = [deployed(learner)]
+        if self.by_module and bool((model.swa_count > 0).any()):
+            at = f"weights at iteration {learner.iterations}"
+            variants.append(Candidate(f"live {at}", math.nan, model.actor, model.critic))
+        if not self.records:
+            self.records = [None] * layout.num_modules
+        scored, improved = [], False
+        for variant in variants:
+            actor, critic = _detached(variant.actor), _detached(variant.critic)
+            res = self._rollout(layout, actor, critic)
+            score = float((res.outcome == 0).mean())
+            scored.append(Candidate(variant.source, score, actor, critic))
+            if self.by_module:
+                improved |= self._keep_records(layout, res, variant.source, actor, critic)
+        if improved and not self._assembled_from(scored[0].source, scored[-1].source):
+            actor, critic = self._assembly(scored[0].actor, scored[0].critic)
+            res = self._rollout(layout, actor, critic)
+            source = "assembly of " + ", ".join(
+                f"{name}: {'deployed weights now' if r is None else r.source}"
+                for name, r in zip(layout.module_names(), self.records, strict=True)
+            )
+            scored.append(Candidate(source, float((res.outcome == 0).mean()), actor, critic))
+        return scored
+
+    def _rollout(self, layout: ModuleLayout, actor: Params, critic: Params) -> Rollout:
+        return rollout(
+            GreedyPolicy(layout, actor, critic),
+            self.ldba,
+            self.lmap,
+            self.starts,
+            env_config=self.env_config,
+            seed=self.seed,
+            record=self.by_module,
+        )
+
+    def _keep_records(
+        self, layout: ModuleLayout, res: Rollout, source: str, actor: Params, critic: Params
+    ) -> bool:
+        """Replace each module's record that this rollout's segments beat; whether any did."""
+        progressed, total = module_segments(res, layout)
+        estimate = (progressed + 1.0) / (total + 2.0)
+        improved = False
+        for m, est in enumerate(estimate):
+            rec = self.records[m]
+            if total[m] > 0 and (rec is None or est > rec.estimate):
+                self.records[m] = _Record(
+                    float(est), source, [p[m] for p in actor], [p[m] for p in critic]
+                )
+                improved = True
+        return improved
+
+    def _assembled_from(self, *sources: str) -> bool:
+        """Whether every module's record comes from one of these (so the assembly is scored)."""
+        origin = {r.source if r is not None else None for r in self.records}
+        return len(origin) == 1 and origin <= set(sources)
+
+    def _assembly(self, actor: Params, critic: Params) -> tuple[Params, Params]:
+        """Every module's record weights stacked into one policy; a module without a record
+        (no segment yet) takes its weights from ``actor`` and ``critic``."""
+
+        def stack(params: Params, part: str) -> Params:
+            return [
+                torch.stack(
+                    [p[m] if r is None else getattr(r, part)[i] for m, r in enumerate(self.records)]
+                )
+                for i, p in enumerate(params)
+            ]
+
+        return stack(actor, "actor"), stack(critic, "critic")
+
+    def state(self) -> dict[str, Any]:
+        """The module records, for a bit-for-bit ``--resume``."""
+        return {"records": [None if r is None else vars(r).copy() for r in self.records]}
+
+    def load(self, state: dict[str, Any]) -> None:
+        """Restore from ``state()``."""
+        self.records = [None if r is None else _Record(**r) for r in state["records"]]
+
+
+def _detached(params: Params) -> Params:
+    """A copy of the weights that later training steps cannot change."""
+    return [p.detach().clone() for p in params]

@@ -1,0 +1,94 @@
+"""Greedy checks (ltlsynth.learn.checks): per-module segment counts, and the module-wise
+assembly of the best weights any check has seen (``eval_modules``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+from env_automata import melas_ldba
+
+from ltlsynth.env.config import EnvConfig
+from ltlsynth.env.maps import load_map
+from ltlsynth.env.product import ProductEnv
+from ltlsynth.learn.checks import GreedyCheck, module_segments
+from ltlsynth.learn.config import DDPGConfig
+from ltlsynth.learn.evaluate import Rollout
+from ltlsynth.learn.modular_ddpg import ModularDDPG
+from ltlsynth.learn.policy import ModuleLayout
+
+MELAS = Path(__file__).parents[1] / "specs" / "maps" / "melas.toml"
+
+
+def recorded(paths: list[list[int]], outcome: list[int]) -> Rollout:
+    """A recorded rollout from automaton-state paths (finished rovers keep their last state)."""
+    t = max(len(p) for p in paths)
+    states = np.array([p + [p[-1]] * (t - len(p)) for p in paths]).T
+    steps = np.array([len(p) - 1 for p in paths])
+    return Rollout(np.array(outcome), steps, np.zeros((t, len(paths), 2)), states)
+
+
+def test_segments_end_at_a_new_state_a_sink_the_success_flag_or_the_time_out():
+    layout = ModuleLayout.from_ldba(melas_ldba(), "modular")
+    assert layout.module_names() == ["q0", "q1", "q2"] and layout.sinks[3]
+    res = recorded(
+        [
+            [0, 0, 1, 1, 2, 2],  # t1, t2, then the success flag: progress in every module
+            [0, 0, 3],  # into the sink from q0
+            [0, 1, 1, 1, 1, 1],  # t1, then a time-out in q1
+            [0, 0, 0],  # a time-out in q0
+        ],
+        outcome=[0, 1, 2, 2],
+    )
+    progressed, total = module_segments(res, layout)
+    assert progressed.tolist() == [2, 1, 1] and total.tolist() == [4, 2, 1]
+
+
+def learner_with_an_average() -> ModularDDPG:
+    """A Melas learner whose q0 and q1 modules average, with live weights away from it."""
+    env = ProductEnv(melas_ldba(), load_map(MELAS), num_envs=4, seed=0)
+    learner = ModularDDPG(env, melas_ldba(), DDPGConfig(hidden=(8, 8)))
+    learner.model.swa_start(torch.tensor([0, 1]))
+    with torch.no_grad():
+        for p in learner.model.actor + learner.model.critic:
+            p.add_(1.0)
+    return learner
+
+
+def test_the_check_assembles_every_modules_best_weights_and_scores_the_assembly(monkeypatch):
+    learner = learner_with_an_average()
+    cfg = DDPGConfig(eval_modules=True, eval_starts=4)
+    check = GreedyCheck(melas_ldba(), load_map(MELAS), EnvConfig(), cfg)
+    deployed = recorded([[0, 1, 1], [0, 1, 3], [0, 1, 3], [0, 1, 2]], [2, 1, 1, 2])  # q0 good
+    live = recorded([[0, 0, 0], [0, 0, 0], [0, 1, 2], [0, 1, 2]], [2, 2, 0, 0])  # q1 good
+    assembly = recorded([[0, 1, 2]] * 4, [0, 0, 0, 0])
+    rollouts = iter([deployed, live, assembly, deployed, live])
+    monkeypatch.setattr(check, "_rollout", lambda *args: next(rollouts))
+
+    scored = check(learner)
+    assert [c.source.split(" weights")[0] for c in scored[:2]] == ["deployed", "live"]
+    assert [c.score for c in scored] == [0.0, 0.5, 1.0]
+    assert scored[2].source.startswith("assembly of q0: deployed weights at iteration 0, q1: live")
+    model = learner.model
+    for got, avg, now in zip(scored[2].actor, model.policy_params(), model.actor, strict=True):
+        assert torch.equal(got[0], avg[0]) and torch.equal(got[1], now[1])
+        assert not torch.equal(avg[1], now[1])  # the two sources differ where it matters
+    for got, avg in zip(scored[2].critic, model.deployed_critic(), strict=True):
+        assert torch.equal(got[0], avg[0])
+
+    again = check(learner)  # nothing beats the records: the assembly is not scored twice
+    assert len(again) == 2
+
+    restored = GreedyCheck(melas_ldba(), load_map(MELAS), EnvConfig(), cfg)
+    restored.load(check.state())
+    assert [r.source for r in restored.records] == [r.source for r in check.records]
+
+
+def test_without_eval_modules_a_check_scores_the_deployed_policy_alone():
+    learner = learner_with_an_average()
+    check = GreedyCheck(melas_ldba(), load_map(MELAS), EnvConfig(), DDPGConfig(eval_starts=4))
+    scored = check(learner)
+    assert len(scored) == 1 and scored[0].source == "deployed weights at iteration 0"
+    for got, avg in zip(scored[0].actor, learner.model.policy_params(), strict=True):
+        assert torch.equal(got, avg)
