@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import pickle
 from pathlib import Path
 
 import numpy as np
@@ -291,6 +292,30 @@ def test_exploring_starts_cover_every_live_state_off_its_sink_labels(melas: Labe
     assert not np.array_equal(before, env.positions)
     with pytest.raises(ValueError, match="no exploring start"):
         env.reset_done(np.ones(3000, bool), np.full(3000, 3))  # the sink
+
+
+@pytest.mark.parametrize("share", [1.0, 0.5])
+def test_focused_exploring_starts_land_near_their_points_on_live_pixels(
+    melas: LabelledMap, share: float
+) -> None:
+    env = ProductEnv(melas_ldba(), melas, num_envs=2000, seed=2)
+    env.reset()
+    point = np.array([[150_000.0, 190_000.0]])  # in the canyon
+    env.focus_exploring({0: point, 1: np.zeros((0, 2))}, share, radius_m=8_000.0)
+    chosen = np.arange(2000) % 2  # half in q0 (focused), half in q1 (no points: uniform)
+    env.reset_done(np.ones(2000, bool), chosen)
+    near = np.abs(env.positions - point).max(axis=1) <= 9_000.0  # the radius, plus a pixel
+    assert near[chosen == 0].mean() >= share - 0.05
+    assert near[chosen == 1].mean() < 0.05  # q1 keeps the draw over the whole map
+    labels = melas.label_at(env.positions[chosen == 0])
+    assert not (labels == melas.label_index("u")).any()  # still only where q0 stays alive
+    copy = pickle.loads(pickle.dumps(env))
+    state = copy.__dict__.copy()
+    del state["_focus"], state["_focus_share"]  # an environment pickled before focusing existed
+    old = ProductEnv.__new__(ProductEnv)
+    old.__setstate__(state)
+    old.reset_done(np.ones(2000, bool), chosen)  # uniform again
+    assert (np.abs(old.positions - point).max(axis=1) <= 9_000.0)[chosen == 0].mean() < 0.2
 
 
 def test_same_seed_same_episode_and_fast_path_equals_batched(melas: LabelledMap) -> None:

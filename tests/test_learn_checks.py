@@ -6,13 +6,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 import torch
 from env_automata import melas_ldba
 
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import load_map
 from ltlsynth.env.product import ProductEnv
-from ltlsynth.learn.checks import GreedyCheck, module_segments
+from ltlsynth.errors import ConfigError
+from ltlsynth.learn.checks import GreedyCheck, Segments, module_segments
 from ltlsynth.learn.config import DDPGConfig
 from ltlsynth.learn.evaluate import Rollout
 from ltlsynth.learn.modular_ddpg import ModularDDPG
@@ -26,7 +28,8 @@ def recorded(paths: list[list[int]], outcome: list[int]) -> Rollout:
     t = max(len(p) for p in paths)
     states = np.array([p + [p[-1]] * (t - len(p)) for p in paths]).T
     steps = np.array([len(p) - 1 for p in paths])
-    return Rollout(np.array(outcome), steps, np.zeros((t, len(paths), 2)), states)
+    where = np.stack(np.meshgrid(np.arange(len(paths)), np.arange(t)), axis=-1)  # (rover, t)
+    return Rollout(np.array(outcome), steps, where.astype(np.float64), states)
 
 
 def test_segments_end_at_a_new_state_a_sink_the_success_flag_or_the_time_out():
@@ -43,6 +46,17 @@ def test_segments_end_at_a_new_state_a_sink_the_success_flag_or_the_time_out():
     )
     progressed, total = module_segments(res, layout)
     assert progressed.tolist() == [2, 1, 1] and total.tolist() == [4, 2, 1]
+    seg = Segments.of(res, layout.sinks)
+    got = sorted(zip(seg.state, map(tuple, seg.start), seg.progressed, strict=True))
+    assert got == [  # (state, (rover, time step it entered), progressed)
+        (0, (0.0, 0.0), True),
+        (0, (1.0, 0.0), False),
+        (0, (2.0, 0.0), True),
+        (0, (3.0, 0.0), False),
+        (1, (0.0, 2.0), True),
+        (1, (2.0, 1.0), False),
+        (2, (0.0, 4.0), True),
+    ]
 
 
 def learner_with_an_average() -> ModularDDPG:
@@ -77,6 +91,10 @@ def test_the_check_assembles_every_modules_best_weights_and_scores_the_assembly(
     for got, avg in zip(scored[2].critic, model.deployed_critic(), strict=True):
         assert torch.equal(got[0], avg[0])
 
+    # the live policy (the one training explores with) failed in q0 from rovers 0 and 1
+    assert check.failures[0].tolist() == [[0.0, 0.0], [1.0, 0.0]]
+    assert check.failures[1].size == check.failures[2].size == 0
+
     again = check(learner)  # nothing beats the records: the assembly is not scored twice
     assert len(again) == 2
 
@@ -92,3 +110,12 @@ def test_without_eval_modules_a_check_scores_the_deployed_policy_alone():
     assert len(scored) == 1 and scored[0].source == "deployed weights at iteration 0"
     for got, avg in zip(scored[0].actor, learner.model.policy_params(), strict=True):
         assert torch.equal(got, avg)
+
+
+def test_failure_driven_exploring_starts_need_explorers_and_checks():
+    with pytest.raises(ConfigError, match=r"explore_failures .* needs exploring_starts"):
+        DDPGConfig(explore_failures=0.5, eval_every=500)
+    with pytest.raises(ConfigError, match=r"explore_failures .* needs exploring_starts"):
+        DDPGConfig(explore_failures=0.5, exploring_starts=0.5)
+    with pytest.raises(ConfigError, match=r"explore_failures must be in \[0, 1\]"):
+        DDPGConfig(explore_failures=1.5, exploring_starts=0.5, eval_every=500)

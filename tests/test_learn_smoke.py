@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import pickle
 import signal
 
 import pytest
@@ -199,8 +200,16 @@ def test_greedy_checks_are_logged_and_pick_the_best_checkpoint(legend, tmp_path)
     assert best["kind"] == "best" and best["score"] == max(max(checked), 0.0)
 
 
-def test_module_wise_checks_survive_ctrl_c_and_resume(legend, tmp_path, monkeypatch):
-    cfg = TINY.replace(eval_every=10, eval_starts=16, eval_modules=True)
+def test_module_wise_checks_and_focused_starts_survive_ctrl_c_and_resume(
+    legend, tmp_path, monkeypatch
+):
+    cfg = TINY.replace(
+        eval_every=10,
+        eval_starts=16,
+        eval_modules=True,
+        exploring_starts=0.5,
+        explore_failures=0.5,
+    )
     full, cut = tmp_path / "full", tmp_path / "cut"
     train_reach_avoid(legend, full, 640, config=cfg)
     original = ModularDDPG.iterate
@@ -227,3 +236,7 @@ def test_module_wise_checks_survive_ctrl_c_and_resume(legend, tmp_path, monkeypa
         for x in (full, cut)
     ]
     assert records[0] == records[1] and len(records[0]) == 2
+    rows = [reproducible(MetricsLog(RunDir(x).metrics, []).rows()) for x in (full, cut)]
+    assert rows[0] == rows[1]  # the focused exploring starts travel in the checkpoint's env
+    env = pickle.loads(torch.load(RunDir(full).last, weights_only=False)["env"])
+    assert env._focus_share == 0.5 and env._focus  # the checks' failures steer the explorers

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -226,6 +226,8 @@ class ProductEnv:
         self._safe_classes = self._alive_classes(t.initial_z)
         self._safe_pixels = self._start_pixels()
         self._explore_pixels: dict[int, np.ndarray] | None = None  # built on first use
+        self._focus: dict[int, np.ndarray] = {}  # per state: pixels some exploring starts prefer
+        self._focus_share = 0.0
         self.positions = np.zeros((self.num_envs, 2))
         self._z = np.full(self.num_envs, t.initial_z, dtype=np.int64)
         self._fast = self.num_envs == 1 and config.disturbance == 0
@@ -326,6 +328,33 @@ class ProductEnv:
     def exploring_states(self) -> np.ndarray:
         """Live automaton states an exploring start can use (some map pixel keeps them alive)."""
         return np.array(sorted(self._exploring_pixels()), dtype=np.int64)
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Unpickle, also an environment pickled before exploring starts could be focused."""
+        state.setdefault("_focus", {})
+        state.setdefault("_focus_share", 0.0)
+        self.__dict__.update(state)
+
+    def focus_exploring(self, points: dict[int, np.ndarray], share: float, radius_m: float) -> None:
+        """Send a ``share`` of each automaton state q's exploring starts to within ``radius_m``
+        of ``points[q]`` (metres [K, 2]; on pixels that keep q alive), the rest over the whole
+        map as before; a state without points (or none alive there) keeps the uniform draw."""
+        rows, cols = self.map.shape
+        r_col, r_row = int(radius_m * self._sx), int(radius_m * self._sy)
+        dc, dr = np.meshgrid(np.arange(-r_col, r_col + 1), np.arange(-r_row, r_row + 1))
+        focus = {}
+        for q, pts in points.items():
+            alive = self._exploring_pixels().get(int(q))
+            if alive is None or len(pts) == 0:
+                continue
+            col = np.minimum((pts[:, 0] * self._sx).astype(np.int64), cols - 1)
+            row = np.minimum((pts[:, 1] * self._sy).astype(np.int64), rows - 1)
+            cc, rr = col[:, None] + dc.ravel(), row[:, None] + dr.ravel()
+            inside = (cc >= 0) & (cc < cols) & (rr >= 0) & (rr < rows)
+            near = np.intersect1d(np.unique((rr * cols + cc)[inside]), alive)
+            if near.size:
+                focus[int(q)] = near
+        self._focus, self._focus_share = focus, float(share)
 
     def _reset_where(
         self, where: np.ndarray, starts: np.ndarray | None, chosen: np.ndarray | None = None
@@ -444,6 +473,10 @@ class ProductEnv:
             sel = np.flatnonzero(states == q)
             cand = pixels[int(q)]
             pix[sel] = cand[rng.integers(0, cand.size, size=sel.size)]
+            near = self._focus.get(int(q))
+            if near is not None:
+                there = sel[rng.random(sel.size) < self._focus_share]
+                pix[there] = near[rng.integers(0, near.size, size=there.size)]
         return states * self.tables.num_frontiers, self._points_in(pix)
 
     def _labels_at(self, pts: np.ndarray) -> np.ndarray:

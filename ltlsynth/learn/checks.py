@@ -13,6 +13,11 @@ segments do not beat 240 good ones. Whenever a module's best weights change, the
 rolls out the assembly of every module's best. A module acts only in its own automaton state,
 so an assembly is a policy like any other; it is scored before it can become 'best', because a
 module's record holds only for the entry points its predecessor delivered at the time.
+
+With ``explore_failures`` a check also lists, per automaton state, where the live policy's
+failed segments began (``failures``); the run then sends that share of the state's exploring
+starts there (``ProductEnv.focus_exploring``), within half the side of the area a check start
+stands for (``cell_m``).
 """
 
 from __future__ import annotations
@@ -29,7 +34,7 @@ from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.learn.config import DDPGConfig
 from ltlsynth.learn.ensemble import Params
-from ltlsynth.learn.evaluate import Rollout, rollout, start_positions
+from ltlsynth.learn.evaluate import Rollout, rollout, safe_classes, start_positions
 from ltlsynth.learn.modular_ddpg import ModularDDPG
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
 
@@ -63,28 +68,42 @@ def deployed(learner: ModularDDPG, score: float = math.nan) -> Candidate:
     return Candidate(source, score, model.policy_params(), model.deployed_critic())
 
 
-def module_segments(res: Rollout, layout: ModuleLayout) -> tuple[np.ndarray, np.ndarray]:
-    """Per module, from a recorded rollout: (segments that progressed, segments), float [M].
+@dataclass(frozen=True)
+class Segments:
+    """The segments of a recorded rollout: a rover's stay in one live automaton state, from
+    entering it to leaving it. A segment progressed when the next state is not a sink, or when
+    the run ends there at the success flag (the progress the SWA streak counts)."""
 
-    A segment ends where the automaton state changes (progress unless the new state is a sink)
-    or where the run ends in a live state (progress only at the success flag).
-    """
-    if res.states is None:
-        raise ValueError("module_segments needs a rollout with record=True")
-    states, m = res.states, layout.num_modules
-    sinks, module_of = layout.sinks, layout.module_of
-    before, after = states[:-1], states[1:]
-    taken = np.arange(len(before))[:, None] < res.steps[None, :]
-    ends = taken & (before != after) & ~sinks[before]
-    mods = module_of[before[ends]]
-    progressed = np.bincount(mods, weights=~sinks[after[ends]], minlength=m).astype(np.float64)
-    total = np.bincount(mods, minlength=m).astype(np.float64)
-    final = states[res.steps, np.arange(states.shape[1])]
-    live = ~sinks[final]
-    mods = module_of[final[live]]
-    progressed += np.bincount(mods, weights=res.outcome[live] == 0, minlength=m)
-    total += np.bincount(mods, minlength=m)
-    return progressed, total
+    state: np.ndarray  # int64 [K]
+    start: np.ndarray  # float64 [K, 2]: metres, where the rover entered the state
+    progressed: np.ndarray  # bool [K]
+
+    @classmethod
+    def of(cls, res: Rollout, sinks: np.ndarray) -> Segments:
+        """Cut every recorded path where its automaton state changes."""
+        if res.states is None or res.positions is None:
+            raise ValueError("segments need a rollout with record=True")
+        states, n = res.states, res.states.shape[1]
+        taken = np.arange(len(states) - 1)[:, None] < res.steps[None, :]
+        rover, t = np.nonzero((taken & (states[:-1] != states[1:])).T)  # by rover, then time
+        rover = np.concatenate([np.arange(n), rover])
+        t = np.concatenate([np.zeros(n, np.int64), t + 1])  # where each segment begins
+        order = np.lexsort((t, rover))
+        rover, t = rover[order], t[order]
+        last = np.append(rover[1:] != rover[:-1], True)  # a rover's final segment
+        nxt = np.append(t[1:], 0)  # the next segment's first time step (same rover unless last)
+        state = states[t, rover]
+        progressed = np.where(last, res.outcome[rover] == 0, ~sinks[states[nxt, rover]])
+        live = ~sinks[state]
+        return cls(state[live], res.positions[t, rover][live], progressed[live])
+
+
+def module_segments(res: Rollout, layout: ModuleLayout) -> tuple[np.ndarray, np.ndarray]:
+    """Per module, from a recorded rollout: (segments that progressed, segments), float [M]."""
+    seg = Segments.of(res, layout.sinks)
+    mods, m = layout.module_of[seg.state], layout.num_modules
+    progressed = np.bincount(mods, weights=seg.progressed, minlength=m).astype(np.float64)
+    return progressed, np.bincount(mods, minlength=m).astype(np.float64)
 
 
 class GreedyCheck:
@@ -98,13 +117,19 @@ class GreedyCheck:
         self.starts = start_positions(rule, ldba, lmap, seed=cfg.seed + 1, max_grid=cfg.eval_starts)
         self.seed = cfg.seed + 1
         self.by_module = cfg.eval_modules
+        self.recorded = cfg.eval_modules or cfg.explore_failures > 0
         self.records: list[_Record | None] = []
+        self.failures: dict[int, np.ndarray] = {}
+        rows, cols = lmap.shape
+        safe = int(safe_classes(ldba, lmap)[lmap.labels.astype(np.int64)].sum())
+        self.cell_m = float(np.sqrt(safe * lmap.width_m * lmap.height_m / (rows * cols)))
+        self.cell_m /= float(np.sqrt(len(self.starts)))  # the side of the area a start stands for
 
     def __call__(self, learner: ModularDDPG) -> list[Candidate]:
         """Score the deployed policy; with ``eval_modules`` also the live one and the assembly."""
         model, layout = learner.model, learner.layout
         variants = [deployed(learner)]
-        if self.by_module and bool((model.swa_count > 0).any()):
+        if self.recorded and bool((model.swa_count > 0).any()):
             at = f"weights at iteration {learner.iterations}"
             variants.append(Candidate(f"live {at}", math.nan, model.actor, model.critic))
         if not self.records:
@@ -117,6 +142,10 @@ class GreedyCheck:
             scored.append(Candidate(variant.source, score, actor, critic))
             if self.by_module:
                 improved |= self._keep_records(layout, res, variant.source, actor, critic)
+        if self.recorded:  # the last variant is the live policy: the one training explores with
+            seg = Segments.of(res, layout.sinks)
+            failed = ~seg.progressed
+            self.failures = {int(q): seg.start[failed & (seg.state == q)] for q in seg.state}
         if improved and not self._assembled_from(scored[0].source, scored[-1].source):
             actor, critic = self._assembly(scored[0].actor, scored[0].critic)
             res = self._rollout(layout, actor, critic)
@@ -135,7 +164,7 @@ class GreedyCheck:
             self.starts,
             env_config=self.env_config,
             seed=self.seed,
-            record=self.by_module,
+            record=self.recorded,
         )
 
     def _keep_records(

@@ -39,6 +39,12 @@ class DDPGConfig:
     module then gets a steady share of the data from the start, however short its episodes (an
     accepting loop's end at the first slip) and however rarely rovers reach its state; explorers
     run until the sink or the step limit and are left out of the success rates. 0 = the paper."""
+    explore_failures: float = 0.0
+    """Share of each automaton state's exploring starts placed near where the latest greedy
+    check's live policy failed in that state (within half a check cell of each failed segment's
+    entry point), the rest anywhere as before: data where the policy fails (the idea of reverse
+    curricula, Florensa et al., 2017, and prioritized level replay, Jiang et al., 2021). Needs
+    ``exploring_starts`` and ``eval_every``; 0 = off."""
     gamma: float = 0.99
     """Discount factor γ of the critic target (Alg. 1 line 13); the paper does not state it."""
     n_step: int = 1
@@ -186,6 +192,12 @@ class DDPGConfig:
             (0.0 <= self.success_fraction <= 1.0, "success_fraction must be in [0, 1]"),
             (0.0 <= self.epsilon_explore <= 1.0, "epsilon_explore must be in [0, 1]"),
             (0.0 <= self.exploring_starts <= 1.0, "exploring_starts must be in [0, 1]"),
+            (0.0 <= self.explore_failures <= 1.0, "explore_failures must be in [0, 1]"),
+            (
+                self.explore_failures == 0.0 or (self.exploring_starts > 0 and self.eval_every),
+                "explore_failures moves exploring starts to the greedy checks' failures: it "
+                "needs exploring_starts > 0 and eval_every > 0",
+            ),
             (self.explorer_noise_sigma >= 0.0, "explorer_noise_sigma must be at least 0"),
             (self.distance_potential >= 0.0, "distance_potential must be at least 0"),
             (

@@ -196,6 +196,10 @@ def synthesize(
                     _advance(bar, budget, learner, before_eps, before_steps, started, eval_success)
                 if check is not None and learner.iterations % config.eval_every == 0:
                     scored = check(learner)
+                    if config.explore_failures:
+                        learner.env.focus_exploring(
+                            check.failures, config.explore_failures, check.cell_m / 2
+                        )
                     eval_success = scored[0].score
                     top = max(scored, key=lambda c: c.score)
                     if top.score > best_score:
