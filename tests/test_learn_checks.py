@@ -91,9 +91,10 @@ def test_the_check_assembles_every_modules_best_weights_and_scores_the_assembly(
     for got, avg in zip(scored[2].critic, model.deployed_critic(), strict=True):
         assert torch.equal(got[0], avg[0])
 
-    # the live policy (the one training explores with) failed in q0 from rovers 0 and 1
+    # the live policy (the one training explores with) failed in q0 from rovers 0 and 1; q2's
+    # module does not average yet, so its explorers keep their starts all over the map
     assert check.failures[0].tolist() == [[0.0, 0.0], [1.0, 0.0]]
-    assert check.failures[1].size == check.failures[2].size == 0
+    assert check.failures[1].size == 0 and set(check.failures) == {0, 1}
 
     again = check(learner)  # nothing beats the records: the assembly is not scored twice
     assert len(again) == 2

@@ -14,9 +14,10 @@ rolls out the assembly of every module's best. A module acts only in its own aut
 so an assembly is a policy like any other; it is scored before it can become 'best', because a
 module's record holds only for the entry points its predecessor delivered at the time.
 
-With ``explore_failures`` a check also lists, per automaton state, where the live policy's
-failed segments began (``failures``); the run then sends that share of the state's exploring
-starts there (``ProductEnv.focus_exploring``), within half the side of the area a check start
+With ``explore_failures`` a check also lists, per automaton state whose module averages (it
+has reached its next state ``swa_after`` times in a row), where the live policy's failed
+segments began (``failures``); the run then sends that share of the state's exploring starts
+there (``ProductEnv.focus_exploring``), within half the side of the area a check start
 stands for (``cell_m``).
 """
 
@@ -145,7 +146,12 @@ class GreedyCheck:
         if self.recorded:  # the last variant is the live policy: the one training explores with
             seg = Segments.of(res, layout.sinks)
             failed = ~seg.progressed
-            self.failures = {int(q): seg.start[failed & (seg.state == q)] for q in seg.state}
+            averaging = (model.swa_count > 0).cpu().numpy()
+            self.failures = {
+                int(q): seg.start[failed & (seg.state == q)]
+                for q in np.unique(seg.state)
+                if averaging[layout.module_of[q]]
+            }
         if improved and not self._assembled_from(scored[0].source, scored[-1].source):
             actor, critic = self._assembly(scored[0].actor, scored[0].critic)
             res = self._rollout(layout, actor, critic)

@@ -43,8 +43,11 @@ class DDPGConfig:
     """Share of each automaton state's exploring starts placed near where the latest greedy
     check's live policy failed in that state (within half a check cell of each failed segment's
     entry point), the rest anywhere as before: data where the policy fails (the idea of reverse
-    curricula, Florensa et al., 2017, and prioritized level replay, Jiang et al., 2021). Needs
-    ``exploring_starts`` and ``eval_every``; 0 = off."""
+    curricula, Florensa et al., 2017, and prioritized level replay, Jiang et al., 2021). Only
+    for states whose module averages (SWA): before, the starts all over the map are what finds
+    its reward (focused from the start, Melas seeds 0 and 1 learnt 2–4 minutes later). Needs
+    ``exploring_starts`` and ``eval_every``; 0 = off, also in ``melas-fast.toml``: seed 0
+    reached 99.0 % with it once, and learnt nothing in 12 minutes once (docs/results.md)."""
     gamma: float = 0.99
     """Discount factor γ of the critic target (Alg. 1 line 13); the paper does not state it."""
     n_step: int = 1
