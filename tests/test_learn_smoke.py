@@ -80,10 +80,8 @@ def test_synthesize_then_evaluate_render_plot(legend, tmp_path, capsys):
     assert curves.stat().st_size > 1000
 
 
-def test_ctrl_c_then_resume_matches_an_uninterrupted_run(legend, tmp_path, monkeypatch):
-    full, cut = tmp_path / "full", tmp_path / "cut"
-    train_reach_avoid(legend, full, 640)
-
+def interrupted_then_resumed(legend, out, monkeypatch, config=TINY) -> dict:
+    """640 rover-steps into ``out``, with Ctrl-C at iteration 37 and ``--resume`` after it."""
     original = ModularDDPG.iterate
 
     def interrupt_at_37(self):
@@ -93,9 +91,15 @@ def test_ctrl_c_then_resume_matches_an_uninterrupted_run(legend, tmp_path, monke
 
     monkeypatch.setattr(ModularDDPG, "iterate", interrupt_at_37)
     with pytest.raises(KeyboardInterrupt):
-        train_reach_avoid(legend, cut, 640)
+        train_reach_avoid(legend, out, 640, config=config)
     monkeypatch.setattr(ModularDDPG, "iterate", original)
-    summary = train_reach_avoid(legend, cut, 640, resume=True)
+    return train_reach_avoid(legend, out, 640, config=config, resume=True)
+
+
+def test_ctrl_c_then_resume_matches_an_uninterrupted_run(legend, tmp_path, monkeypatch):
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    train_reach_avoid(legend, full, 640)
+    summary = interrupted_then_resumed(legend, cut, monkeypatch)
     assert summary["env_steps"] == 640
     a = MetricsLog(RunDir(full).metrics, []).rows()
     b = MetricsLog(RunDir(cut).metrics, []).rows()
@@ -212,18 +216,7 @@ def test_module_wise_checks_and_focused_starts_survive_ctrl_c_and_resume(
     )
     full, cut = tmp_path / "full", tmp_path / "cut"
     train_reach_avoid(legend, full, 640, config=cfg)
-    original = ModularDDPG.iterate
-
-    def interrupt_at_37(self):
-        original(self)
-        if self.iterations == 37:
-            os.kill(os.getpid(), signal.SIGINT)
-
-    monkeypatch.setattr(ModularDDPG, "iterate", interrupt_at_37)
-    with pytest.raises(KeyboardInterrupt):
-        train_reach_avoid(legend, cut, 640, config=cfg)
-    monkeypatch.setattr(ModularDDPG, "iterate", original)
-    summary = train_reach_avoid(legend, cut, 640, config=cfg, resume=True)
+    summary = interrupted_then_resumed(legend, cut, monkeypatch, cfg)
     a, b = (torch.load(RunDir(r).best, weights_only=False) for r in (full, cut))
     assert a["source"] == b["source"] == summary["best_source"]
     assert a["score"] == b["score"]

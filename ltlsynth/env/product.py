@@ -347,8 +347,7 @@ class ProductEnv:
             alive = self._exploring_pixels().get(int(q))
             if alive is None or len(pts) == 0:
                 continue
-            col = np.minimum((pts[:, 0] * self._sx).astype(np.int64), cols - 1)
-            row = np.minimum((pts[:, 1] * self._sy).astype(np.int64), rows - 1)
+            row, col = self.map.pixel_of(pts)
             cc, rr = col[:, None] + dc.ravel(), row[:, None] + dr.ravel()
             inside = (cc >= 0) & (cc < cols) & (rr >= 0) & (rr < rows)
             near = np.intersect1d(np.unique((rr * cols + cc)[inside]), alive)

@@ -39,7 +39,7 @@ from ltlsynth.learn.evaluate import Rollout, rollout, safe_classes, start_positi
 from ltlsynth.learn.modular_ddpg import ModularDDPG
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
 
-__all__ = ["Candidate", "GreedyCheck", "deployed", "module_segments"]
+__all__ = ["Candidate", "GreedyCheck", "Segments", "deployed", "module_segments"]
 
 
 @dataclass(frozen=True)
@@ -190,7 +190,8 @@ class GreedyCheck:
         return improved
 
     def _assembled_from(self, *sources: str) -> bool:
-        """Whether every module's record comes from one of these (so the assembly is scored)."""
+        """Whether every module's record comes from one of these: the assembly is then one of
+        them, already scored."""
         origin = {r.source if r is not None else None for r in self.records}
         return len(origin) == 1 and origin <= set(sources)
 
