@@ -101,7 +101,11 @@ class Segments:
 
 def module_segments(res: Rollout, layout: ModuleLayout) -> tuple[np.ndarray, np.ndarray]:
     """Per module, from a recorded rollout: (segments that progressed, segments), float [M]."""
-    seg = Segments.of(res, layout.sinks)
+    return _per_module(Segments.of(res, layout.sinks), layout)
+
+
+def _per_module(seg: Segments, layout: ModuleLayout) -> tuple[np.ndarray, np.ndarray]:
+    """(segments that progressed, segments) per module, float [M]."""
     mods, m = layout.module_of[seg.state], layout.num_modules
     progressed = np.bincount(mods, weights=seg.progressed, minlength=m).astype(np.float64)
     return progressed, np.bincount(mods, minlength=m).astype(np.float64)
@@ -135,16 +139,17 @@ class GreedyCheck:
             variants.append(Candidate(f"live {at}", math.nan, model.actor, model.critic))
         if not self.records:
             self.records = [None] * layout.num_modules
-        scored, improved = [], False
+        scored, improved, seg = [], False, None
         for variant in variants:
             actor, critic = _detached(variant.actor), _detached(variant.critic)
             res = self._rollout(layout, actor, critic)
             score = float((res.outcome == 0).mean())
             scored.append(Candidate(variant.source, score, actor, critic))
-            if self.by_module:
-                improved |= self._keep_records(layout, res, variant.source, actor, critic)
-        if self.recorded:  # the last variant is the live policy: the one training explores with
-            seg = Segments.of(res, layout.sinks)
+            if self.recorded:
+                seg = Segments.of(res, layout.sinks)
+            if self.by_module and seg is not None:
+                improved |= self._keep_records(layout, seg, variant.source, actor, critic)
+        if seg is not None:  # the last variant's: the live policy, the one training explores with
             failed = ~seg.progressed
             averaging = (model.swa_count > 0).cpu().numpy()
             self.failures = {
@@ -174,10 +179,10 @@ class GreedyCheck:
         )
 
     def _keep_records(
-        self, layout: ModuleLayout, res: Rollout, source: str, actor: Params, critic: Params
+        self, layout: ModuleLayout, seg: Segments, source: str, actor: Params, critic: Params
     ) -> bool:
         """Replace each module's record that this rollout's segments beat; whether any did."""
-        progressed, total = module_segments(res, layout)
+        progressed, total = _per_module(seg, layout)
         estimate = (progressed + 1.0) / (total + 2.0)
         improved = False
         for m, est in enumerate(estimate):
