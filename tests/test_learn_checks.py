@@ -91,17 +91,36 @@ def test_the_check_assembles_every_modules_best_weights_and_scores_the_assembly(
     for got, avg in zip(scored[2].critic, model.deployed_critic(), strict=True):
         assert torch.equal(got[0], avg[0])
 
-    # the live policy (the one training explores with) failed in q0 from rovers 0 and 1; q2's
-    # module does not average yet, so its explorers keep their starts all over the map
-    assert check.failures[0].tolist() == [[0.0, 0.0], [1.0, 0.0]]
-    assert check.failures[1].size == 0 and set(check.failures) == {0, 1}
-
     again = check(learner)  # nothing beats the records: the assembly is not scored twice
     assert len(again) == 2
 
     restored = GreedyCheck(melas_ldba(), load_map(MELAS), EnvConfig(), cfg)
     restored.load(check.state())
     assert [r.source for r in restored.records] == [r.source for r in check.records]
+
+
+@pytest.mark.parametrize(
+    ("after", "focused"),
+    [(0.5, {0: [[0.0, 0.0], [1.0, 0.0]], 1: [], 2: []}), (0.9, {1: [], 2: []})],
+)
+def test_failures_are_listed_for_states_whose_module_has_learnt(monkeypatch, after, focused):
+    learner = learner_with_an_average()
+    cfg = DDPGConfig(
+        eval_starts=4,
+        eval_every=10,
+        exploring_starts=0.5,
+        explore_failures=0.5,
+        explore_failures_after=after,
+    )
+    check = GreedyCheck(melas_ldba(), load_map(MELAS), EnvConfig(), cfg)
+    deployed = recorded([[0, 1, 1]] * 4, [2] * 4)
+    # the live policy (the one training explores with) reached q1 from rovers 2 and 3 only: half
+    # its q0 segments failed, those of rovers 0 and 1; every q1 and q2 segment progressed
+    live = recorded([[0, 0, 0], [0, 0, 0], [0, 1, 2], [0, 1, 2]], [2, 2, 0, 0])
+    rollouts = iter([deployed, live])
+    monkeypatch.setattr(check, "_rollout", lambda *args: next(rollouts))
+    check(learner)
+    assert {q: f.tolist() for q, f in check.failures.items()} == focused
 
 
 def test_without_eval_modules_a_check_scores_the_deployed_policy_alone():
@@ -120,3 +139,5 @@ def test_failure_driven_exploring_starts_need_explorers_and_checks():
         DDPGConfig(explore_failures=0.5, exploring_starts=0.5)
     with pytest.raises(ConfigError, match=r"explore_failures must be in \[0, 1\]"):
         DDPGConfig(explore_failures=1.5, exploring_starts=0.5, eval_every=500)
+    with pytest.raises(ConfigError, match=r"explore_failures_after must be in \[0, 1\]"):
+        DDPGConfig(explore_failures_after=-0.1)

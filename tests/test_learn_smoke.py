@@ -213,6 +213,7 @@ def test_module_wise_checks_and_focused_starts_survive_ctrl_c_and_resume(
         eval_modules=True,
         exploring_starts=0.5,
         explore_failures=0.5,
+        explore_failures_after=0.0,  # focus every state from the first check on
     )
     full, cut = tmp_path / "full", tmp_path / "cut"
     train_reach_avoid(legend, full, 640, config=cfg)
@@ -233,3 +234,4 @@ def test_module_wise_checks_and_focused_starts_survive_ctrl_c_and_resume(
     assert rows[0] == rows[1]  # the focused exploring starts travel in the checkpoint's env
     env = pickle.loads(torch.load(RunDir(full).last, weights_only=False)["env"])
     assert env._focus_share == 0.5  # the run handed the checks' failures to the explorers
+    assert any(len(points) for points in env._focus.values())

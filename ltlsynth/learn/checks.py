@@ -14,11 +14,11 @@ rolls out the assembly of every module's best. A module acts only in its own aut
 so an assembly is a policy like any other; it is scored before it can become 'best', because a
 module's record holds only for the entry points its predecessor delivered at the time.
 
-With ``explore_failures`` a check also lists, per automaton state whose module averages (it
-has reached its next state ``swa_after`` times in a row), where the live policy's failed
-segments began (``failures``); the run then sends that share of the state's exploring starts
-there (``ProductEnv.focus_exploring``), within half the side of the area a check start
-stands for (``cell_m``).
+With ``explore_failures`` a check also lists, per automaton state whose module progressed in
+at least ``explore_failures_after`` of the live rollout's segments there, where the live
+policy's failed segments began (``failures``); the run then sends that share of the state's
+exploring starts there (``ProductEnv.focus_exploring``), within half the side of the area a
+check start stands for (``cell_m``).
 """
 
 from __future__ import annotations
@@ -123,6 +123,7 @@ class GreedyCheck:
         self.seed = cfg.seed + 1
         self.by_module = cfg.eval_modules
         self.recorded = cfg.eval_modules or cfg.explore_failures > 0
+        self.focus_after = cfg.explore_failures_after
         self.records: list[_Record | None] = []
         self.failures: dict[int, np.ndarray] = {}
         rows, cols = lmap.shape
@@ -151,11 +152,12 @@ class GreedyCheck:
                 improved |= self._keep_records(layout, seg, variant.source, actor, critic)
         if seg is not None:  # the last variant's: the live policy, the one training explores with
             failed = ~seg.progressed
-            averaging = (model.swa_count > 0).cpu().numpy()
+            progressed, total = _per_module(seg, layout)
+            learnt = progressed >= self.focus_after * total
             self.failures = {
                 int(q): seg.start[failed & (seg.state == q)]
                 for q in np.unique(seg.state)
-                if averaging[layout.module_of[q]]
+                if learnt[layout.module_of[q]]
             }
         if improved and not self._assembled_from(scored[0].source, scored[-1].source):
             actor, critic = self._assembly(scored[0].actor, scored[0].critic)

@@ -44,10 +44,14 @@ class DDPGConfig:
     check's live policy failed in that state (within half a check cell of each failed segment's
     entry point), the rest anywhere as before: data where the policy fails (the idea of reverse
     curricula, Florensa et al., 2017, and prioritized level replay, Jiang et al., 2021). Only
-    for states whose module averages (SWA): before, the starts all over the map are what finds
-    its reward (focused from the start, Melas seeds 0 and 1 learnt 2–4 minutes later). Needs
-    ``exploring_starts`` and ``eval_every``; 0 = off, also in ``melas-fast.toml``: seed 0
-    reached 99.0 % with it once, and learnt nothing in 12 minutes once (docs/results.md)."""
+    for states whose module has learnt (``explore_failures_after``). Needs ``exploring_starts``
+    and ``eval_every``; 0 = off, as the paper (``melas-fast.toml``: 0.5)."""
+    explore_failures_after: float = 0.9
+    """Share of a module's segments in the latest check's live rollout that must reach the next
+    automaton state before ``explore_failures`` focuses its state's explorers: until then the
+    starts all over the map are what finds its reward, and failures are everywhere (focused
+    from the first check, Melas seeds 0 and 1 first succeeded 2–4 minutes later; focused once
+    the module averaged, seed 0 learnt nothing in 13 minutes; docs/results.md). Ours."""
     gamma: float = 0.99
     """Discount factor γ of the critic target (Alg. 1 line 13); the paper does not state it."""
     n_step: int = 1
@@ -196,6 +200,10 @@ class DDPGConfig:
             (0.0 <= self.epsilon_explore <= 1.0, "epsilon_explore must be in [0, 1]"),
             (0.0 <= self.exploring_starts <= 1.0, "exploring_starts must be in [0, 1]"),
             (0.0 <= self.explore_failures <= 1.0, "explore_failures must be in [0, 1]"),
+            (
+                0.0 <= self.explore_failures_after <= 1.0,
+                "explore_failures_after must be in [0, 1]",
+            ),
             (
                 self.explore_failures == 0.0 or (self.exploring_starts > 0 and self.eval_every),
                 "explore_failures moves exploring starts to the greedy checks' failures: it "
