@@ -27,11 +27,14 @@ from ltlsynth.learn.ensemble import (
     critic_value,
     normalise_heading,
 )
+from ltlsynth.learn.evaluate import start_positions
 from ltlsynth.learn.modular_ddpg import ModularDDPG, critic_target
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
 from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay, SegmentStager, n_step
 
 torch.set_num_threads(1)
+
+MELAS = Path(__file__).parents[1] / "specs" / "maps" / "melas.toml"
 
 
 def ensemble(
@@ -304,7 +307,7 @@ def test_swa_averages_the_collected_weights_of_active_modules():
 
 @pytest.mark.parametrize("restart", [False, True])
 def test_swa_restart_restarts_the_modules_that_read_the_new_ones_values(restart):
-    melas = load_map(Path(__file__).parents[1] / "specs" / "maps" / "melas.toml")
+    melas = load_map(MELAS)
     env = ProductEnv(melas_ldba(), melas, num_envs=4, seed=0)
     learner = ModularDDPG(env, melas_ldba(), DDPGConfig(hidden=(8, 8), swa_restart=restart))
     assert [learner.layout.upstream_of(m) for m in range(3)] == [[], [0], [1]]
@@ -323,7 +326,7 @@ def test_swa_restart_restarts_the_modules_that_read_the_new_ones_values(restart)
 
 
 def test_a_grid_check_is_a_coarser_stride_of_the_evaluation_grid():
-    melas = load_map(Path(__file__).parents[1] / "specs" / "maps" / "melas.toml")
+    melas = load_map(MELAS)
     ldba, env_config = melas_ldba(), EnvConfig()
     cfg = DDPGConfig(eval_starts=256, eval_grid=True)
     grid = GreedyCheck(ldba, melas, env_config, cfg).starts
@@ -338,6 +341,13 @@ def test_a_grid_check_is_a_coarser_stride_of_the_evaluation_grid():
     assert len(drawn) == 256 and not np.array_equal(drawn[: len(grid)], grid)
     landed = replace(melas, start=StartSpec("point", point=(171_000.0, 143_000.0)))
     assert GreedyCheck(ldba, landed, env_config, cfg).starts.shape == (256, 2)
+
+
+def test_the_grid_of_a_map_with_a_point_start_repeats_the_point_runs_times():
+    melas = load_map(MELAS)
+    landed = replace(melas, start=StartSpec("point", point=(171_000.0, 143_000.0)))
+    starts = start_positions("grid", melas_ldba(), landed, runs=200)
+    assert starts.shape == (200, 2) and (starts == [171_000.0, 143_000.0]).all()
 
 
 # ----- replay --------------------------------------------------------------------------------
@@ -600,7 +610,7 @@ def test_distance_potential_shapes_by_the_map_distance_of_both_ends_of_a_move():
 
 
 def test_explorers_restart_in_their_own_automaton_state_and_stay_out_of_the_rates():
-    melas = load_map(Path(__file__).parents[1] / "specs" / "maps" / "melas.toml")
+    melas = load_map(MELAS)
     env = ProductEnv(melas_ldba(), melas, num_envs=8, seed=0)
     cfg = DDPGConfig(hidden=(8, 8), exploring_starts=0.5, learning_starts=10**9)
     learner = ModularDDPG(env, melas_ldba(), cfg)
@@ -634,7 +644,7 @@ def test_only_the_rovers_at_the_base_noise_count_towards_the_swa_streak(explorer
 
 
 def test_explorers_explore_with_their_own_noise_scale():
-    melas = load_map(Path(__file__).parents[1] / "specs" / "maps" / "melas.toml")
+    melas = load_map(MELAS)
     env = ProductEnv(melas_ldba(), melas, num_envs=4, seed=0)
     cfg = DDPGConfig(
         hidden=(8, 8),

@@ -14,8 +14,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "evaluate",
         help="success/fail/time-out rates of a run's policy over start positions",
         description="Roll out the run's deployed policy (greedy, SWA weights where active) from "
-        "every safe start on a grid (the paper's protocol), N random starts, or a fixed X,Y "
-        "repeated --runs times, in one batched rollout; writes RUN_DIR/eval.json.",
+        "every safe start on a grid (the paper's protocol; a map whose start is a point: --runs "
+        "runs from it), N random starts, or a fixed X,Y repeated --runs times, in one batched "
+        "rollout; writes RUN_DIR/eval.json.",
     )
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument(
@@ -24,7 +25,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         metavar="grid|random:N|X,Y",
         help="start protocol (default grid; X,Y in the map's unit)",
     )
-    p.add_argument("--runs", type=int, default=200, metavar="N", help="runs from a fixed X,Y")
+    p.add_argument(
+        "--runs",
+        type=int,
+        default=200,
+        metavar="N",
+        help="runs from a fixed X,Y or the map's start point (default 200)",
+    )
     p.add_argument(
         "--grid-size",
         type=int,

@@ -117,9 +117,10 @@ class GreedyCheck:
 
     def __init__(self, ldba: LDBA, lmap: LabelledMap, env_config: EnvConfig, cfg: DDPGConfig):
         self.ldba, self.lmap, self.env_config = ldba, lmap, env_config
-        grid = cfg.eval_grid and lmap.start.kind != "point"  # a point start: repeated runs
-        rule = "grid" if grid else f"random:{cfg.eval_starts}"
-        self.starts = start_positions(rule, ldba, lmap, seed=cfg.seed + 1, max_grid=cfg.eval_starts)
+        rule = "grid" if cfg.eval_grid else f"random:{cfg.eval_starts}"  # a point: repeated runs
+        self.starts = start_positions(
+            rule, ldba, lmap, runs=cfg.eval_starts, seed=cfg.seed + 1, max_grid=cfg.eval_starts
+        )
         self.seed = cfg.seed + 1
         self.by_module = cfg.eval_modules
         self.recorded = cfg.eval_modules or cfg.explore_failures > 0
