@@ -110,6 +110,7 @@ def filled_learner(modules: int, cfg: DDPGConfig) -> ModularDDPG:
                 next_obs=rng.uniform(-1, 1, (n, 2)).astype(np.float32),
                 next_q=rng.choice([m, min(m + 1, modules - 1), modules], n),
                 terminal=(rng.random(n) < 0.05).astype(np.float32),
+                steps=np.ones(n, np.float32),  # one-step transitions (n_step = 1, the paper)
             )
     return learner
 
