@@ -23,6 +23,7 @@ check start stands for (``cell_m``).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -123,14 +124,19 @@ class GreedyCheck:
         )
         self.seed = cfg.seed + 1
         self.by_module = cfg.eval_modules
-        self.recorded = cfg.eval_modules or cfg.explore_failures > 0
+        self.focusing = cfg.explore_failures > 0
+        self.recorded = cfg.eval_modules or self.focusing
         self.focus_after = cfg.explore_failures_after
         self.records: list[_Record | None] = []
         self.failures: dict[int, np.ndarray] = {}
-        rows, cols = lmap.shape
-        safe = int(safe_classes(ldba, lmap)[lmap.labels.astype(np.int64)].sum())
-        self.cell_m = float(np.sqrt(safe * lmap.width_m * lmap.height_m / (rows * cols)))
-        self.cell_m /= float(np.sqrt(len(self.starts)))  # the side of the area a start stands for
+
+    @functools.cached_property
+    def cell_m(self) -> float:
+        """The side (metres) of the safe area one check start stands for."""
+        rows, cols = self.lmap.shape
+        safe = int(safe_classes(self.ldba, self.lmap)[self.lmap.labels.astype(np.int64)].sum())
+        area = safe * self.lmap.width_m * self.lmap.height_m / (rows * cols)
+        return float(np.sqrt(area / len(self.starts)))
 
     def __call__(self, learner: ModularDDPG) -> list[Candidate]:
         """Score the deployed policy; with ``eval_modules`` also the live one and the assembly."""
@@ -151,15 +157,8 @@ class GreedyCheck:
                 seg = Segments.of(res, layout.sinks)
             if self.by_module and seg is not None:
                 improved |= self._keep_records(layout, seg, variant.source, actor, critic)
-        if seg is not None:  # the last variant's: the live policy, the one training explores with
-            failed = ~seg.progressed
-            progressed, total = _per_module(seg, layout)
-            learnt = progressed >= self.focus_after * total
-            self.failures = {
-                int(q): seg.start[failed & (seg.state == q)]
-                for q in np.unique(seg.state)
-                if learnt[layout.module_of[q]]
-            }
+        if self.focusing and seg is not None:  # the last variant's: the live policy
+            self.failures = self._failures(layout, seg)
         if improved and not self._assembled_from(scored[0].source, scored[-1].source):
             actor, critic = self._assembly(scored[0].actor, scored[0].critic)
             res = self._rollout(layout, actor, critic)
@@ -180,6 +179,18 @@ class GreedyCheck:
             seed=self.seed,
             record=self.recorded,
         )
+
+    def _failures(self, layout: ModuleLayout, seg: Segments) -> dict[int, np.ndarray]:
+        """Where the failed segments began, per automaton state whose module progressed in at
+        least ``focus_after`` of its segments (the rest keep their uniform exploring starts)."""
+        progressed, total = _per_module(seg, layout)
+        learnt = progressed >= self.focus_after * total
+        failed = ~seg.progressed
+        return {
+            int(q): seg.start[failed & (seg.state == q)]
+            for q in np.unique(seg.state)
+            if learnt[layout.module_of[q]]
+        }
 
     def _keep_records(
         self, layout: ModuleLayout, seg: Segments, source: str, actor: Params, critic: Params

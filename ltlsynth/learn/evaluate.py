@@ -79,6 +79,9 @@ def start_positions(
 ) -> np.ndarray:
     """Start positions [N, 2] (metres) for a protocol 'grid', 'random:N' or 'X,Y'. 'X,Y' and the
     grid of a map whose start is a point (the rover has landed) give ``runs`` runs from it."""
+    spec = lmap.start
+    if kind == "grid" and spec.kind == "point" and spec.point is not None:
+        return np.tile(np.array(spec.point, np.float64), (runs, 1))
     if kind == "grid":
         rows, cols = lmap.shape
         ok = safe_classes(ldba, lmap)[lmap.labels.astype(np.int64)]
@@ -87,12 +90,9 @@ def start_positions(
         x = (cc + 0.5) * lmap.width_m / cols
         y = (rr + 0.5) * lmap.height_m / rows
         keep = ok[rr, cc]
-        spec = lmap.start
         if spec.kind == "region" and spec.region is not None:
             x0, y0, x1, y1 = spec.region
             keep &= (x >= x0) & (x <= x1) & (y >= y0) & (y <= y1)
-        elif spec.kind == "point" and spec.point is not None:
-            return np.tile(np.array(spec.point, np.float64), (runs, 1))
         pts = np.stack([x[keep], y[keep]], axis=1)
         if len(pts) == 0:
             raise MapError(f"{lmap.legend_path}: no safe start position on the grid")
