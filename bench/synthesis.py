@@ -32,9 +32,10 @@ from ltlsynth.automata.alphabet import Alphabet  # noqa: E402
 from ltlsynth.automata.automaton import Automaton  # noqa: E402
 from ltlsynth.automata.ldba import LDBA  # noqa: E402
 from ltlsynth.automata.translate import translate  # noqa: E402
+from ltlsynth.env.config import EnvConfig  # noqa: E402
 from ltlsynth.env.maps import UNITS, load_map  # noqa: E402
 from ltlsynth.env.product import ProductEnv  # noqa: E402
-from ltlsynth.learn.config import DDPGConfig, load_config  # noqa: E402
+from ltlsynth.learn.config import DDPGConfig, load_config, preset  # noqa: E402
 from ltlsynth.learn.evaluate import evaluate  # noqa: E402
 from ltlsynth.learn.modular_ddpg import Budget, ModularDDPG  # noqa: E402
 from ltlsynth.learn.replay import FAILURE, SUCCESS  # noqa: E402
@@ -84,6 +85,7 @@ class _StubEnv:
     """Just enough env for timing gradient steps alone (no stepping)."""
 
     action_dim = 2
+    config = EnvConfig()
 
     def __init__(self, num_envs: int, obs_dim: int = 2) -> None:
         self.num_envs, self.obs_dim = num_envs, obs_dim
@@ -200,11 +202,26 @@ def env_rate(seconds: float, num_envs: int) -> dict[str, float]:
     return {"env_only_rover_steps_per_s": bare, "training_rover_steps_per_s": full}
 
 
+def timing_config(**changes: object) -> DDPGConfig:
+    """The default networks and batch, with no explorers and Melas's γ (the stub env has no
+    map)."""
+    return DDPGConfig(
+        learning_starts=1024,
+        exploring_starts=0.0,
+        guide_share=0.0,
+        explore_failures=0.0,
+        fourier_features=0,
+        gamma=0.998,
+        reward_scale=0.002,
+        **changes,
+    )
+
+
 def throughput(seconds: float) -> dict[str, object]:
     """The throughput table: 1, 4 and 14 active modules, ours vs the bare loop, and threads."""
     rows = []
     for m in (1, 4, 14):
-        cfg = DDPGConfig(learning_starts=1024)
+        cfg = timing_config()
         torch.set_num_threads(1)
         ours = time_train_steps(filled_learner(m, cfg), seconds)
         bare = bare_loop(m, cfg, seconds)
@@ -220,7 +237,7 @@ def throughput(seconds: float) -> dict[str, object]:
         )
     threads = {}
     for t in (1, 2):
-        cfg = DDPGConfig(learning_starts=1024, threads=t)
+        cfg = timing_config(threads=t)
         learner = filled_learner(4, cfg)
         torch.set_num_threads(t)
         threads[f"threads_{t}_grad_steps_per_s_4_modules"] = time_train_steps(learner, seconds)
@@ -238,6 +255,7 @@ def train_and_eval(
     seed: int,
     out: Path,
     config: Path | None = None,
+    preset_name: str | None = None,
 ) -> dict[str, object]:
     """Train with a wall-time budget, then evaluate the deployed policy."""
     spec = ROOT / "specs" / f"{name}.ltl"
@@ -245,7 +263,8 @@ def train_and_eval(
     f = parse_file(spec)
     lmap = load_map(legend)
     ldba = translate(f, exclusive=tuple(n for n in lmap.propositions if n in f.atoms)).ldba
-    cfg = DDPGConfig(algo=algo, seed=seed, threads=1)
+    base = preset(preset_name) if preset_name else DDPGConfig()
+    cfg = base.replace(algo=algo, seed=seed, threads=1)
     if config is not None:
         cfg = load_config(config, cfg)
     run = out / f"{name}-{algo}"
@@ -296,8 +315,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument(
         "--config",
         type=Path,
-        help="DDPGConfig TOML over the defaults for the Melas runs "
-        "(e.g. bench/configs/melas-fast.toml; default: the paper's settings)",
+        help="DDPGConfig TOML over the defaults (or --preset) for the Melas runs",
+    )
+    p.add_argument(
+        "--preset", help="named settings under --config (e.g. paper); default: the defaults"
     )
     p.add_argument(
         "--victoria-config",
@@ -334,7 +355,11 @@ def main(argv: list[str] | None = None) -> int:
     if "throughput" not in args.skip:
         tp = throughput(args.throughput_seconds)
         result["throughput"] = tp
-        print("\nThroughput (400x400 actor+critic per module, batch 128, 1 torch thread)")
+        shape = timing_config()
+        print(
+            f"\nThroughput ({'x'.join(map(str, shape.hidden))} actor+critic per module, batch "
+            f"{shape.batch_size}, 1 torch thread)"
+        )
         print(
             f"{'modules':>8} {'grad st/s':>10} {'sample-upd/s':>13} {'bare st/s':>10} "
             f"{'% bare':>7} {'peak MB':>8}"
@@ -354,7 +379,9 @@ def main(argv: list[str] | None = None) -> int:
     if "melas" not in args.skip:
         sec = parse_budget(args.budget)
         rows = [
-            train_and_eval("melas", algo, sec, "grid", args.grid, args.seed, out, args.config)
+            train_and_eval(
+                "melas", algo, sec, "grid", args.grid, args.seed, out, args.config, args.preset
+            )
             for algo in ("modular", "standard")
         ]
         result["melas"] = rows
@@ -386,6 +413,7 @@ def main(argv: list[str] | None = None) -> int:
             args.seed,
             out,
             args.victoria_config or args.config,
+            args.preset,
         )
         result["victoria"] = r
         print(f"\nVictoria (budget {args.victoria_budget}; paper: 100 % over 200 runs from t1)")

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Set up (scripts/setup.sh), then run the main job on the shipped default mission: compile
-# Melas, train modular DDPG with a few minutes' budget, evaluate it over the safe start grid,
-# and draw the paths from the paper's landing points and the learning curves.
-# MELAS_TIME (default 5m) sets the training budget; MELAS_CONFIG the DDPG settings.
+# Melas, train modular DDPG with the default settings until a greedy check from the safe starts
+# reaches MELAS_UNTIL (default 0.98) or MELAS_TIME (default 15m) runs out, evaluate the best
+# policy over the safe start grid, and draw the paths from the paper's landing points and the
+# learning curves. Training prints a progress line every 10 s (also into a pipe or a file).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -14,12 +15,12 @@ mkdir -p runs/melas
 echo "The LDBA picture is at $(pwd)/runs/melas/ldba.svg"
 
 RUN=runs/melas/train  # created (and replaced) by this script only
-TIME="${MELAS_TIME:-5m}"
-CONFIG="${MELAS_CONFIG:-bench/configs/melas-fast.toml}"
+TIME="${MELAS_TIME:-15m}"
+UNTIL="${MELAS_UNTIL:-0.98}"
 rm -rf "$RUN"
-echo "== ltlsynth synthesize specs/melas.ltl --map specs/maps/melas.toml --out $RUN --time $TIME --config $CONFIG"
+echo "== ltlsynth synthesize specs/melas.ltl --map specs/maps/melas.toml --out $RUN --until $UNTIL --time $TIME"
 .venv/bin/ltlsynth synthesize specs/melas.ltl --map specs/maps/melas.toml --out "$RUN" \
-    --time "$TIME" --config "$CONFIG"
+    --until "$UNTIL" --time "$TIME"
 # the best checkpoint: the best of the greedy checks made during training (eval_every)
 echo "== ltlsynth evaluate $RUN --checkpoint best"
 .venv/bin/ltlsynth evaluate "$RUN" --checkpoint best

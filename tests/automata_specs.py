@@ -22,8 +22,10 @@ VARIANTS = ("plain", "exclusive")
 
 
 def translate_module():
-    """``ltlsynth.automata.translate``, or skip the test while it does not exist yet."""
-    return pytest.importorskip("ltlsynth.automata.translate")
+    """The ``ltlsynth.automata.translate`` module."""
+    from ltlsynth.automata import translate
+
+    return translate
 
 
 @cache

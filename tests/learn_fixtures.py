@@ -7,6 +7,7 @@ right half, the unsafe strip u lies between it and the start region on the left.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import cv2
 import env_automata  # noqa: F401  (registers a Def. 7 stand-in if automata.frontier is missing)
@@ -120,9 +121,15 @@ def write_map_files(
 
 
 def train_reach_avoid(
-    legend: Path, out: Path, steps: int, config: DDPGConfig = TINY, resume: bool = False
+    legend: Path,
+    out: Path,
+    steps: int,
+    config: DDPGConfig = TINY,
+    resume: bool = False,
+    **options: Any,
 ) -> dict:
-    """``synthesize`` the reach-avoid mission on the map at ``legend`` for ``steps`` rover-steps."""
+    """``synthesize`` the reach-avoid mission on the map at ``legend`` for ``steps`` rover-steps
+    (``options``: ``until``, ``progress``)."""
     return synthesize(
         spec_text=SPEC,
         ldba=reach_avoid_ldba(),
@@ -132,4 +139,5 @@ def train_reach_avoid(
         config=config,
         budget=Budget(steps=steps),
         resume=resume,
+        **options,
     )

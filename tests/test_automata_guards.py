@@ -77,7 +77,8 @@ def test_unknown_style_is_an_error() -> None:
 @settings(max_examples=150, deadline=None)
 @given(alphabets_and_guards())
 def test_printed_guard_reparses_to_the_same_guard(case: tuple[Alphabet, int]) -> None:
-    parser = pytest.importorskip("ltlsynth.logic.parser")
+    from ltlsynth.logic import parser
+
     alphabet, guard = case
     text = format_guard(guard, alphabet)
     assert guard_of_formula(parser.parse(text), alphabet) == guard, text

@@ -307,7 +307,8 @@ def _strip_ours(text: str) -> str:
 )
 def test_exported_ldba_means_the_formula_over_2_to_the_ap(formula, exclusive, words) -> None:
     """Read as Spot reads it (folded ε, exact labels, excluded letters rejected)."""
-    translate = pytest.importorskip("ltlsynth.automata.translate").translate
+    from ltlsynth.automata.translate import translate
+
     t = translate(formula, exclusive=tuple(sorted(exclusive & formula.atoms)))
     text = to_hoa(t.ldba)
     assert from_hoa(text) == t.ldba

@@ -112,7 +112,7 @@ def guided_lassos(aut: Automaton, count: int, seed: int) -> list[Lasso]:
 @pytest.mark.slow
 @pytest.mark.skipif(not INDEX, reason="../shared/ref is not available")
 def test_language_agrees_with_spot(ref_id: str, records: list) -> None:
-    translate = pytest.importorskip("ltlsynth.automata.translate").translate
+    from ltlsynth.automata.translate import translate
     from ltlsynth.logic.parser import parse
 
     formula = parse(INDEX[ref_id], f"index.tsv:{ref_id}")

@@ -1,4 +1,5 @@
-"""The map-distance potential: D against an independent BFS, Φ's range, the observation lookup."""
+"""The map's planner: D against an independent BFS and the Bellman fixed point; the guide's
+headings and ε-choices, and a guided rollout that succeeds."""
 
 from __future__ import annotations
 
@@ -9,8 +10,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from learn_fixtures import make_map, reach_avoid_labels, reach_avoid_ldba
 
-from ltlsynth.env.potential import acceptance_distance, distance_potential
-from ltlsynth.env.product import build_tables
+from ltlsynth.env.config import EnvConfig
+from ltlsynth.env.guide import Guide, acceptance_distance
+from ltlsynth.env.maps import StartSpec
+from ltlsynth.env.product import ProductEnv, build_tables
 
 
 def grid_bfs(labels: np.ndarray, goal: int, blocked: set[int]) -> np.ndarray:
@@ -51,9 +54,8 @@ def bellman_distance(tables, labels: np.ndarray) -> np.ndarray:
         for e in range(t.num_symbols - t.num_classes):
             for z in range(num_z):
                 z2 = t.next_z[z * t.num_symbols + t.num_classes + e]
-                if z2 >= 0:
-                    pays = t.in_frontier[z * t.num_symbols + t.num_classes + e]
-                    new[z] = np.minimum(new[z], 0.0 if pays else new[z2])
+                if z2 >= 0:  # a jump is free, and not itself the reward
+                    new[z] = np.minimum(new[z], new[z2])
         new[t.sink_of_z] = np.inf
         if np.array_equal(new, d):
             return d
@@ -106,21 +108,46 @@ def test_melas_distance_goes_through_t1_then_t2_and_t2_is_blocked_before_t1():
     assert np.isinf(d[3]).all()  # the sink
 
 
-def test_potential_is_zero_at_sinks_and_unreachable_pixels_and_largest_next_to_a_reward():
-    lmap = make_map(reach_avoid_labels(), ("g", "u"))
-    pot = distance_potential(build_tables(reach_avoid_ldba(), ("g", "u")), lmap, 3.0)
-    assert pot.values.shape == (3, *lmap.shape)
-    assert np.all(pot.values[2] == 0)  # sink
-    assert pot.values[0].min() > 0 and pot.values[0].max() == pot.values[1].max() < 3.0
-    assert np.all(pot.values >= 0)
+def test_a_jump_is_not_the_reward_staying_after_it_is():
+    labels = np.array([[0, 0, 0, 1, 1]], np.int16)  # F G a: home (a) at the east end
+    d = acceptance_distance(build_tables(fga_ldba(), ("a",)), labels)
+    # q0 reaches a paid move by walking to a and jumping there: distance to a's pixels + 1
+    assert d[0, 0].tolist() == [3.0, 2.0, 1.0, 1.0, 1.0]
+    assert d[1, 0, 3:].tolist() == [1.0, 1.0] and np.isinf(d[1, 0, 0])
 
 
-def test_the_lookup_reads_the_pixel_under_the_observed_position():
-    lmap = make_map(reach_avoid_labels(), ("g", "u"))
-    pot = distance_potential(build_tables(reach_avoid_ldba(), ("g", "u")), lmap, 1.0)
-    rng = np.random.default_rng(0)
-    xy = rng.uniform(0, 1, (200, 2)) * [lmap.width_m, lmap.height_m]
-    obs = (xy * [2 / lmap.width_m, 2 / lmap.height_m] - 1).astype(np.float32)
-    q = rng.integers(0, 3, 200)
-    row, col = lmap.pixel_of(xy)
-    assert np.array_equal(pot(obs, q), pot.values[q, row, col])
+def reach_avoid_env(num_envs: int = 64) -> tuple[ProductEnv, Guide]:
+    lmap = make_map(reach_avoid_labels(), ("g", "u"), start=StartSpec("random-safe"))
+    env = ProductEnv(reach_avoid_ldba(), lmap, num_envs=num_envs, seed=0)
+    return env, Guide(env.tables, lmap)
+
+
+def test_the_guide_heads_round_the_wall_not_into_it():
+    env, guide = reach_avoid_env(1)
+    env.reset(starts=np.array([[8.0, 3.0]]))  # west of the wall (columns 9-10, rows 0-12)
+    heading, eps = guide.act(env.positions, env.product_state, np.random.default_rng(0))
+    dx, dy = heading[0, 1], heading[0, 0]  # (sin, cos) → the move is (cos, sin)
+    assert dy > 0.5 and abs(dx) < 0.9  # south, towards the gap at the bottom
+    assert eps.tolist() == [0]
+
+
+def test_guided_rovers_reach_the_goal():
+    env, guide = reach_avoid_env()
+    env.reset(seed=0)
+    rng, done = np.random.default_rng(0), np.zeros(env.num_envs, bool)
+    won = np.zeros(env.num_envs, bool)
+    for _ in range(env.max_steps):
+        heading, eps = guide.act(env.positions, env.product_state, rng)
+        st = env.step(heading, eps)
+        won |= st.success & ~done
+        done |= st.success | st.terminated | st.truncated
+    assert won.mean() > 0.9
+
+
+def test_the_guide_jumps_where_staying_pays():
+    lmap = make_map(np.array([[0] * 12 + [1] * 8] * 20, np.int16), ("a",), width=20.0, step=1.0)
+    env = ProductEnv(fga_ldba(), lmap, num_envs=2, config=EnvConfig(max_steps=60))
+    guide = Guide(env.tables, lmap)
+    env.reset(starts=np.array([[2.5, 10.5], [17.5, 10.5]]))  # off a; in the middle of a
+    _, eps = guide.act(env.positions, env.product_state, np.random.default_rng(0))
+    assert eps.tolist() == [0, 1]

@@ -67,9 +67,11 @@ RIGHT, LEFT = np.array([[0.0, 1.0]]), np.array([[0.0, -1.0]])
 
 
 def oracle_replay(ldba: LDBA, labels: list[int], props: tuple[str, ...], r=(1.0, -1.0)):
-    """Per step (q, reward, reset, 𝔸 mask, resets so far) of a label sequence (start label first).
+    """Per step (q, reward, reset, 𝔸 mask, resets so far, cycles so far) of a label sequence
+    (start label first).
 
-    By Def. 6-7 and eq. 6; a reset is a step that visits every set still in a non-empty 𝔸.
+    By Def. 6-7 and eq. 6; a reset is a step that visits every set still in a non-empty 𝔸; a
+    cycle is complete when the moves since the last one (not the start) visited every set.
     """
     al = ldba.alphabet
     letter = [al.index(())] + [al.index((p,) if p in al.aps else ()) for p in props]
@@ -81,14 +83,19 @@ def oracle_replay(ldba: LDBA, labels: list[int], props: tuple[str, ...], r=(1.0,
     front = ref_initial(ldba)
     resets = int(bool(front) and front <= visited(q))
     front = ref_acc(ldba, q, front)
-    out = []
+    every = frozenset(range(len(ldba.acceptance)))
+    seen: frozenset[int] = frozenset()
+    out, cycles = [], 0
     for c in labels[1:]:
         q = ldba.delta(q, letter[c])
         reward = r[0] if ref_in_frontier(ldba, q, front) else r[1] if q in ldba.sinks else 0.0
         reset = bool(front) and front <= visited(q)
         resets += reset
         front = ref_acc(ldba, q, front)
-        out.append((q, reward, reset, sum(1 << j for j in front), resets))
+        seen |= visited(q)
+        if every and seen == every:
+            cycles, seen = cycles + 1, frozenset()
+        out.append((q, reward, reset, sum(1 << j for j in front), resets, cycles))
     return out
 
 
@@ -156,7 +163,8 @@ def test_random_walks_match_the_definitions(make, seed: int, n: int) -> None:
         ]
         assert got == [w[:4] for w in want]
         assert [int(s.info["resets"][i]) for s in rows] == [w[4] for w in want]
-        cycles = [w[4] >= 2 for w in want]  # K = 2 cycles, then 3 steps out of N (or the limit)
+        assert [int(s.info["cycles"][i]) for s in rows] == [w[5] for w in want]
+        cycles = [w[5] >= 2 for w in want]  # K = 2 cycles, then 3 steps out of N (or the limit)
         first = cycles.index(True) if any(cycles) else len(rows)
         dwelt = [
             t - first >= 3 or (t >= first and bool(s.truncated[i])) for t, s in enumerate(rows)
@@ -203,8 +211,11 @@ def test_scripted_melas_mission_succeeds(melas: LabelledMap) -> None:
     assert rewards == [0.0] * first + [1.0] * (len(steps) - first)  # r_p on every F1 visit
     assert not any(bool(s.terminated[0]) for s in steps)
     success = [bool(s.success[0]) for s in steps]
-    dwell = EnvConfig().success_dwell  # success only after staying out of N for 20 more steps
-    assert success == [False] * (first + dwell) + [True] * (len(steps) - first - dwell)
+    k, dwell = EnvConfig().success_cycles, EnvConfig().success_dwell
+    late = first + k - 1 + dwell  # K steps on t2 make K cycles; then 20 more out of N
+    assert success == [False] * late + [True] * (len(steps) - late)
+    cycles = [int(s.info["cycles"][0]) for s in steps]
+    assert cycles == [0] * first + list(range(1, len(steps) - first + 1))
     reset = [bool(s.info["reset"][0]) for s in steps]
     assert reset == [False] * first + [True] * (len(steps) - first)  # one set: each visit a cycle
     assert int(steps[-1].info["resets"][0]) == len(steps) - first
@@ -318,12 +329,11 @@ def test_focused_exploring_starts_land_near_their_points_on_live_pixels(
     assert (np.abs(old.positions - point).max(axis=1) <= 9_000.0)[chosen == 0].mean() < 0.2
 
 
-def test_same_seed_same_episode_and_fast_path_equals_batched(melas: LabelledMap) -> None:
+def test_same_seed_same_episode(melas: LabelledMap) -> None:
     actions = np.random.default_rng(0).standard_normal((200, 1, 2))
 
-    def run(fast: bool, seed: int) -> list[tuple]:
+    def run(seed: int) -> list[tuple]:
         env = ProductEnv(melas_ldba(), melas, num_envs=1, seed=seed)
-        env._fast = fast
         env.reset()
         out = []
         for a in actions:
@@ -331,8 +341,8 @@ def test_same_seed_same_episode_and_fast_path_equals_batched(melas: LabelledMap)
             out.append((s.obs.tolist(), s.q.tolist(), s.reward.tolist(), s.info["label"].tolist()))
         return out
 
-    assert run(True, 7) == run(True, 7) == run(False, 7)
-    assert run(True, 7) != run(True, 8)
+    assert run(7) == run(7)
+    assert run(7) != run(8)
 
 
 # ------------------------------------------------------------------ Victoria fixed start
@@ -375,7 +385,8 @@ def test_map_must_bind_every_formula_proposition(melas: LabelledMap) -> None:
 # ------------------------------------------------------------------ ε-edges (F G a)
 def test_epsilon_choice_is_exposed_and_executed() -> None:
     lmap = grid_map([[1, 1, 0]], ("a",))  # a | a | none
-    env = ProductEnv(fga_ldba(), lmap, num_envs=2, seed=0, config=EnvConfig(success_dwell=0))
+    once = EnvConfig(success_cycles=1, success_dwell=0)
+    env = ProductEnv(fga_ldba(), lmap, num_envs=2, seed=0, config=once)
     env.rover.rng = FullSteps()  # type: ignore[assignment]
     assert env.epsilon_counts.tolist() == [1, 0, 0] and env.max_epsilon == 1
     _, q = env.reset()
@@ -447,7 +458,8 @@ def test_scripted_victoria_traverse_round_the_bay_succeeds_and_the_shortcut_fail
     bay_detour = [metres((184.5, 33.5)), metres((227.5, 13.5))]  # round the inlet's tip
 
     def run(route: list[np.ndarray]) -> list:
-        env = ProductEnv(ldba, vic, num_envs=1, seed=11, config=EnvConfig(success_dwell=0))
+        once = EnvConfig(success_cycles=1, success_dwell=0)
+        env = ProductEnv(ldba, vic, num_envs=1, seed=11, config=once)
         env.reset()
         steps = []
         for w in route:
@@ -474,9 +486,11 @@ def test_scripted_victoria_traverse_round_the_bay_succeeds_and_the_shortcut_fail
 
 
 def test_success_waits_for_the_dwell_and_a_sink_inside_it_fails() -> None:
-    """F G a with success_dwell = 2: success two steps after the ε-jump, never if N comes first."""
+    """F G a with one cycle and success_dwell = 2: success two steps after the ε-jump, never if N
+    comes first."""
     lmap = grid_map([[1, 1, 0]], ("a",))  # a | a | none
-    env = ProductEnv(fga_ldba(), lmap, num_envs=2, seed=0, config=EnvConfig(success_dwell=2))
+    cfg = EnvConfig(success_cycles=1, success_dwell=2)
+    env = ProductEnv(fga_ldba(), lmap, num_envs=2, seed=0, config=cfg)
     env.rover.rng = FullSteps()  # type: ignore[assignment]
     env.reset()
     flags = []
@@ -489,19 +503,15 @@ def test_success_waits_for_the_dwell_and_a_sink_inside_it_fails() -> None:
     assert any(f[1][1] for f in flags) and not any(f[0][1] for f in flags)
 
 
-@pytest.mark.parametrize("make", [gfa_gfb_ldba, translated_gfa_gfb], ids=["hand", "translated"])
-def test_relabel_predicts_every_step(make) -> None:
-    """relabel(label, q, φ) of the state before a move gives the step's q', reward, sink, 𝔸."""
-    stripes = [[(c // 2) % 3 for c in range(24)] for _ in range(3)]
-    lmap = grid_map(stripes, ("a", "b"), step_length_m=3.0, start=StartSpec("random-safe"))
-    env = ProductEnv(make(), lmap, num_envs=32, seed=5)
+def test_exploring_starts_cover_states_entered_by_a_jump_without_reading_the_label() -> None:
+    """F G a's accepting state q1 is reached by an ε-jump from anywhere q0 lives, so its
+    exploring starts cover the whole map; off a they are in q1, not yet in the sink."""
+    lmap = grid_map([[0, 0, 1, 1]] * 2, ("a",), start=StartSpec("random-safe"))
+    env = ProductEnv(fga_ldba(), lmap, num_envs=400, seed=1)
     env.reset()
-    rng = np.random.default_rng(5)
-    for _ in range(20):
-        q, fid = env.q, env.frontier_index
-        s = env.step(rng.standard_normal((32, 2)) + 1e-6)
-        cf = env.relabel(s.info["label"], q, fid)
-        assert cf.q.tolist() == s.q.tolist() and cf.reward.tolist() == s.reward.tolist()
-        assert cf.terminal.tolist() == s.terminated.tolist()
-        assert cf.frontier_bits.tolist() == s.obs[:, 2:].tolist()
-        env.reset_done(s.terminated | s.truncated)
+    _, q = env.reset_done(np.ones(400, bool), np.full(400, 1))
+    assert (q == 1).all() and not env.sinks[q].any()
+    on_a = env.label_classes(env.positions) == 1
+    assert 0.3 < on_a.mean() < 0.7  # both halves of the map
+    s = env.step(np.tile(LEFT, (400, 1)))  # one step west
+    assert s.terminated[~on_a].all()  # off a, a move that stays off a falls into the sink

@@ -29,7 +29,7 @@ def recorded(paths: list[list[int]], outcome: list[int]) -> Rollout:
     states = np.array([p + [p[-1]] * (t - len(p)) for p in paths]).T
     steps = np.array([len(p) - 1 for p in paths])
     where = np.stack(np.meshgrid(np.arange(len(paths)), np.arange(t)), axis=-1)  # (rover, t)
-    return Rollout(np.array(outcome), steps, where.astype(np.float64), states)
+    return Rollout(np.array(outcome), steps, np.zeros_like(steps), where.astype(np.float64), states)
 
 
 def test_segments_end_at_a_new_state_a_sink_the_success_flag_or_the_time_out():
@@ -111,6 +111,7 @@ def test_failures_are_listed_for_states_whose_module_has_learnt(monkeypatch, aft
         exploring_starts=0.5,
         explore_failures=0.5,
         explore_failures_after=after,
+        eval_modules=False,
     )
     check = GreedyCheck(melas_ldba(), load_map(MELAS), EnvConfig(), cfg)
     deployed = recorded([[0, 1, 1]] * 4, [2] * 4)
@@ -125,18 +126,15 @@ def test_failures_are_listed_for_states_whose_module_has_learnt(monkeypatch, aft
 
 def test_without_eval_modules_a_check_scores_the_deployed_policy_alone():
     learner = learner_with_an_average()
-    check = GreedyCheck(melas_ldba(), load_map(MELAS), EnvConfig(), DDPGConfig(eval_starts=4))
+    cfg = DDPGConfig(eval_starts=4, eval_modules=False, explore_failures=0.0)
+    check = GreedyCheck(melas_ldba(), load_map(MELAS), EnvConfig(), cfg)
     scored = check(learner)
     assert len(scored) == 1 and scored[0].source == "deployed weights at iteration 0"
     for got, avg in zip(scored[0].actor, learner.model.policy_params(), strict=True):
         assert torch.equal(got, avg)
 
 
-def test_failure_driven_exploring_starts_need_explorers_and_checks():
-    with pytest.raises(ConfigError, match=r"explore_failures .* needs exploring_starts"):
-        DDPGConfig(explore_failures=0.5, eval_every=500)
-    with pytest.raises(ConfigError, match=r"explore_failures .* needs exploring_starts"):
-        DDPGConfig(explore_failures=0.5, exploring_starts=0.5)
+def test_failure_driven_exploring_starts_settings_are_shares():
     with pytest.raises(ConfigError, match=r"explore_failures must be in \[0, 1\]"):
         DDPGConfig(explore_failures=1.5, exploring_starts=0.5, eval_every=500)
     with pytest.raises(ConfigError, match=r"explore_failures_after must be in \[0, 1\]"):

@@ -139,7 +139,6 @@ def test_bad_run_folders_are_clean_errors(legend, tmp_path, capsys):
 
 
 def test_synthesize_command_end_to_end(legend, tmp_path, capsys):
-    pytest.importorskip("ltlsynth.automata.translate")
     spec = tmp_path / "reach.ltl"
     spec.write_text(SPEC)
     cfg = tmp_path / "tiny.toml"

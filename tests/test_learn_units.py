@@ -15,16 +15,13 @@ from learn_fixtures import make_map, open_reach_avoid_labels, reach_avoid_labels
 
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import StartSpec, load_map
-from ltlsynth.env.potential import distance_potential
-from ltlsynth.env.product import ProductEnv, build_tables
+from ltlsynth.env.product import ProductEnv
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.checks import GreedyCheck
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml, load_config
 from ltlsynth.learn.ensemble import (
     ActorCriticEnsemble,
     BatchedAdam,
-    critic_heads,
-    critic_value,
     normalise_heading,
 )
 from ltlsynth.learn.evaluate import start_positions
@@ -37,9 +34,7 @@ torch.set_num_threads(1)
 MELAS = Path(__file__).parents[1] / "specs" / "maps" / "melas.toml"
 
 
-def ensemble(
-    m: int, feat: int = 2, hidden: tuple[int, ...] = (8, 8), seed: int = 0, twin: bool = False
-):
+def ensemble(m: int, feat: int = 2, hidden: tuple[int, ...] = (8, 8), seed: int = 0):
     return ActorCriticEnsemble(
         m,
         feat,
@@ -49,7 +44,6 @@ def ensemble(
         critic_lr=1e-2,
         generator=torch.Generator().manual_seed(seed),
         device=torch.device("cpu"),
-        twin_critics=twin,
     )
 
 
@@ -105,41 +99,6 @@ def test_critic_target_uses_the_next_states_target_module_and_sinks_are_zero():
     assert y.tolist() == [[10.0, 15.0]]
 
 
-def test_twin_critics_are_independent_nets_and_the_target_takes_the_smaller():
-    layout = ModuleLayout.from_ldba(melas_ldba(), "modular")
-    model = ensemble(3, twin=True)
-    feat, act = torch.randn(3, 5, 2), normalise_heading(torch.randn(3, 5, 2))
-    heads = critic_heads(model.critic, feat, act)
-    assert heads.shape == (3, 2, 5)
-    for h in range(2):  # head h is exactly an MLP of its own weights
-        alone = [p[:, h] for p in model.critic]
-        assert torch.allclose(heads[:, h], critic_value(alone, feat, act))
-    with torch.no_grad():  # target critics of module 1: heads 4 and 7 everywhere
-        for h, c in enumerate([4.0, 7.0]):
-            model.critic_target[-2][1, h].zero_()
-            model.critic_target[-1][1, h].fill_(c)
-    y = critic_target(model, layout, torch.tensor([0]), batch_of([1, 1]), 0.5)
-    assert y.tolist() == [[2.0, 2.0]]
-
-
-def test_twin_critics_train_both_heads_on_one_target():
-    env = ProductEnv(melas_ldba(), make_map(reach_avoid_labels(), ("t1", "u", "t2")), num_envs=4)
-    cfg = DDPGConfig(hidden=(8, 8), twin_critics=True, learning_starts=1, batch_size=8)
-    learner = ModularDDPG(env, melas_ldba(), cfg)
-    before = [p.clone() for p in learner.model.critic]
-    idx = torch.tensor([0])
-    batch = batch_of([0, 1, 3, 1], reward=[0.0, 1.0, -1.0, 0.5], obs_dim=env.obs_dim)
-    batch = batch._replace(obs=torch.rand(1, 4, env.obs_dim))
-    with torch.no_grad():
-        y = critic_target(learner.model, learner.layout, idx, batch, cfg.gamma)
-    critic_loss, _ = learner.update(idx, batch)
-    for h in range(2):  # both heads moved; the loss is the sum of both heads' errors
-        assert not torch.equal(before[0][0, h], learner.model.critic[0][0, h])
-    feat = learner.layout.features(batch.obs, batch.q)
-    old = critic_heads([p[idx] for p in before], feat, batch.action)
-    assert critic_loss.item() == pytest.approx(((old - y[:, None]) ** 2).mean(2).sum().item())
-
-
 def test_terminal_zeroes_the_future_and_reward_is_added():
     layout = ModuleLayout.from_ldba(melas_ldba(), "modular")
     model = ensemble(3)
@@ -157,9 +116,10 @@ def test_clipped_targets_stay_in_the_range_of_true_values():
     y = critic_target(model, layout, torch.tensor([0]), b, 0.9, bounds=(-10.0, 10.0))
     assert y.tolist() == [[10.0, -1.0]]
     env = ProductEnv(melas_ldba(), make_map(reach_avoid_labels(), ("t1", "u", "t2")), num_envs=2)
-    learner = ModularDDPG(env, melas_ldba(), DDPGConfig(hidden=(8, 8), clip_targets=True))
+    unscaled = DDPGConfig(hidden=(8, 8), clip_targets=True, gamma=0.99, reward_scale=1.0)
+    learner = ModularDDPG(env, melas_ldba(), unscaled)
     assert learner.target_bounds == pytest.approx((-100.0, 100.0))
-    scaled = DDPGConfig(hidden=(8, 8), clip_targets=True, reward_scale=0.01)
+    scaled = DDPGConfig(hidden=(8, 8), clip_targets=True, gamma=0.99, reward_scale=0.01)
     assert ModularDDPG(env, melas_ldba(), scaled).target_bounds == pytest.approx((-1.0, 1.0))
 
 
@@ -257,7 +217,9 @@ def test_time_outs_are_not_terminal():
         start=StartSpec("region", region=(1.0, 5.0, 3.0, 15.0)),
     )
     ldba = reach_avoid_ldba()
-    cfg = DDPGConfig(num_envs=4, hidden=(8,), learning_starts=10**6, seed=0)
+    cfg = DDPGConfig(
+        num_envs=4, hidden=(8,), learning_starts=10**6, exploring_starts=0.0, n_step=1, seed=0
+    )
     learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=4, seed=0), ldba, cfg)
     for _ in range(9):
         learner.iterate()
@@ -388,26 +350,6 @@ def test_a_small_failure_ring_is_sampled_in_proportion_until_split_min():
     b = buf.sample(np.array([0, 1]), 64, np.random.default_rng(0), torch.device("cpu"))
     assert int((b.reward[0] < 0).sum()) == round(64 * 20 / 320)
     assert int((b.reward[1] > 0).sum()) == 32
-
-
-def test_counterfactual_moves_fill_every_live_module():
-    """CRM: each move lands in R_q of its own state (via its segment) and, relabelled by
-    env.relabel, in the failure/success rings of every other live automaton state."""
-    ldba = melas_ldba()
-    lmap = make_map(reach_avoid_labels(), ("t1", "u", "t2"))
-    cfg = DDPGConfig(num_envs=8, hidden=(8, 8), learning_starts=10**6, counterfactual=True)
-    learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=8, seed=0), ldba, cfg)
-    obs, q = learner.obs.copy(), learner.q.copy()
-    learner.iterate()
-    replay, layout = learner.replay, learner.layout
-    for s in (x for x in range(ldba.num_states) if x not in ldba.sinks):
-        m = layout.module_of[s]
-        others = q != s  # relabelled moves; the rovers in s itself are still in open segments
-        assert replay.sizes()[m] == others.sum()
-        rows = np.concatenate([replay.obs[k, m, : replay.size[k, m]] for k in (0, 1)])
-        assert sorted(map(tuple, rows.tolist())) == sorted(map(tuple, obs[others].tolist()))
-        stored = np.concatenate([replay.q[k, m, : replay.size[k, m]] for k in (0, 1)])
-        assert (stored == s).all()
 
 
 def test_heading_noise_keeps_its_direction_and_redraws_on_reset():
@@ -555,60 +497,6 @@ def test_config_round_trips_through_toml(tmp_path):
     assert DDPGConfig().learning_starts_for(3) == 4096
 
 
-@pytest.mark.parametrize("scale", [1.0, 0.25])
-def test_potential_shaping_adds_gamma_phi_next_minus_phi_then_reward_scale(scale):
-    ldba = reach_avoid_ldba()  # depth: q0 = 0, q1 = 1; the sink's potential is 0
-    lmap = make_map(reach_avoid_labels(), ("g", "u"), step=3.0)
-    cfg = DDPGConfig(
-        num_envs=16,
-        hidden=(8,),
-        learning_starts=10**6,
-        progress_potential=2.0,
-        reward_scale=scale,
-        seed=0,
-    )
-    learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=16, seed=0), ldba, cfg)
-    for _ in range(200):
-        learner.iterate()
-    rep = learner.replay
-    phi = np.array([0.0, 2.0, 0.0])
-    seen = set()
-    for split in (SUCCESS, FAILURE):
-        for m in range(2):
-            n = int(rep.size[split, m])
-            q, q2 = rep.q[split, m, :n], rep.next_q[split, m, :n]
-            env_r = np.select([q2 == 1, q2 == 2], [1.0, -1.0], 0.0)
-            expect = (env_r + 0.99 * phi[q2] - phi[q]) * scale
-            assert np.allclose(rep.reward[split, m, :n], expect, atol=1e-5)
-            seen |= set(zip(q.tolist(), q2.tolist(), strict=True))
-    assert {(0, 0), (0, 1)} <= seen
-
-
-def test_distance_potential_shapes_by_the_map_distance_of_both_ends_of_a_move():
-    ldba = reach_avoid_ldba()
-    lmap = make_map(reach_avoid_labels(), ("g", "u"), step=3.0)
-    cfg = DDPGConfig(num_envs=16, hidden=(8,), learning_starts=10**6, distance_potential=2.0)
-    learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=16, seed=0), ldba, cfg)
-    phi = distance_potential(build_tables(ldba, ("g", "u")), lmap, 2.0)
-    assert np.array_equal(learner.map_potential.values, phi.values)
-    assert learner.target_bounds is None or learner.target_bounds[1] >= 2.0
-    for _ in range(200):
-        learner.iterate()
-    rep, seen = learner.replay, 0
-    for split in (SUCCESS, FAILURE):
-        for m in range(2):
-            n = int(rep.size[split, m])
-            q, q2 = rep.q[split, m, :n], rep.next_q[split, m, :n]
-            env_r = np.select([q2 == 1, q2 == 2], [1.0, -1.0], 0.0)
-            s, s2 = rep.obs[split, m, :n], rep.next_obs[split, m, :n]
-            expect = env_r + 0.99 * phi(s2, q2) - phi(s, q)
-            assert np.allclose(rep.reward[split, m, :n], expect, atol=1e-5)
-            seen += n
-    assert seen > 0
-    with pytest.raises(ConfigError, match="distance_potential must be at least 0"):
-        DDPGConfig(distance_potential=-1.0)
-
-
 def test_explorers_restart_in_their_own_automaton_state_and_stay_out_of_the_rates():
     melas = load_map(MELAS)
     env = ProductEnv(melas_ldba(), melas, num_envs=8, seed=0)
@@ -665,3 +553,25 @@ def test_explorers_explore_with_their_own_noise_scale():
     assert np.allclose(wide[:2], same[:2]) and not np.allclose(wide[2:], same[2:])
     with pytest.raises(ConfigError, match="needs noise_sigma"):
         DDPGConfig(noise_sigma=0.0, explorer_noise_sigma=1.0)
+
+
+def test_guided_explorers_take_the_planners_heading_and_epsilon_choice():
+    from ltlsynth.env.guide import Guide
+
+    lmap = make_map(np.array([[0] * 12 + [1] * 8] * 20, np.int16), ("a",), step=1.0)
+    ldba = fga_ldba()
+    cfg = DDPGConfig(num_envs=16, hidden=(8,), exploring_starts=0.5, guide_share=0.5)
+    learner = ModularDDPG(ProductEnv(ldba, lmap, num_envs=16, seed=0), ldba, cfg)
+    assert learner.guided.sum() == 4 and not (learner.guided & ~learner.explored).any()
+    assert set(learner.explorer_state[learner.guided].tolist()) == {0, 1}  # both live states
+    action = np.tile(np.array([[1.0, 0.0]], np.float32), (16, 1))
+    state = learner.rng.bit_generator.state
+    got, eps = learner.guided_actions(action, np.zeros(16, np.int64))
+    rng = np.random.default_rng()
+    rng.bit_generator.state = state
+    g = learner.guided
+    want, jump = Guide(learner.env.tables, lmap).act(
+        learner.env.positions[g], learner.env.product_state[g], rng
+    )
+    assert np.array_equal(got[g], want) and np.array_equal(eps[g], jump)
+    assert np.array_equal(got[~g], action[~g]) and (eps[~g] == 0).all()

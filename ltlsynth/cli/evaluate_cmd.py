@@ -84,4 +84,6 @@ def run(args: argparse.Namespace) -> int:
             f"fail {result['fail_rate']:.1%}, time-out {result['timeout_rate']:.1%} "
             f"in {result['wall_s']:.1f} s; wrote {loaded.run.eval}"
         )
+        made = ", ".join(f"{c} by {n} paths" for c, n in result["cycles"].items())
+        print(f"full accepting cycles made: {made}")
     return 0

@@ -20,9 +20,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument(
         "--start",
         action="append",
-        required=True,
         metavar="X,Y",
-        help="a start in the map's unit (repeatable)",
+        help="a start in the map's unit (repeatable; default: four starts by the map's start rule)",
     )
     p.add_argument("-o", "--output", type=Path, default=Path("paths.png"), metavar="FILE.png")
     p.add_argument("--video", type=Path, metavar="OUT.mp4", help="also write an animation")
@@ -36,8 +35,8 @@ def run(args: argparse.Namespace) -> int:
     """Roll out, draw, write."""
     import torch
 
-    from ltlsynth.env.maps import load_map
-    from ltlsynth.learn.evaluate import parse_point, rollout
+    from ltlsynth.env.maps import UNITS, load_map
+    from ltlsynth.learn.evaluate import parse_point, rollout, start_positions
     from ltlsynth.learn.render import draw_paths, legend, map_canvas, write_image, write_video
     from ltlsynth.learn.run import load_policy
 
@@ -46,7 +45,12 @@ def run(args: argparse.Namespace) -> int:
     lmap = load_map(loaded.map_path)
     import numpy as np
 
-    starts = np.stack([parse_point(s, lmap) for s in args.start])
+    if args.start:
+        starts = np.stack([parse_point(s, lmap) for s in args.start])
+    else:
+        starts = start_positions("random:4", loaded.ldba, lmap, seed=args.seed)
+        unit = UNITS[lmap.unit]
+        args.start = [f"{x / unit:g},{y / unit:g}" for x, y in starts]
     res = rollout(
         loaded.policy,
         loaded.ldba,
@@ -64,8 +68,8 @@ def run(args: argparse.Namespace) -> int:
     )
     write_image(args.output, img)
     names = ("success", "fail", "time-out")
-    for s, o, n in zip(args.start, res.outcome, res.steps, strict=True):
-        print(f"start {s}: {names[int(o)]} after {int(n)} steps")
+    for s, o, n, c in zip(args.start, res.outcome, res.steps, res.cycles, strict=True):
+        print(f"start {s}: {names[int(o)]} after {int(n)} steps, {int(c)} full accepting cycles")
     print(f"wrote {args.output}")
     if args.video:
         write_video(args.video, canvas, ppm, res.positions, res.states, sinks)

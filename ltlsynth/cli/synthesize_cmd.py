@@ -3,11 +3,17 @@
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 from pathlib import Path
 
 __all__ = ["add_parser", "parse_duration", "run"]
+
+DEFAULT_TIME = 900.0
+"""Seconds of training when no budget is given (a cap: ``--until`` usually stops it first)."""
+DEFAULT_UNTIL = 0.99
+"""The greedy-check success rate at which training stops when ``--until`` is not given."""
 
 _DURATION = re.compile(r"(\d+(?:\.\d+)?)\s*(s|m|h)?\Z")
 
@@ -38,7 +44,19 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     budget = p.add_mutually_exclusive_group()
     budget.add_argument("--episodes", type=int, metavar="N", help="total episodes")
     budget.add_argument("--steps", type=int, metavar="N", help="total rover-steps")
-    budget.add_argument("--time", metavar="DURATION", help="wall time, e.g. 10m (default 5m)")
+    budget.add_argument("--time", metavar="DURATION", help="wall time cap, e.g. 10m (default 15m)")
+    p.add_argument(
+        "--until",
+        metavar="RATE",
+        help="stop as soon as a greedy check from the safe starts reaches RATE (0.95 or 95%%; "
+        "default 0.99 where the config has greedy checks); the budget stays a cap",
+    )
+    p.add_argument(
+        "--preset",
+        metavar="NAME",
+        help="named settings under --config: 'paper' = the paper's Algorithm 1 settings, for "
+        "reproducing its Table 1 (default: the recipe in ltlsynth.learn.config)",
+    )
     p.add_argument("--algo", choices=("modular", "standard"), help="default: modular")
     p.add_argument("--config", metavar="FILE.toml", help="DDPG hyperparameters (DDPGConfig keys)")
     p.add_argument("--seed", type=int, help="seed of every random generator (default 0)")
@@ -69,12 +87,26 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     return p
 
 
+def parse_rate(text: str) -> float:
+    """'0.95' or '95%' → 0.95; ConfigError unless it lies in (0, 1]."""
+    from ltlsynth.errors import ConfigError
+
+    t = text.strip()
+    try:
+        rate = float(t[:-1]) / 100 if t.endswith("%") else float(t)
+    except ValueError:
+        rate = math.nan
+    if not 0 < rate <= 1:
+        raise ConfigError(f"--until {text!r}: expected a success rate in (0, 1], like 0.95 or 95%")
+    return rate
+
+
 def run(args: argparse.Namespace) -> int:
     """Compile the spec, build the environment, train, print a summary."""
     from ltlsynth.automata.translate import translate
     from ltlsynth.env.maps import load_map
     from ltlsynth.errors import ConfigError
-    from ltlsynth.learn.config import DDPGConfig, load_config
+    from ltlsynth.learn.config import DDPGConfig, load_config, preset
     from ltlsynth.learn.modular_ddpg import Budget
     from ltlsynth.learn.run import synthesize
     from ltlsynth.logic.parser import parse_file
@@ -84,6 +116,7 @@ def run(args: argparse.Namespace) -> int:
         if v is not None and v < 1:
             raise ConfigError(f"--{name} must be at least 1, got {v}")
     seconds = parse_duration(args.time) if args.time else None
+    until = parse_rate(args.until) if args.until is not None else None
     spec = Path(args.spec)
     formula = parse_file(spec)
     lmap = load_map(args.map)
@@ -91,7 +124,8 @@ def run(args: argparse.Namespace) -> int:
     lmap.check_propositions(sorted(atoms))  # MapError naming a proposition the map lacks
     exclusive = tuple(name for name in lmap.propositions if name in atoms)
     ldba = translate(formula, exclusive=exclusive, max_states=args.max_states).ldba
-    cfg = load_config(args.config) if args.config else DDPGConfig()
+    base = preset(args.preset) if args.preset else DDPGConfig()
+    cfg = load_config(args.config, base) if args.config else base
     hidden = None
     if args.hidden is not None:
         try:
@@ -108,7 +142,9 @@ def run(args: argparse.Namespace) -> int:
     }
     cfg = cfg.replace(**{k: v for k, v in overrides.items() if v is not None})
     if args.episodes is None and args.steps is None and seconds is None:
-        seconds = 300.0
+        seconds = DEFAULT_TIME
+    if until is None and args.until is None and cfg.eval_every and not args.resume:
+        until = DEFAULT_UNTIL
     budget = Budget(episodes=args.episodes, steps=args.steps, seconds=seconds)
     out = Path(args.out) if args.out else Path("runs") / spec.stem
     summary = synthesize(
@@ -120,7 +156,8 @@ def run(args: argparse.Namespace) -> int:
         config=cfg,
         budget=budget,
         resume=args.resume,
-        progress=not args.no_progress and sys.stderr.isatty(),
+        progress="off" if args.no_progress else "bar" if sys.stderr.isatty() else "lines",
+        until=until,
     )
     print(
         f"trained {summary['episodes']} episodes, {summary['env_steps']:,} rover-steps, "
@@ -128,6 +165,19 @@ def run(args: argparse.Namespace) -> int:
         f"success over the last 100 episodes {summary['success_rate_last_100']:.1%}, "
         f"furthest automaton state q{summary['furthest_state']}"
     )
+    target = summary["until"]
+    if target is not None and target["reached"]:
+        print(
+            f"target reached: a greedy check scored {target['check']:.1%} (≥ {target['rate']:.1%}) "
+            f"after {target['wall_s']:.0f} s, {target['grad_steps']:,} gradient steps, "
+            f"{target['env_steps']:,} rover-steps"
+        )
+    elif target is not None:
+        print(
+            f"target NOT reached: the budget ran out before a greedy check reached "
+            f"{target['rate']:.1%} (best check {target['check']:.1%}); continue with --resume "
+            "and a larger budget"
+        )
     if summary["greedy_checks"]:
         print(
             f"best greedy check: {summary['best_score']:.1%} success from "

@@ -30,8 +30,11 @@ class EnvConfig:
     disturbance: float = 0.0
     """Bound on an extra displacement per step, as a fraction of D: uniform in a disc of radius
     ``disturbance * D`` (the paper's "highest possible disturbance"); 0 turns it off."""
-    success_cycles: int = 1
-    """K: full accepting cycles (frontier resets) a trial needs to count as a success."""
+    success_cycles: int = 3
+    """K: full accepting cycles a trial needs to count as a success. A cycle is complete when the
+    path's own moves have visited every accepting set F_j since the previous cycle (the start's
+    label never counts), so K = 3 asks a patrol to make three full rounds; on a reach-then-stay
+    mission (one set, an accepting self-loop) it is three steps in the accepting state."""
     success_dwell: int = 20
     """Steps a rover must stay out of the sink N after its K-th accepting cycle before ``success``
     is raised (docs/environment.md). On F G missions (Melas: G(t2 -> G t2)) a first accepting

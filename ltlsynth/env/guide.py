@@ -1,24 +1,22 @@
-"""A map-distance potential for reward shaping: how far each pixel is from eq. 6's next reward.
+"""The map's planner: how far each pixel is from eq. 6's next reward, and the heading that
+shortens it.
 
-D(p, q) is the fewest rover moves between 8-connected pixels (a move may stay in its pixel)
-that take a rover at pixel p in automaton state q to a move that eq. 6 pays (q' in the accepting
-frontier), never entering a sink: a shortest path in the product of the pixel graph and the
-LDBA, ε-edges free. Φ(p, q) = w · (1 − D / D_max) is largest next to a paid move, 0 where no
-paid move can be reached and at sinks, so entering a sink always costs −Φ. Potential-based
-shaping γΦ(s') − Φ(s) keeps every optimal policy (Ng, Harada and Russell, 1999); it reads the
-whole label map, which the paper's agent does not (it sees only its own label).
+D(p, z) is the fewest rover moves between 8-connected pixels (a move may stay in its pixel) that
+take a rover at pixel p in product state z = (q, 𝔸) to a labelled move that eq. 6 pays (q' in
+the accepting frontier), never entering a sink: a shortest path in the product of the pixel
+graph and the LDBA, ε-edges free (a jump itself is not the reward: F G home pays for staying
+home, not for the jump). ``Guide`` turns D into actions for the learner's guided explorers
+(``DDPGConfig.guide_share``); it reads the whole label map, which the paper's agent does not.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.product import ProductTables
 
-__all__ = ["DistancePotential", "acceptance_distance", "distance_potential"]
+__all__ = ["Guide", "acceptance_distance"]
 
 
 _OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)]
@@ -47,8 +45,8 @@ def acceptance_distance(tables: ProductTables, labels: np.ndarray) -> np.ndarray
             pred[z2, c, : len(zs)] = zs
     eps = np.arange(num_z)[:, None] * s + np.arange(t.num_classes, s)[None]  # [Z, E]
     eps_src = np.repeat(np.arange(num_z), eps.shape[1])
-    eps_dst, eps_paid = t.next_z[eps].ravel(), t.in_frontier[eps].ravel()
-    eps_src, eps_paid = eps_src[eps_dst >= 0], eps_paid[eps_dst >= 0]
+    eps_dst = t.next_z[eps].ravel()
+    eps_src = eps_src[eps_dst >= 0]
     eps_dst = eps_dst[eps_dst >= 0]
 
     d = np.full(num_z * n_pix, np.inf)
@@ -72,7 +70,7 @@ def acceptance_distance(tables: ProductTables, labels: np.ndarray) -> np.ndarray
             found.append(nodes)
             z, pix = np.divmod(nodes, n_pix)
             hit = eps_dst[:, None] == z[None]  # [edges, nodes]
-            e, k = np.nonzero(hit & ~eps_paid[:, None])
+            e, k = np.nonzero(hit)
             nodes = eps_src[e] * n_pix + pix[k]
         return np.concatenate(found) if found else nodes
 
@@ -83,12 +81,8 @@ def acceptance_distance(tables: ProductTables, labels: np.ndarray) -> np.ndarray
         k, j = np.nonzero(zs >= 0)
         return around(pix[k], zs[k, j])
 
-    every = np.arange(n_pix)
-    start = [z * n_pix + every for z in np.unique(eps_src[eps_paid])]  # a paid ε-jump: D = 0
-    frontier = close(0.0, np.concatenate(start) if start else np.empty(0, np.int64))
     paid_z, paid_pix = np.nonzero(paid[:, lab])  # moves onto these pixels pay at once
-    nodes = np.concatenate([around(paid_pix, paid_z), predecessors(frontier)])
-    level = 1.0
+    nodes, level = around(paid_pix, paid_z), 1.0
     while nodes.size:
         frontier = close(level, nodes)
         nodes, level = predecessors(frontier), level + 1.0
@@ -97,28 +91,57 @@ def acceptance_distance(tables: ProductTables, labels: np.ndarray) -> np.ndarray
     return d
 
 
-@dataclass(frozen=True)
-class DistancePotential:
-    """Φ [S, H, W] per automaton state and map pixel, looked up from observations."""
+class Guide:
+    """A planner's heading for each rover: the move that most shortens the product distance D
+    to eq. 6's next reward on average over the step length (0, D], a sink or a dead end
+    counting as far beyond every reachable distance."""
 
-    values: np.ndarray
-    map: LabelledMap
+    def __init__(
+        self,
+        tables: ProductTables,
+        lmap: LabelledMap,
+        directions: int = 16,
+        radii: int = 8,
+        reach: float = 2.0,
+    ) -> None:
+        self.tables, self.map = tables, lmap
+        d = acceptance_distance(tables, lmap.labels)
+        far = 10.0 * (float(d[np.isfinite(d)].max(initial=0.0)) + 1.0)
+        self.distance = np.where(np.isfinite(d), d, far).astype(np.float32)
+        self.distance[tables.sink_of_z] = far
+        theta = np.arange(directions) * (2 * np.pi / directions)
+        self.headings = np.stack([np.sin(theta), np.cos(theta)], axis=1)  # (sin, cos) actions
+        steps = reach * lmap.step_length_m * np.arange(1, radii + 1) / radii
+        unit = np.stack([np.cos(theta), np.sin(theta)], axis=1)  # (dx, dy) per direction
+        self.offsets = unit[:, None, :] * steps[None, :, None]  # [K, R, 2] metres
 
-    def __call__(self, obs: np.ndarray, q: np.ndarray) -> np.ndarray:
-        """Φ(s, q) for observations [N, obs_dim] (their (x, y) in [-1, 1]) and states q [N]."""
-        half = np.array([self.map.width_m, self.map.height_m]) / 2.0
-        row, col = self.map.pixel_of((obs[:, :2].astype(np.float64) + 1.0) * half)
-        return self.values[q, row, col]
+    def _costs(self, positions: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """[N, K]: the mean distance D after a move along each heading, over the step length."""
+        pts = positions[:, None, None, :] + self.offsets[None]
+        pts[..., 0] = np.clip(pts[..., 0], 0.0, self.map.width_m)
+        pts[..., 1] = np.clip(pts[..., 1], 0.0, self.map.height_m)
+        row, col = self.map.pixel_of(pts)
+        t = self.tables
+        k = z[:, None, None] * t.num_symbols + self.map.labels[row, col].astype(np.int64)
+        after = np.where(t.in_frontier[k], -1.0, self.distance[t.next_z[k], row, col])
+        return after.mean(axis=2)
 
-
-def distance_potential(
-    tables: ProductTables, lmap: LabelledMap, weight: float
-) -> DistancePotential:
-    """Φ(p, q) = weight · (1 − D(p, q) / D_max), D the least over q's frontiers; 0 where D = inf.
-    ``tables`` are the environment's (``ProductEnv.tables``), ``lmap`` its map."""
-    d = acceptance_distance(tables, lmap.labels)
-    d = d.reshape(tables.num_states, tables.num_frontiers, *d.shape[1:]).min(axis=1)
-    finite = np.isfinite(d)
-    d_max = float(d[finite].max(initial=0.0)) + 1.0
-    phi = np.where(finite, weight * (1.0 - d / d_max), 0.0)
-    return DistancePotential(phi.astype(np.float32), lmap)
+    def act(
+        self, positions: np.ndarray, z: np.ndarray, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(sin, cos) headings [N, 2] and ε-choices [N] (0 = move, k = the k-th ε-edge) for
+        rovers at ``positions`` (metres) in product states ``z``: an ε-edge is taken where the
+        best move from its target state beats the best move from the current one."""
+        t = self.tables
+        cost = self._costs(positions, z) + rng.random((len(z), len(self.headings))) * 1e-3
+        best, heading = cost.min(axis=1), cost.argmin(axis=1)
+        eps = np.zeros(len(z), np.int64)
+        for e in range(1, int(t.epsilon_counts.max(initial=0)) + 1):
+            target = t.next_z[z * t.num_symbols + t.num_classes - 1 + e]
+            ok = np.flatnonzero(target >= 0)
+            if ok.size == 0:
+                continue
+            jump = self._costs(positions[ok], target[ok]).min(axis=1)
+            better = jump < best[ok]
+            eps[ok[better]], best[ok[better]] = e, jump[better]
+        return self.headings[heading].astype(np.float32), eps

@@ -94,11 +94,12 @@ class RoverEnv(gymnasium.Env):
             seed=None if seed is None else _seed_from(self.np_random), starts=starts
         )
         self._path = [tuple(self.product.positions[0].tolist())]
-        info = {"q": int(q[0]), "resets": int(self.product.resets[0])}
+        info = {"q": int(q[0]), "resets": int(self.product.resets[0]), "cycles": 0}
         return self._obs(obs, q), info
 
     def step(self, action: Any) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
-        """One product step; info has q, label (a proposition or ""), reset, resets, success."""
+        """One product step; info has q, label (a proposition or ""), reset, resets, cycles
+        (full accepting cycles this episode), success, frontier."""
         heading, eps = _split(self.product, action, 1)
         st = self.product.step(heading, eps)
         self._path.append(tuple(self.product.positions[0].tolist()))
@@ -108,6 +109,7 @@ class RoverEnv(gymnasium.Env):
             "label": self.product.map.propositions[label - 1] if label else "",
             "reset": bool(st.info["reset"][0]),
             "resets": int(st.info["resets"][0]),
+            "cycles": int(st.info["cycles"][0]),
             "success": bool(st.success[0]),
             "frontier": int(st.info["frontier"][0]),
         }

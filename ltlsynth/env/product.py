@@ -11,7 +11,6 @@ needs is precomputed into flat numpy tables over the combined index z = q·|𝔽
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -24,7 +23,7 @@ from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.rover import Rover, move, normalise_headings
 from ltlsynth.errors import MapError
 
-__all__ = ["ProductEnv", "ProductTables", "Relabel", "Step", "accepting_region", "build_tables"]
+__all__ = ["ProductEnv", "ProductTables", "Step", "accepting_region", "build_tables"]
 
 
 class Step(NamedTuple):
@@ -39,15 +38,6 @@ class Step(NamedTuple):
     info: dict[str, np.ndarray]
 
 
-class Relabel(NamedTuple):
-    """What a move reading one label would do from given automaton states (``relabel``)."""
-
-    q: np.ndarray  # int64 [n]: automaton state after the move
-    reward: np.ndarray  # float32 [n]: eq. 6
-    terminal: np.ndarray  # bool [n]: q' is a sink
-    frontier_bits: np.ndarray  # float32 [n, f]: 𝔸 after the move, as the observation's bits
-
-
 @dataclass(frozen=True, eq=False)
 class ProductTables:
     """The LDBA compiled against a map's label classes, flat for vectorised lookup.
@@ -56,7 +46,8 @@ class ProductTables:
     P + e is "take the e-th ε-edge". Per (z, symbol) entry k = z·num_symbols + symbol:
     ``next_z`` (-1 where no such ε-edge), ``in_frontier`` (q' ∈ 𝔸, the r_p case),
     ``reset`` (the move visits the last sets of 𝔸: one full accepting cycle).
-    Per z: ``q_of_z``, ``sink_of_z``, ``region_of_z`` and ``frontier_bits`` [Z, f].
+    Per z: ``q_of_z``, ``sink_of_z``, ``region_of_z`` and ``frontier_bits`` [Z, f]; per
+    automaton state q: ``set_bits``, the bitmask of the accepting sets F_j that hold q.
     """
 
     num_states: int
@@ -77,6 +68,7 @@ class ProductTables:
     sink_of_z: np.ndarray
     region_of_z: np.ndarray
     frontier_bits: np.ndarray
+    set_bits: np.ndarray
 
     @property
     def num_sets(self) -> int:
@@ -168,6 +160,10 @@ def build_tables(ldba: LDBA, propositions: tuple[str, ...]) -> ProductTables:
         sink_of_z=sinks[q_of_z],
         region_of_z=region[q_of_z],
         frontier_bits=np.tile(bits, (n, 1)),
+        set_bits=np.array(
+            [sum(1 << j for j, fj in enumerate(ldba.acceptance) if q in fj) for q in range(n)],
+            dtype=np.int64,
+        ),
     )
 
 
@@ -230,23 +226,12 @@ class ProductEnv:
         self._focus_share = 0.0
         self.positions = np.zeros((self.num_envs, 2))
         self._z = np.full(self.num_envs, t.initial_z, dtype=np.int64)
-        self._fast = self.num_envs == 1 and config.disturbance == 0
-        if self._fast:
-            self._py = (
-                self._labels_flat.item,
-                t.next_z.tolist(),
-                t.reset.tolist(),
-                self._reward.tolist(),
-                t.q_of_z.tolist(),
-                t.sink_of_z.tolist(),
-                t.region_of_z.tolist(),
-                t.frontier_masks.tolist(),
-                t.frontier_bits.tolist(),
-                t.epsilon_counts.tolist(),
-            )
         self.steps = np.zeros(self.num_envs, dtype=np.int64)
         self.resets = np.zeros(self.num_envs, dtype=np.int64)
         self.dwell = np.full(self.num_envs, -1, dtype=np.int64)  # steps since the K-th cycle
+        self.cycles = np.zeros(self.num_envs, dtype=np.int64)  # full accepting cycles made
+        self._cycle_mask = np.zeros(self.num_envs, dtype=np.int64)  # sets visited this cycle
+        self._all_sets = (1 << self.num_sets) - 1
 
     # ----------------------------------------------------------------- state views
     @property
@@ -260,25 +245,14 @@ class ProductEnv:
         return self.tables.frontier_masks[self._z % self.tables.num_frontiers]
 
     @property
+    def product_state(self) -> np.ndarray:
+        """Combined index z = q·|𝔽| + φ of every rover (``ProductTables``), int64 [N]."""
+        return self._z.copy()
+
+    @property
     def frontier_index(self) -> np.ndarray:
-        """Index φ of every rover's frontier among the reachable ones (for ``relabel``), [N]."""
+        """Index φ of every rover's frontier among the reachable ones, [N]."""
         return self._z % self.tables.num_frontiers
-
-    def relabel(self, label: np.ndarray, q: np.ndarray, frontier_index: np.ndarray) -> Relabel:
-        """Eq. 6 and Δ for a move onto label class ``label`` from automaton states ``q`` with
-        frontiers ``frontier_index`` (arrays broadcast together); pure, the rovers are untouched.
-
-        The rover's motion does not depend on q, so one observed move (s, a, s') is also a valid
-        transition of every other product state (s, q̃, 𝔸): counterfactual experience for reward
-        machines (Toro Icarte et al., 2022), used by the learner's ``counterfactual`` switch.
-        """
-        t = self.tables
-        label, q, fid = np.broadcast_arrays(
-            np.asarray(label, np.int64), np.asarray(q, np.int64), np.asarray(frontier_index)
-        )
-        k = (q * t.num_frontiers + fid) * t.num_symbols + label
-        z = t.next_z[k]
-        return Relabel(t.q_of_z[z], self._reward[k], t.sink_of_z[z], t.frontier_bits[z])
 
     def observe(self) -> np.ndarray:
         """Observation of the current state: (x, y) in [-1, 1] (+ frontier bits when f > 1)."""
@@ -381,11 +355,17 @@ class ProductEnv:
             z0[ex], pts[ex] = self._draw_exploring(chosen[ex])
         label = self._labels_at(pts)
         z = z0 * t.num_symbols + label
-        self._z[where] = t.next_z[z]
+        first = t.next_z[z]
+        if chosen is not None:  # an exploring start that only a jump reaches reads no label
+            jumped = (chosen >= 0) & t.sink_of_z[first]
+            first[jumped] = z0[jumped]
+        self._z[where] = first
         self.positions[where] = pts
         self.steps[where] = 0
         self.resets[where] = t.reset[z]
-        self.dwell[where] = np.where(self.resets[where] >= self.config.success_cycles, 0, -1)
+        self.cycles[where] = 0  # only the path's own moves make accepting cycles
+        self._cycle_mask[where] = 0
+        self.dwell[where] = -1
 
     def _start_pixels(self) -> np.ndarray | None:
         """Flat indices of the pixels random starts may use; MapError for an unsafe fixed start."""
@@ -446,16 +426,23 @@ class ProductEnv:
         return ~t.sink_of_z[t.next_z[z * t.num_symbols + np.arange(t.num_classes)]]
 
     def _exploring_pixels(self) -> dict[int, np.ndarray]:
-        """Per live automaton state q: the flat pixels whose label, read from q, avoids the sink."""
+        """Per live automaton state q: the flat pixels where a rover can be in q — those whose
+        label, read from q, avoids the sink (arrival by a move), and those where a live state
+        with an ε-edge to q is alive (arrival by a jump, which reads no label: F G home's
+        accepting state off home, whose values the jump's choice needs)."""
         if self._explore_pixels is None:
             t = self.tables
             classes = self.map.labels.astype(np.int64).ravel()
+            live = np.flatnonzero(~t.sinks)
+            alive = {int(q): self._alive_classes(q * t.num_frontiers)[classes] for q in live}
             pixels = {}
-            for q in np.flatnonzero(~t.sinks):
-                alive = self._alive_classes(q * t.num_frontiers)  # q, initial frontier
-                pix = np.flatnonzero(alive[classes])
-                if pix.size:
-                    pixels[int(q)] = pix
+            for q in live:
+                here = alive[int(q)].copy()
+                for src in live:
+                    if int(q) in self.ldba.epsilon_targets(int(src)):
+                        here |= alive[int(src)]
+                if here.any():
+                    pixels[int(q)] = np.flatnonzero(here)
             self._explore_pixels = pixels
         return self._explore_pixels
 
@@ -485,10 +472,18 @@ class ProductEnv:
         return self._labels_flat[row * self._cols + col]
 
     # ----------------------------------------------------------------- step
+    def _count_cycles(self, q: np.ndarray) -> np.ndarray:
+        """Add the accepting sets that automaton states ``q`` [N] lie in to each rover's
+        current cycle; a cycle is complete once every set was visited since the previous one
+        (or since the start). Returns bool [N]: a cycle completed on this step."""
+        mask = self._cycle_mask | self.tables.set_bits[q]
+        done = (mask == self._all_sets) & (self._all_sets > 0)
+        self.cycles += done
+        self._cycle_mask = np.where(done, 0, mask)
+        return done
+
     def step(self, action: np.ndarray, epsilon: np.ndarray | None = None) -> Step:
         """Advance every rover one product step (see the class docstring); no auto-reset."""
-        if self._fast:
-            return self._step_one(action, epsilon)
         t = self.tables
         n = self.num_envs
         heading = normalise_headings(action)
@@ -522,9 +517,10 @@ class ProductEnv:
         self.steps += 1
         reset = t.reset[k]
         self.resets += reset
+        cycle = self._count_cycles(t.q_of_z[z])
         terminated = t.sink_of_z[z]
         truncated = (self.steps >= self.max_steps) & ~terminated
-        self.dwell = np.where(self.resets >= self.config.success_cycles, self.dwell + 1, -1)
+        self.dwell = np.where(self.cycles >= self.config.success_cycles, self.dwell + 1, -1)
         held = (self.dwell >= self.config.success_dwell) | (truncated & (self.dwell >= 0))
         success = held & t.region_of_z[z]
         obs = np.empty((n, self.obs_dim), dtype=np.float32)
@@ -537,75 +533,8 @@ class ProductEnv:
             "label": label,
             "reset": reset,
             "resets": self.resets.copy(),
+            "cycle": cycle,
+            "cycles": self.cycles.copy(),
             "frontier": t.frontier_masks[z % t.num_frontiers],
         }
         return Step(obs, q, self._reward[k], terminated, truncated, success, info)
-
-    def _step_one(self, action: np.ndarray, epsilon: np.ndarray | None) -> Step:
-        """``step`` for one undisturbed rover in plain Python floats (same draws, same result)."""
-        t = self.tables
-        labels, next_z, resets, rewards, q_of, sink_of, region_of, masks, bits, eps_n = self._py
-        a = np.asarray(action, dtype=np.float64)
-        if a.size != 2:
-            raise ValueError(f"action must be [1, 2], got {list(a.shape)}")
-        s, c = a.ravel().tolist()
-        norm = math.sqrt(s * s + c * c)
-        if not (norm > 0 and math.isfinite(norm)):
-            raise ValueError(
-                f"action 0 is {[s, c]}: a heading must be a nonzero finite (sin, cos) pair"
-            )
-        rv = self.rover
-        d = rv.step_length * (1.0 - rv.rng.random())
-        x0, y0 = self.positions[0].tolist()
-        z0 = int(self._z[0])
-        e = 0 if epsilon is None else int(np.asarray(epsilon).reshape(-1)[0])
-        if e:
-            q0 = q_of[z0]
-            if not 0 < e <= eps_n[q0]:
-                raise ValueError(
-                    f"rover 0: ε-choice {e} at automaton state {q0}, which has "
-                    f"{eps_n[q0]} ε-edge(s)"
-                )
-            x, y = x0, y0
-        else:
-            x = min(max(x0 + d * c / norm, 0.0), rv.width)
-            y = min(max(y0 + d * s / norm, 0.0), rv.height)
-        col = min(int(x * self._sx), self._cols - 1)
-        row = min(int(y * self._sy), self.map.labels.shape[0] - 1)
-        label = labels(row * self._cols + col)
-        k = z0 * t.num_symbols + (t.num_classes - 1 + e if e else label)
-        z = next_z[k]
-        self._z[0] = z
-        self.positions[0] = (x, y)
-        steps = int(self.steps[0]) + 1
-        self.steps[0] = steps
-        reset = resets[k]
-        total = int(self.resets[0]) + reset
-        self.resets[0] = total
-        dwell = int(self.dwell[0]) + 1 if total >= self.config.success_cycles else -1
-        self.dwell[0] = dwell
-        term = sink_of[z]
-        trunc = steps >= self.max_steps and not term
-        held = dwell >= self.config.success_dwell or (trunc and dwell >= 0)
-        success = held and region_of[z]
-        ox, oy = self._obs_scale.tolist()
-        row_obs = [x * ox - 1.0, y * oy - 1.0]
-        if self.obs_dim > 2:
-            row_obs += bits[z]
-        q_arr = np.array([q_of[z]], dtype=np.int64)
-        info = {
-            "q": q_arr,
-            "label": np.array([label], dtype=np.int64),
-            "reset": np.array([reset], dtype=bool),
-            "resets": np.array([total], dtype=np.int64),
-            "frontier": np.array([masks[z % t.num_frontiers]], dtype=np.int64),
-        }
-        return Step(
-            np.array([row_obs], dtype=np.float32),
-            q_arr,
-            np.array([rewards[k]], dtype=np.float32),
-            np.array([term], dtype=bool),
-            np.array([trunc], dtype=bool),
-            np.array([success], dtype=bool),
-            info,
-        )

@@ -127,6 +127,7 @@ class GreedyCheck:
         self.focusing = cfg.explore_failures > 0
         self.recorded = cfg.eval_modules or self.focusing
         self.focus_after = cfg.explore_failures_after
+        self.margin = cfg.epsilon_margin
         self.records: list[_Record | None] = []
         self.failures: dict[int, np.ndarray] = {}
 
@@ -171,7 +172,7 @@ class GreedyCheck:
 
     def _rollout(self, layout: ModuleLayout, actor: Params, critic: Params) -> Rollout:
         return rollout(
-            GreedyPolicy(layout, actor, critic),
+            GreedyPolicy(layout, actor, critic, self.margin),
             self.ldba,
             self.lmap,
             self.starts,

@@ -1,13 +1,17 @@
-"""Every hyperparameter of the learner in one flat, frozen, typed dataclass (CleanRL style).
+"""Every hyperparameter of the learner in one frozen, typed dataclass (CleanRL style).
 
-Each field's docstring cites the paper (``../shared/paper/modular-ddpg-ltl.tex``, Sec. 3–4 and
-the appendix) or says why we chose the default. ``load_config`` reads a TOML file whose keys are
-field names; an unknown key is a ``ConfigError`` that lists the valid ones.
+Fields are grouped (networks, targets, optimisation, replay, exploration, SWA, checks); each
+docstring says what the setting does and cites its source: the paper (Yuan et al., Sec. 3–4 and
+the appendix), the literature, or "ours" (measured in docs/results.md). The defaults are the
+recipe; ``PRESETS`` holds named alternatives (``--preset paper``: the paper's settings, for
+reproducing Table 1). ``load_config`` reads a TOML file whose keys are field names; an unknown
+key is a ``ConfigError`` that lists the valid ones.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -15,58 +19,66 @@ from typing import Any, get_type_hints
 
 from ltlsynth.errors import ConfigError
 
-__all__ = ["DDPGConfig", "config_from_dict", "config_to_toml", "load_config"]
+__all__ = [
+    "PRESETS",
+    "DDPGConfig",
+    "config_from_dict",
+    "config_to_toml",
+    "fourier_octaves",
+    "load_config",
+    "preset",
+]
 
 
 @dataclass(frozen=True)
 class DDPGConfig:
-    """Hyperparameters of modular (and standard) DDPG; see the module docstring."""
+    """Hyperparameters of modular (and standard) DDPG; the defaults are the recipe that learns
+    a user's mission on a user's map in minutes, ``PRESETS["paper"]`` the paper's settings."""
 
+    # --- algorithm and networks -------------------------------------------------------------
     algo: str = "modular"
     """"modular" = one actor/critic/targets/buffer per automaton state (Alg. 1); "standard" = one
     network fed (s, one-hot q), the paper's Table 1 baseline."""
-    hidden: tuple[int, ...] = (400, 400)
-    """Hidden layer widths of every actor and critic: 2 × 400 ReLU (paper, Sec. 4)."""
-    fourier_features: int = 0
-    """Octaves K of a sinusoidal encoding of the position in the network input: sin and cos of
-    2^k·π·(x, y) for k < K beside (x, y) (Tancik et al., 2020). 0 = raw (x, y), as the paper;
-    the Melas targets are 3–4 km dots on a 457 km map, a scale a small MLP on raw coordinates
-    fits only slowly (ours)."""
-    exploring_starts: float = 0.0
-    """Share of the rovers that are explorers (exploring starts, Sutton & Barto, 2018, Sec. 5.3):
-    each is given a live automaton state (round robin) and starts every episode in it, at a
-    random position whose label keeps it out of the sink (``ProductEnv.reset_done``). Every
-    module then gets a steady share of the data from the start, however short its episodes (an
-    accepting loop's end at the first slip) and however rarely rovers reach its state; explorers
-    run until the sink or the step limit and are left out of the success rates. 0 = the paper."""
-    explore_failures: float = 0.0
-    """Share of each automaton state's exploring starts placed near where the latest greedy
-    check's live policy failed in that state (within half a check cell of each failed segment's
-    entry point), the rest anywhere as before: data where the policy fails (the idea of reverse
-    curricula, Florensa et al., 2017, and prioritized level replay, Jiang et al., 2021). Only
-    for states whose module has learnt (``explore_failures_after``). Needs ``exploring_starts``
-    and ``eval_every``; 0 = off, as the paper (``melas-fast.toml``: 0.5)."""
-    explore_failures_after: float = 0.9
-    """Share of a module's segments in the latest check's live rollout that must reach the next
-    automaton state before ``explore_failures`` focuses its state's explorers: until then the
-    starts all over the map are what finds its reward, and failures are everywhere (focused
-    from the first check, Melas seeds 0 and 1 first succeeded 2–4 minutes later; focused once
-    the module averaged, seed 0 learnt nothing in 13 minutes; docs/results.md). Ours."""
-    gamma: float = 0.99
-    """Discount factor γ of the critic target (Alg. 1 line 13); the paper does not state it."""
-    n_step: int = 1
-    """n of n-step critic targets (Sutton & Barto, 2018, Sec. 7.1; as in Rainbow and D4PG): a
-    stored transition sums up to n rewards of the rover's own segment and bootstraps γ^k·V' from
-    where it ends, so a sparse reward travels n steps back per update instead of one. 1 = the
-    paper's one-step target (Alg. 1 line 13); counterfactual transitions are always one-step."""
+    hidden: tuple[int, ...] = (64, 64)
+    """Hidden ReLU layer widths of every actor and critic. The paper's 2 × 400 trains about 7×
+    fewer gradient steps per second on one CPU core and learnt no faster (ours)."""
+    fourier_features: int = -1
+    """Octaves K of a sinusoidal position encoding in the network input: sin and cos of
+    2^k·π·(x, y), k < K, beside (x, y) (Tancik et al., 2020), so that a small MLP can resolve
+    targets a few steps wide. -1 = from the map: K = ⌊log2(map extent / D)⌋ (7 on Melas);
+    0 = raw (x, y), as the paper."""
+
+    # --- critic targets ----------------------------------------------------------------------
+    gamma: float = -1.0
+    """Discount factor γ (Alg. 1 line 13; the paper does not state it). -1 = from the episode
+    limit: γ = 1 − 2 / max_steps, a horizon 1/(1 − γ) of half the limit (0.998 on Melas, whose
+    paths take 500–900 of its 1000 steps), so the last reward of a full-length path still counts
+    e^−2 and values on a small map settle in a few hundred updates (ours)."""
+    n_step: int = 20
+    """n-step critic targets (Sutton & Barto, 2018, Sec. 7.1; Rainbow, D4PG): a sparse reward
+    travels n steps back per update instead of one. 1 = the paper's one-step target."""
     tau: float = 0.005
     """Soft target update rate θ' ← τθ + (1−τ)θ' (Alg. 1 line 18); CleanRL's DDPG default."""
-    actor_lr: float = 3e-4
-    """Adam learning rate of the actors (CleanRL's DDPG default; the paper does not state it)."""
+    clip_targets: bool = True
+    """Clip critic targets into [r_n, r_p]/(1 − γ) (times ``reward_scale``), the range of every
+    true value (ours): rare successes replayed at a fixed share made critics overestimate."""
+    reward_scale: float = -1.0
+    """Stored rewards are multiplied by this positive factor, which changes no optimal policy.
+    -1 = 1 − γ, which keeps every value in [−1, 1], a fresh network's output scale (ours)."""
+
+    # --- optimisation ------------------------------------------------------------------------
+    actor_lr: float = 1e-4
+    """Adam learning rate of the actors: a slow actor follows a critic that has settled."""
     critic_lr: float = 1e-3
     """Adam learning rate of the critics (DDPG, Lillicrap et al., 2016)."""
-    batch_size: int = 128
-    """Minibatch size B per module per gradient step (Alg. 1 line 12); LCRL's setting."""
+    policy_frequency: int = 2
+    """Actor and target updates every this many critic updates (TD3, Fujimoto et al., 2018)."""
+    batch_size: int = 256
+    """Minibatch size B per module per gradient step (Alg. 1 line 12)."""
+    gradient_steps: int = 4
+    """Batched gradient steps of every ready module per environment iteration (ours)."""
+
+    # --- replay ------------------------------------------------------------------------------
     buffer_size: int = 100_000
     """Capacity of each replay buffer (per module, per success/failure split), FIFO (Sec. 3.1)."""
     learning_starts: int = 4096
@@ -78,108 +90,88 @@ class DDPGConfig:
     split_buffers: bool = True
     """Separate success / failure replay buffers per automaton state (appendix C)."""
     success_fraction: float = 0.5
-    """Share of each minibatch drawn from the success buffer (appendix C: 'a fixed ratio to be
-    tuned'; 0.5 is our default)."""
-    clip_targets: bool = False
-    """Clip critic targets into [r_n, r_p]/(1 − γ) (± the shaping potential), the range of every
-    true value (ours, off = Alg. 1): with rare successes replayed at a fixed share the Melas
-    critics overestimated to 3× the largest possible return within two minutes."""
-    split_min: int = 1
-    """The success / failure rings take their fixed shares of the minibatch only once the failure
-    ring holds this many samples; before, rings are drawn in proportion to their sizes (ours:
-    with counterfactual experience an accepting state's failure ring can hold a handful of sink
-    entries, which a fixed 50 % share made the module pessimistic everywhere on the reach-avoid
-    test map). 1 = the appendix's fixed ratio from the start."""
-    swa: bool = True
-    """Stochastic Weight Averaging of actor and critic (appendix B)."""
-    swa_after: int = 8
-    """SWA starts once a module reached its next automaton state this many times in a row
-    (appendix B: 8), counted over the rovers that are not explorers: an explorer's wider noise
-    and restarts gather data, and at Melas's t2 loop their slips kept the streak at 0."""
-    swa_every: int = 50
-    """Gradient steps between two SWA weight collections (Nikishin et al., 2018: a fixed
-    frequency; 50 is our default)."""
-    swa_restart: bool = False
-    """Restart a module's average from its current weights when a module whose values its
-    critic targets read starts its own SWA (ours: the upstream module's targets only mean
-    something from then on, so what it averaged before aims at the wrong values)."""
-    noise: str = "ou"
-    """Exploration noise per module: "ou" (Ornstein–Uhlenbeck, Alg. 1 line 6), "gaussian", or
-    "heading" (a slowly drifting random heading of size noise_sigma: exploration that travels)."""
+    """Share of each minibatch drawn from the success buffer (appendix C: "a fixed ratio")."""
+    split_min: int = 1024
+    """The rings take their fixed shares only once the failure ring holds this many samples;
+    before, in proportion to their sizes, so a near-empty ring is not replayed at 50 % (ours)."""
+
+    # --- exploration -------------------------------------------------------------------------
+    num_envs: int = 256
+    """Rovers stepped at once by the batched environment (ours, for throughput)."""
+    exploring_starts: float = 0.5
+    """Share of the rovers that are explorers (exploring starts, Sutton & Barto, 2018, Sec. 5.3):
+    each restarts every episode in its own live automaton state, anywhere on the map its label
+    keeps alive, so every module gets data from the start; left out of the success rates."""
+    guide_share: float = 0.5
+    """Share of the explorers that act by the map's planner (``ltlsynth.env.guide``): the
+    heading, and ε-choice, that most shortens the product distance to the next reward. DDPG is
+    off-policy, so their paths fill every module's success buffer from the first minute, as
+    demonstrations do (Nair et al., 2018); the deployed policy is still the learnt actor (ours)."""
+    noise: str = "heading"
+    """Exploration noise: "ou" (Ornstein–Uhlenbeck, Alg. 1 line 6), "gaussian", or "heading" (a
+    slowly drifting random heading of size noise_sigma: exploration that travels; ours)."""
     noise_sigma: float = 0.5
-    """Noise scale on the (sin, cos) action before renormalisation (ours: 0.3 got stuck more often
-    than 0.5 on the reach-avoid test map)."""
-    explorer_noise_sigma: float = 0.0
-    """noise_sigma of the explorers (``exploring_starts``); 0 = noise_sigma. Explorers exist to
-    gather data, not to succeed: wider noise lets them find rare targets (Melas's t2 dots) while
-    the other rovers follow the policy more closely (ours)."""
+    """Noise scale on the (sin, cos) action before renormalisation."""
+    explorer_noise_sigma: float = 1.0
+    """noise_sigma of the explorers that are not guided; 0 = noise_sigma. Explorers gather
+    data: wider noise finds rare targets while the other rovers follow the policy closely."""
     ou_theta: float = 0.15
     """OU mean reversion θ (DDPG, Lillicrap et al., 2016)."""
     ou_dt: float = 1.0
     """OU time step (one environment step)."""
     heading_drift: float = 0.2
-    """"heading" noise: std (radians) of the heading's change per step; it keeps its direction
-    for about 2/drift² = 50 steps (ours)."""
+    """"heading" noise: std (radians) of the heading's change per step (about 50 steps straight)."""
     epsilon_explore: float = 0.1
-    """Probability of a random ε-edge choice (stay or jump) where the automaton state has ε-edges;
-    otherwise the choice is critic-scored (see ``modular_ddpg``)."""
-    num_envs: int = 32
-    """Rovers stepped at once by the batched environment (ours, for throughput)."""
-    gradient_steps: int = 2
-    """Ensemble gradient steps per batched environment step (ours: 16 rover-steps per update)."""
-    policy_frequency: int = 1
-    """Actor and target updates every this many critic updates (1 = plain DDPG, as Alg. 1;
-    TD3, Fujimoto et al., 2018: 2)."""
-    twin_critics: bool = False
-    """Two critics per module, each trained on the target from the smaller of their two target
-    values (TD3's clipped double-Q); the actor follows the first, ε-choices score with the
-    smaller. Off = one critic (Alg. 1)."""
-    reward_scale: float = 1.0
-    """Stored rewards (eq. 6, shaping included) are multiplied by this positive factor, which
-    changes no optimal policy (ours): eq. 6 pays 1 per accepting visit, so values reach
-    1/(1 − γ) = 500 at γ = 0.998, far from a fresh network's output scale; 1 − γ brings them
-    into [−1, 1]. 1 = the paper's rewards."""
-    progress_potential: float = 0.0
-    """Potential-based shaping (Ng et al., 1999; leaves optimal policies unchanged): stored rewards
-    get γΦ(q') − Φ(q) with Φ(q) = this × BFS depth of q (0 at sinks). 0 = the paper's eq. 6 alone;
-    an opt-in for long sequential missions whose only reward sits at the end (ours)."""
-    distance_potential: float = 0.0
-    """Potential-based shaping from the map (Ng et al., 1999): Φ(s, q) = this × (1 − D / D_max),
-    D the fewest pixel moves from s in state q to a move eq. 6 pays, through the product of map
-    and LDBA avoiding sinks (``ltlsynth.env.potential``), in eq. 6's reward units. It reads the
-    whole label map, which the paper's agent does not: ours, an opt-in; 0 = the paper."""
-    counterfactual: bool = False
-    """Counterfactual experience across automaton states (CRM: Toro Icarte et al., 2018/2022):
-    each move is also stored, relabelled, in the buffer of every other live automaton state, so
-    every module trains from the start and learns from any rover that crosses its targets. Off =
-    Alg. 1 (the paper). Known limits: relabelled moves are one-step, and on Melas they crowded
-    out the ``n_step`` transitions (exploring starts feed every module better, docs/results.md);
-    on the F G a test map it stops the ε-jump from being learnt."""
-    eval_every: int = 0
-    """Batched environment steps between two greedy checks of the deployed policy from
-    ``eval_starts`` fixed starts (metrics.csv ``eval_success``); the best check keeps the 'best'
-    checkpoint. 0 = off: 'best' then follows the training success rate, which exploration noise
-    lowers (ours; SB3's EvalCallback)."""
-    eval_starts: int = 256
-    """Starts of each greedy check, drawn once by the map's start rule (seed + 1)."""
-    eval_grid: bool = False
-    """Take the check's starts from the evaluation grid at a wider stride (about
-    ``eval_starts`` of them) instead of random draws: a stratified sample cannot miss a pocket
-    of failing starts by chance, as Melas seed 0's random draw did (ours). A map that starts
-    every rover at one point keeps its ``eval_starts`` runs from there."""
-    eval_modules: bool = False
-    """Also score the live weights at each check, every module on its own (the share of its
-    segments that reach the next automaton state), and the assembly of each module's best
-    weights from any check; 'best' is the best of all of them (``ltlsynth.learn.checks``).
-    Melas seed 0's q0 average lost 12 points in its last minute while its live weights held
-    (ours; docs/results.md)."""
+    """Probability per step of a random ε-edge choice (stay or jump) for the unguided explorers;
+    every other choice is critic-scored (``modular_ddpg``). Random jumps by every rover ended
+    nearly every long walk to the jump's place (the rooms tour: 0 % after 8 minutes; ours)."""
+    epsilon_margin: float = 0.01
+    """An ε-edge is taken when its target's value comes within this margin of staying's (values
+    lie in [−1, 1] at the default ``reward_scale``). Jumping one step late costs one step's
+    reward, 1 − γ = 0.002, less than the critics' errors, so an exact comparison left the F G a
+    rover waiting at home for ever; a wrong jump loses the whole value, far more (ours)."""
+    explore_failures: float = 0.5
+    """Share of a state's exploring starts placed where the latest greedy check's live policy
+    failed in that state, once its module has learnt (``explore_failures_after``): data where
+    the policy fails (reverse curricula, Florensa et al., 2017). Acts only with exploring starts
+    and greedy checks."""
+    explore_failures_after: float = 0.9
+    """Share of a module's segments in the latest check that must reach the next automaton state
+    before ``explore_failures`` focuses its explorers: before, failures are everywhere (ours)."""
+
+    # --- stochastic weight averaging ---------------------------------------------------------
+    swa: bool = True
+    """Stochastic Weight Averaging of actor and critic; the deployed policy uses it (appendix B)."""
+    swa_after: int = 8
+    """SWA starts once a module reached its next automaton state this many times in a row
+    (appendix B: 8), counted over the rovers that are not explorers."""
+    swa_every: int = 50
+    """Gradient steps between two SWA weight collections (Nikishin et al., 2018)."""
+    swa_restart: bool = True
+    """Restart a module's average when a module its critic targets read starts averaging: its
+    targets only mean something from then on (ours)."""
+
+    # --- greedy checks -----------------------------------------------------------------------
+    eval_every: int = 1000
+    """Iterations between two greedy checks of the deployed policy (SB3's EvalCallback); the best
+    check is the 'best' checkpoint and ``--until`` stops at one. 0 = off."""
+    eval_starts: int = 1024
+    """Starts of each greedy check: about this many on a coarse stride of the safe-start grid
+    (``eval_grid``), or runs from a point start."""
+    eval_grid: bool = True
+    """Take the check's starts from the evaluation grid (stratified) instead of random draws,
+    which can miss a pocket of failing starts by chance (ours)."""
+    eval_modules: bool = True
+    """Also score the live weights at each check, module by module, and the assembly of each
+    module's best weights; 'best' is the best of all (``ltlsynth.learn.checks``; ours)."""
+
+    # --- bookkeeping -------------------------------------------------------------------------
     log_every: int = 50
-    """Batched environment steps between two metrics.csv rows."""
+    """Iterations between two metrics.csv rows."""
     checkpoint_every: int = 2000
-    """Batched environment steps between two 'last' checkpoints (plus one at the end)."""
+    """Iterations between two 'last' checkpoints (plus one at the end)."""
     threads: int = 1
-    """torch intra-op threads: 1 measured fastest on the shared 2-core machine (bench/synthesis.py:
-    2 threads ran about 25× slower while other processes used the second core)."""
+    """torch intra-op threads: 1 is fastest on a shared 2-core machine."""
     device: str = "auto"
     """"auto" (CUDA when available), "cpu" or "cuda"."""
     seed: int = 0
@@ -193,9 +185,12 @@ class DDPGConfig:
                 "noise must be 'ou', 'gaussian' or 'heading'",
             ),
             (self.device in ("auto", "cpu", "cuda"), "device must be 'auto', 'cpu' or 'cuda'"),
-            (0.0 < self.gamma <= 1.0, "gamma must be in (0, 1]"),
+            (self.gamma == -1 or 0.0 < self.gamma <= 1.0, "gamma must be in (0, 1] or -1 (auto)"),
             (0.0 < self.tau <= 1.0, "tau must be in (0, 1]"),
-            (self.reward_scale > 0.0, "reward_scale must be positive"),
+            (
+                self.reward_scale == -1 or self.reward_scale > 0.0,
+                "reward_scale must be positive or -1 (auto)",
+            ),
             (0.0 <= self.success_fraction <= 1.0, "success_fraction must be in [0, 1]"),
             (0.0 <= self.epsilon_explore <= 1.0, "epsilon_explore must be in [0, 1]"),
             (0.0 <= self.exploring_starts <= 1.0, "exploring_starts must be in [0, 1]"),
@@ -204,18 +199,14 @@ class DDPGConfig:
                 0.0 <= self.explore_failures_after <= 1.0,
                 "explore_failures_after must be in [0, 1]",
             ),
-            (
-                self.explore_failures == 0.0 or (self.exploring_starts > 0 and self.eval_every),
-                "explore_failures moves exploring starts to the greedy checks' failures: it "
-                "needs exploring_starts > 0 and eval_every > 0",
-            ),
             (self.explorer_noise_sigma >= 0.0, "explorer_noise_sigma must be at least 0"),
-            (self.distance_potential >= 0.0, "distance_potential must be at least 0"),
+            (self.epsilon_margin >= 0.0, "epsilon_margin must be at least 0"),
+            (0.0 <= self.guide_share <= 1.0, "guide_share must be in [0, 1]"),
             (
                 self.noise_sigma > 0.0 or self.explorer_noise_sigma == 0.0,
                 "explorer_noise_sigma scales the noise: it needs noise_sigma > 0",
             ),
-            (0 <= self.fourier_features <= 16, "fourier_features must be in 0..16"),
+            (-1 <= self.fourier_features <= 16, "fourier_features must be -1 (auto) or 0..16"),
             (len(self.hidden) >= 1 and min(self.hidden) >= 1, "hidden needs positive widths"),
         ]
         for name in (
@@ -246,9 +237,67 @@ class DDPGConfig:
             return self.learning_starts_long
         return self.learning_starts
 
+    def resolved(self, extent_m: float, step_m: float, max_steps: int) -> DDPGConfig:
+        """This config with its automatic settings (-1) worked out for a map of the given
+        extent (the longer side), step length D and episode limit."""
+        changes: dict[str, Any] = {}
+        if self.fourier_features < 0:
+            changes["fourier_features"] = fourier_octaves(extent_m, step_m)
+        gamma = self.gamma
+        if gamma < 0:
+            gamma = changes["gamma"] = min(0.9995, max(0.9, 1.0 - 2.0 / max(max_steps, 1)))
+        if self.reward_scale < 0:
+            changes["reward_scale"] = 1.0 - gamma if gamma < 1 else 1.0
+        return self.replace(**changes) if changes else self
+
     def replace(self, **changes: Any) -> DDPGConfig:
         """A copy with some fields changed (validated)."""
         return dataclasses.replace(self, **changes)
+
+
+PRESETS: dict[str, dict[str, Any]] = {
+    "paper": {
+        # Sec. 4 and the appendix where they say; CleanRL's / LCRL's DDPG defaults where not.
+        "hidden": (400, 400),
+        "fourier_features": 0,
+        "gamma": 0.99,
+        "n_step": 1,
+        "clip_targets": False,
+        "reward_scale": 1.0,
+        "actor_lr": 3e-4,
+        "policy_frequency": 1,
+        "batch_size": 128,
+        "gradient_steps": 2,
+        "split_min": 1,
+        "num_envs": 32,
+        "exploring_starts": 0.0,
+        "guide_share": 0.0,
+        "noise": "ou",
+        "explorer_noise_sigma": 0.0,
+        "explore_failures": 0.0,
+        "swa_restart": False,
+        "eval_every": 0,
+        "eval_starts": 256,
+        "eval_grid": False,
+        "eval_modules": False,
+        "epsilon_margin": 0.0,
+    },
+}
+"""Named settings over the defaults: ``paper`` is Algorithm 1 as the paper states it."""
+
+
+def preset(name: str) -> DDPGConfig:
+    """The defaults with preset ``name``'s settings; ConfigError for an unknown name."""
+    if name not in PRESETS:
+        raise ConfigError(f"unknown preset {name!r}; presets: {', '.join(sorted(PRESETS))}")
+    return config_from_dict(PRESETS[name])
+
+
+def fourier_octaves(extent_m: float, step_m: float) -> int:
+    """The automatic ``fourier_features``: ⌊log2(extent / D)⌋ in 1..10, so that the finest
+    octave's period is about the step length D."""
+    ratio = max(extent_m / max(step_m, 1e-12), 2.0)
+    return int(min(10, max(1, math.floor(math.log2(ratio)))))
 
 
 def _coerce(name: str, typ: Any, value: Any) -> Any:
@@ -274,13 +323,31 @@ def _coerce(name: str, typ: Any, value: Any) -> Any:
     return value
 
 
+RETIRED: dict[str, Any] = {
+    "counterfactual": False,
+    "twin_critics": False,
+    "progress_potential": 0.0,
+    "distance_potential": 0.0,
+}
+"""Settings earlier versions had, with the value that meant "off": a run folder that kept them
+off still loads; docs/results.md says why each went."""
+
+
 def config_from_dict(data: dict[str, Any], base: DDPGConfig | None = None) -> DDPGConfig:
-    """A config from a flat mapping of field names; unknown keys are a ConfigError."""
+    """A config from a flat mapping of field names; unknown keys are a ConfigError (retired
+    keys at their "off" value are ignored)."""
     base = base or DDPGConfig()
     hints = get_type_hints(DDPGConfig)
     valid = [f.name for f in fields(DDPGConfig)]
     changes = {}
     for key, value in data.items():
+        if key in RETIRED and key not in hints:
+            if value != RETIRED[key]:
+                raise ConfigError(
+                    f"config key {key!r} = {value!r}: this version no longer has that setting "
+                    "(docs/results.md says why)"
+                )
+            continue
         if key not in hints:
             raise ConfigError(f"unknown config key {key!r}; valid keys: {', '.join(valid)}")
         changes[key] = _coerce(key, hints[key], value)

@@ -25,7 +25,6 @@ __all__ = [
     "Params",
     "init_mlp",
     "mlp_forward",
-    "critic_heads",
     "critic_value",
     "normalise_heading",
 ]
@@ -39,46 +38,30 @@ def init_mlp(
     sizes: Sequence[int],
     generator: torch.Generator,
     device: torch.device,
-    heads: int = 1,
 ) -> Params:
-    """Stacked MLP weights initialised as ``torch.nn.Linear`` does: U(±1/√fan_in);
-    ``heads`` > 1 gives each module that many independent MLPs (shape [M, heads, in, out])."""
-    stack = (num_modules,) if heads == 1 else (num_modules, heads)
+    """Stacked MLP weights initialised as ``torch.nn.Linear`` does: U(±1/√fan_in)."""
     params: Params = []
     for fan_in, fan_out in itertools.pairwise(sizes):
         bound = 1.0 / math.sqrt(fan_in)
-        w = (torch.rand(*stack, fan_in, fan_out, generator=generator) * 2 - 1) * bound
-        b = (torch.rand(*stack, 1, fan_out, generator=generator) * 2 - 1) * bound
+        w = (torch.rand(num_modules, fan_in, fan_out, generator=generator) * 2 - 1) * bound
+        b = (torch.rand(num_modules, 1, fan_out, generator=generator) * 2 - 1) * bound
         params += [w.to(device), b.to(device)]
     return params
 
 
 def mlp_forward(params: Params, x: torch.Tensor) -> torch.Tensor:
-    """ReLU MLP over stacked weights: x [M', B, in] → [M', B, out] (no activation at the end);
-    with a head axis (weights [M', H, in, out]) every head reads x: → [M', H, B, out]."""
-    heads = params[0].shape[1] if params[0].dim() == 4 else 0
-    if heads:
-        m = x.shape[0]
-        x = x.unsqueeze(1).expand(m, heads, *x.shape[1:]).flatten(0, 1)
-        params = [p.flatten(0, 1) for p in params]
+    """ReLU MLP over stacked weights: x [M', B, in] → [M', B, out] (no activation at the end)."""
     last = len(params) - 2
     for i in range(0, len(params), 2):
         x = torch.baddbmm(params[i + 1], x, params[i])
         if i != last:
             x = torch.relu(x)
-    return x.unflatten(0, (-1, heads)) if heads else x
-
-
-def critic_heads(params: Params, feat: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-    """Q(s, a) of every critic head: [M', B, F], [M', B, 2] → [M', H, B] (H = 1 or twins)."""
-    q = mlp_forward(params, torch.cat([feat, action], dim=-1)).squeeze(-1)
-    return q if q.dim() == 3 else q.unsqueeze(1)
+    return x
 
 
 def critic_value(params: Params, feat: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-    """Q(s, a) as the learner uses it: [M', B]; the smaller of twin critics (TD3's clipped
-    double-Q estimate, against the overestimation a single critic's maximising actor finds)."""
-    return critic_heads(params, feat, action).amin(dim=1)
+    """Q(s, a) for stacked critic slices: [M', B, F], [M', B, 2] → [M', B]."""
+    return mlp_forward(params, torch.cat([feat, action], dim=-1)).squeeze(-1)
 
 
 def normalise_heading(raw: torch.Tensor) -> torch.Tensor:
@@ -172,16 +155,11 @@ class ActorCriticEnsemble:
         critic_lr: float,
         generator: torch.Generator,
         device: torch.device,
-        twin_critics: bool = False,
     ) -> None:
         self.num_modules, self.device = num_modules, device
         self.actor = init_mlp(num_modules, [feature_dim, *hidden, action_dim], generator, device)
         self.critic = init_mlp(
-            num_modules,
-            [feature_dim + action_dim, *hidden, 1],
-            generator,
-            device,
-            heads=2 if twin_critics else 1,
+            num_modules, [feature_dim + action_dim, *hidden, 1], generator, device
         )
         self.actor_target = [p.clone() for p in self.actor]  # Alg. 1 line 3: θ' = θ
         self.critic_target = [p.clone() for p in self.critic]

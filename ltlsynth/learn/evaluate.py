@@ -4,7 +4,8 @@ Start protocols: ``grid`` — every safe start position of the map's start rule 
 pixel centres (the paper's "all safe landing positions"); ``random:N`` — N starts drawn by the
 map's start rule; ``X,Y`` — a fixed start (in the map's unit) repeated ``runs`` times (the
 paper's 200 runs from t1). Outcomes, as in training: a success at the env's success flag
-(K accepting cycles, then ``success_dwell`` steps out of the sink: docs/environment.md); a fail at
+(K full accepting cycles made by the path's own moves, then ``success_dwell`` steps out of
+the sink: docs/environment.md); a fail at
 the sink; a time-out at the step limit without success. Rovers run in chunks; finished rovers
 cost no network passes.
 """
@@ -25,7 +26,7 @@ from ltlsynth.env.product import ProductEnv
 from ltlsynth.errors import ConfigError, MapError
 from ltlsynth.learn.policy import GreedyPolicy
 
-__all__ = ["Rollout", "evaluate", "parse_point", "rollout", "start_positions"]
+__all__ = ["Rollout", "cycle_counts", "evaluate", "parse_point", "rollout", "start_positions"]
 
 CHUNK = 4096
 """Rovers stepped at once during evaluation."""
@@ -33,10 +34,12 @@ CHUNK = 4096
 
 @dataclass(frozen=True)
 class Rollout:
-    """Outcomes per start (0 success, 1 fail, 2 time-out), lengths, and optionally the paths."""
+    """Outcomes per start (0 success, 1 fail, 2 time-out), lengths, the full accepting cycles
+    each path made (``ProductEnv.cycles``), and optionally the paths."""
 
     outcome: np.ndarray
     steps: np.ndarray
+    cycles: np.ndarray
     positions: np.ndarray | None = None  # float64 [T+1, N, 2] metres
     states: np.ndarray | None = None  # int64 [T+1, N]
 
@@ -125,7 +128,7 @@ def rollout(
     record: bool = False,
 ) -> Rollout:
     """Run the greedy policy from every start until success, sink or the step limit."""
-    outcomes, lengths, paths, states = [], [], [], []
+    outcomes, lengths, made, paths, states = [], [], [], [], []
     for c0 in range(0, len(starts), CHUNK):
         chunk = starts[c0 : c0 + CHUNK]
         env = ProductEnv(ldba, lmap, num_envs=len(chunk), config=env_config, seed=seed + c0)
@@ -133,6 +136,7 @@ def rollout(
         n = len(chunk)
         outcome = np.full(n, -1, np.int64)
         steps = np.zeros(n, np.int64)
+        cycles = np.zeros(n, np.int64)
         pos_hist, q_hist = [env.positions.copy()], [q.copy()]
         # a start inside the accepting region with a full cycle is already a success
         for _ in range(env.max_steps):
@@ -149,6 +153,7 @@ def rollout(
             st = env.step(action, eps_all)
             steps[live] += 1
             undecided = outcome < 0
+            cycles[undecided] = st.info["cycles"][undecided]
             outcome[undecided & st.terminated] = 1
             outcome[undecided & st.success] = 0
             outcome[undecided & st.truncated & ~st.success] = 2
@@ -161,16 +166,25 @@ def rollout(
         outcome[outcome < 0] = 2
         outcomes.append(outcome)
         lengths.append(steps)
+        made.append(cycles)
         if record:
             paths.append(np.stack(pos_hist))
             states.append(np.stack(q_hist))
-    out = Rollout(np.concatenate(outcomes), np.concatenate(lengths))
+    out = Rollout(np.concatenate(outcomes), np.concatenate(lengths), np.concatenate(made))
     if record:
         t = max(p.shape[0] for p in paths)
         pad = [np.concatenate([p, np.repeat(p[-1:], t - p.shape[0], 0)]) for p in paths]
         padq = [np.concatenate([s, np.repeat(s[-1:], t - s.shape[0], 0)]) for s in states]
-        out = Rollout(out.outcome, out.steps, np.concatenate(pad, 1), np.concatenate(padq, 1))
+        out = Rollout(
+            out.outcome, out.steps, out.cycles, np.concatenate(pad, 1), np.concatenate(padq, 1)
+        )
     return out
+
+
+def cycle_counts(cycles: np.ndarray) -> dict[str, int]:
+    """How many paths made each number of full accepting cycles, {"0": n0, "3": n3, ...}."""
+    values, counts = np.unique(cycles, return_counts=True)
+    return {str(int(v)): int(c) for v, c in zip(values, counts, strict=True)}
 
 
 def evaluate(
@@ -196,5 +210,6 @@ def evaluate(
         "fail_rate": float((res.outcome == 1).mean()),
         "timeout_rate": float((res.outcome == 2).mean()),
         "mean_steps": float(res.steps.mean()),
+        "cycles": cycle_counts(res.cycles),
         "wall_s": time.monotonic() - t0,
     }

@@ -15,42 +15,30 @@ The target reads the NEXT automaton state's target module; sinks have no module 
 a time-out is not terminal (the future is bootstrapped). Where q' has ε-edges, V'_{q'} is the best
 of staying and jumping (the agent chooses). ε-edges are chosen critic-scored: at a state with
 ε-edges the rover compares V_q(s) = Q_q(s, μ_q(s)) for staying with V_j(s) for each ε-target j and
-takes the best, with a uniformly random choice with probability ``epsilon_explore``; while a
+takes the best, a jump winning within ``epsilon_margin``; the unguided explorers (every rover,
+without explorers) take a uniformly random choice with probability ``epsilon_explore`` (a random
+jump on every tenth step would end almost every long walk to the jump's place); while a
 candidate module has no data yet the rover stays unless that random draw says otherwise. A jump
 moves no rover and is not stored (it has no continuous action).
 
 Stochastic Weight Averaging (appendix B): once a training module's segments have reached the next
 automaton state ``swa_after`` times in a row (by labelled moves: ε-jumps, always possible, do not
-count; nor do explorers, whose wider noise and restarts gather data), its actor and critic
-weights are averaged every ``swa_every`` gradient steps from then on; the deployed policy uses
-the average. With ``swa_restart`` (opt-in), a module's average starts
-again from its live weights when a module its critic targets read begins averaging: before that,
-its targets were the values of an untrained successor. ``--algo standard`` is the same code with
-one module fed (s, one-hot q).
+count; nor do explorers), its actor and critic weights are averaged every ``swa_every`` gradient
+steps from then on; the deployed policy uses the average. With ``swa_restart``, a module's
+average starts again from its live weights when a module its critic targets read begins
+averaging: before that, its targets were the values of an untrained successor. An episode ends
+at the environment's success flag (K accepting cycles and the dwell), bootstrapped like a
+time-out. ``--algo standard`` is the same code with one module fed (s, one-hot q).
 
-Counterfactual experience (``counterfactual``, opt-in — a departure from Alg. 1): the
-rover's motion does not depend on q, so each move (s, a, s') is also stored, relabelled by the
-environment (``ProductEnv.relabel``: q̃' = Δ(q̃, L(s')), eq. 6's reward), in R_q̃ of every other
-live automaton state q̃ (Toro Icarte et al., 2022, "CRM"); it lands in the success split when q̃'
-is a new non-sink automaton state or the reward is positive (an accepting state's rare stays on
-its target: Melas's t2), else in the failure split; ``split_min`` keeps a near-empty split from
-taking its fixed share of the minibatch. An episode
-ends at the environment's success flag (after its ``success_dwell`` steps), bootstrapped like a
-time-out.
-
-More opt-in departures for long sparse missions (all off by default; all but the last on in
-``bench/configs/melas-fast.toml``; each measured in docs/results.md): ``n_step`` targets computed
-inside each rover's segment when it is flushed (``replay.n_step``); ``exploring_starts`` (a share
-of the rovers are explorers that restart every episode in their own live automaton state, left
-out of the success rates, with their own noise scale ``explorer_noise_sigma``);
-``fourier_features`` (a sinusoidal encoding of the position in every network's input,
-``ModuleLayout.features``); ``reward_scale`` (stored rewards times a positive factor, so values
-stay O(1) at γ close to 1); and ``twin_critics`` (TD3's clipped double-Q, Fujimoto et al., 2018:
-two critics per module, both regressed on the target built from the smaller of their target
-values; with ``policy_frequency`` = 2 the actor and targets move every second critic step).
-Potential-based shaping γΦ(s', q') − Φ(s, q) (Ng et al., 1999, every optimal policy kept) is
-opt-in twice: ``progress_potential`` (Φ from the automaton depth of q) and ``distance_potential``
-(Φ from the map: ``ltlsynth.env.potential``, the product's shortest paths to a paid move).
+Where the recipe departs from the paper (``PRESETS["paper"]`` undoes it; docs/results.md
+measures each): ``n_step`` targets computed inside each rover's segment when it is flushed
+(``replay.n_step``); ``exploring_starts`` (explorers restart every episode in their own live
+automaton state, anywhere on the map, left out of the success rates); ``guide_share`` (some
+explorers act by the map's planner, ``ltlsynth.env.guide``, so every module's success buffer
+fills from the first minute); ``fourier_features`` (a sinusoidal encoding of the position,
+``ModuleLayout.features``); ``reward_scale`` (values stay in [−1, 1] at γ close to 1); TD3's
+delayed actor (``policy_frequency``); and the greedy checks' choice of the deployed weights
+(``ltlsynth.learn.checks``).
 """
 
 from __future__ import annotations
@@ -65,11 +53,10 @@ import numpy as np
 import torch
 
 from ltlsynth.automata.ldba import LDBA
-from ltlsynth.env.potential import distance_potential
-from ltlsynth.env.product import Step
+from ltlsynth.env.guide import Guide
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.config import DDPGConfig
-from ltlsynth.learn.ensemble import ActorCriticEnsemble, Params, critic_heads
+from ltlsynth.learn.ensemble import ActorCriticEnsemble, Params, critic_value
 from ltlsynth.learn.noise import make_noise
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout, grouped_apply
 from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay, SegmentStager
@@ -134,6 +121,9 @@ class ModularDDPG:
     """The learner: ensemble, buffers, noise, counters; ``iterate()`` is one batched env step."""
 
     def __init__(self, env: Any, ldba: LDBA, config: DDPGConfig) -> None:
+        if min(config.fourier_features, config.gamma, config.reward_scale) < 0:  # automatic
+            lm = env.map
+            config = config.resolved(max(lm.width_m, lm.height_m), lm.step_length_m, env.max_steps)
         self.env, self.ldba, self.cfg = env, ldba, config
         torch.set_num_threads(config.threads)
         self.device = resolve_device(config.device)
@@ -151,7 +141,6 @@ class ModularDDPG:
             critic_lr=config.critic_lr,
             generator=gen,
             device=self.device,
-            twin_critics=config.twin_critics,
         )
         self.replay = ModuleReplay(
             m,
@@ -186,23 +175,21 @@ class ModularDDPG:
             states = env.exploring_states
             self.explorer_state[n - explorers :] = states[np.arange(explorers) % states.size]
         self.explored = self.explorer_state >= 0  # explorers' episodes are not in the rates
+        self.guided = np.zeros(n, bool)  # explorers that act by the map's planner
+        self.guide: Guide | None = None
+        if config.guide_share > 0 and explorers:
+            ex = np.flatnonzero(self.explored)  # round robin over states: guides in each
+            self.guided[ex[: round(config.guide_share * ex.size)]] = True
+            self.guide = Guide(env.tables, env.map)
         wide = config.explorer_noise_sigma / config.noise_sigma if config.noise_sigma else 1.0
         self.noise_scale = np.where(self.explored & (wide > 0), wide, 1.0).astype(np.float32)
-        depth = np.where(lay.sinks, 0, np.maximum(lay.depth, 0)).astype(np.float32)
-        self.potential = np.float32(config.progress_potential) * depth  # Φ(q) for shaping
-        self.map_potential = None  # Φ(s, q) from the map's distances, when asked for
-        if config.distance_potential > 0:
-            self.map_potential = distance_potential(env.tables, env.map, config.distance_potential)
-        self.live_states = np.flatnonzero(~lay.sinks)
         self.target_bounds = None
         if config.clip_targets:  # |returns| of eq. 6 rewards are bounded by max|r| / (1 − γ)
             horizon = 1.0 / (1.0 - config.gamma) if config.gamma < 1 else math.inf
-            r_pos, r_neg = env.config.r_pos, env.config.r_neg
-            shaping = float(np.abs(self.potential).max(initial=0.0)) + config.distance_potential
             scale = config.reward_scale
             self.target_bounds = (
-                scale * (r_neg * horizon - shaping),
-                scale * (r_pos * horizon + shaping),
+                scale * env.config.r_neg * horizon,
+                scale * env.config.r_pos * horizon,
             )
         self.recent: deque[tuple[int, int, int, float, int]] = deque(maxlen=RECENT)
         self.loss_sum = torch.zeros(2, m, dtype=torch.float64, device=self.device)
@@ -221,8 +208,10 @@ class ModularDDPG:
         """Greedy policy with the live weights (or the deployed SWA averages)."""
         model = self.model
         if swa:
-            return GreedyPolicy(self.layout, model.policy_params(), model.deployed_critic())
-        return GreedyPolicy(self.layout, model.actor, model.critic)
+            return GreedyPolicy(
+                self.layout, model.policy_params(), model.deployed_critic(), self.cfg.epsilon_margin
+            )
+        return GreedyPolicy(self.layout, model.actor, model.critic, self.cfg.epsilon_margin)
 
     @torch.no_grad()
     def explore_actions(self, obs: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -247,6 +236,23 @@ class ModularDDPG:
             norm[tiny] = 1.0
         return (act / norm).astype(np.float32)
 
+    def guided_actions(
+        self, action: np.ndarray, eps: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """The guided explorers' rows replaced by the map planner's heading and ε-choice."""
+        assert self.guide is not None
+        g = self.guided
+        heading, jump = self.guide.act(self.env.positions[g], self.env.product_state[g], self.rng)
+        action = action.copy()
+        action[g] = heading
+        if jump.any():
+            eps = np.zeros(len(action), np.int64) if eps is None else eps.copy()
+            eps[g] = jump
+        elif eps is not None:
+            eps = eps.copy()
+            eps[g] = 0
+        return action, eps
+
     def epsilon_choices(self, obs: np.ndarray, q: np.ndarray) -> np.ndarray | None:
         """Critic-scored ε-edge choices with exploration (see the module docstring)."""
         lay = self.layout
@@ -263,7 +269,9 @@ class ModularDDPG:
                 for x in q
             ]
         )
-        return self.policy().epsilon_choices(obs, q, self.rng, self.cfg.epsilon_explore, cold)
+        who = self.explored & ~self.guided if self.explored.any() else np.ones(len(q), bool)
+        explore = self.cfg.epsilon_explore * who
+        return self.policy().epsilon_choices(obs, q, self.rng, explore, cold)
 
     # ----- one iteration of Algorithm 1, for all rovers --------------------------------------
     def iterate(self) -> None:
@@ -273,14 +281,16 @@ class ModularDDPG:
         mods = lay.module_of[q]
         action = self.explore_actions(obs, q)
         eps = self.epsilon_choices(obs, q)
-        frontier = env.frontier_index
+        if self.guide is not None:
+            action, eps = self.guided_actions(action, eps)
         st = env.step(action, eps)
         moved = np.ones(len(q), bool) if eps is None else eps == 0
-        # the env's rule: K accepting cycles, then success_dwell steps; an exploring start
-        # runs on (in an accepting loop it would otherwise end after success_dwell steps)
+        # the env's rule: K accepting cycles, then success_dwell steps. An unguided explorer
+        # runs on, gathering data where it is; a guided one has shown a whole path and restarts
         succeeded = st.success & ~self.explored
+        finished = st.success & (~self.explored | self.guided)
         terminal = st.terminated  # only the sink zeroes the future; time-outs bootstrap
-        reward = self.shaped(st.reward, q, st.q, obs, st.obs)
+        reward = st.reward * np.float32(cfg.reward_scale)
         rovers = np.flatnonzero(moved)
         self.stager.push(
             rovers,
@@ -292,9 +302,7 @@ class ModularDDPG:
             next_q=st.q[rovers],
             terminal=terminal[rovers].astype(np.float32),
         )
-        if cfg.counterfactual:
-            self.store_counterfactual(rovers, obs, action, st, q, frontier)
-        done = st.terminated | st.truncated | succeeded
+        done = st.terminated | st.truncated | finished
         ready = self.ready()
         for r in np.flatnonzero((st.q != q) | done):
             progressed = (st.q[r] != q[r] and not lay.sinks[st.q[r]]) or bool(
@@ -339,61 +347,6 @@ class ModularDDPG:
             modules += [p for p in self.layout.upstream_of(m) if counts[p] > 0]
         self.model.swa_start(torch.tensor(modules, device=self.device))
 
-    def shaped(
-        self,
-        reward: np.ndarray,
-        q: np.ndarray,
-        next_q: np.ndarray,
-        obs: np.ndarray,
-        next_obs: np.ndarray,
-    ) -> np.ndarray:
-        """The stored reward: eq. 6 plus the optional potential-based shaping γΦ(s', q') − Φ(s, q)
-        (Φ = 0 at sinks; ``progress_potential`` and ``distance_potential``), times
-        ``reward_scale``."""
-        phi, phi_next = self.potential[q], self.potential[next_q]
-        if self.map_potential is not None:
-            phi = phi + self.map_potential(obs, q)
-            phi_next = phi_next + self.map_potential(next_obs, next_q)
-        shaping = np.float32(self.cfg.gamma) * phi_next - phi
-        return (reward + shaping) * np.float32(self.cfg.reward_scale)
-
-    def store_counterfactual(
-        self,
-        rovers: np.ndarray,
-        obs: np.ndarray,
-        action: np.ndarray,
-        st: Step,
-        q: np.ndarray,
-        frontier: np.ndarray,
-    ) -> None:
-        """CRM: store the moves of ``rovers`` relabelled for every other live automaton state."""
-        lay, sinks = self.layout, self.layout.sinks
-        label = st.info["label"]
-        for qt in self.live_states:
-            r = rovers[q[rovers] != qt]
-            if r.size == 0:
-                continue
-            cf = self.env.relabel(label[r], qt, frontier[r])
-            next_obs = st.obs[r].copy()
-            next_obs[:, 2:] = cf.frontier_bits[:, : next_obs.shape[1] - 2]
-            q_t = np.full(r.size, qt, np.int64)
-            fields = {
-                "obs": obs[r],
-                "q": q_t,
-                "action": action[r],
-                "reward": self.shaped(cf.reward, q_t, cf.q, obs[r], next_obs),
-                "next_obs": next_obs,
-                "next_q": cf.q,
-                "terminal": cf.terminal.astype(np.float32),
-                "steps": np.ones(r.size, np.float32),
-            }
-            progressed = ((cf.q != qt) & ~sinks[cf.q]) | (cf.reward > 0)
-            for split, mask in ((SUCCESS, progressed), (FAILURE, ~progressed)):
-                if mask.any():
-                    self.replay.add(
-                        split, int(lay.module_of[qt]), **{k: v[mask] for k, v in fields.items()}
-                    )
-
     # ----- one gradient step of every ready module at once -----------------------------------
     def train_step(self) -> None:
         """Sample B transitions per ready module and update them all in one pass."""
@@ -412,8 +365,7 @@ class ModularDDPG:
             y = critic_target(model, lay, idx, batch, cfg.gamma, self.target_bounds)
         feat = lay.features(batch.obs, batch.q)
         critic = _leaves(model.critic, full)
-        q_heads = critic_heads(critic, feat, batch.action)  # [M', H, B]: H = 2 for twins
-        critic_loss = ((q_heads - y[:, None]) ** 2).mean(dim=2).sum(dim=1)  # [M']
+        critic_loss = ((critic_value(critic, feat, batch.action) - y) ** 2).mean(dim=1)  # [M']
         self._check_finite(critic_loss, idx, "critic")
         grads = torch.autograd.grad(critic_loss.sum(), critic)
         model.critic_opt.step(grads, full)
@@ -424,8 +376,8 @@ class ModularDDPG:
         actor_loss = None
         if self.grad_steps % cfg.policy_frequency == 0:
             actor = _leaves(model.actor, full)
-            q_now = critic_heads(model.take("critic", full), feat, model.policy(actor, feat))
-            actor_loss = -q_now[:, 0].mean(dim=1)  # TD3: the actor follows the first critic
+            q_now = critic_value(model.take("critic", full), feat, model.policy(actor, feat))
+            actor_loss = -q_now.mean(dim=1)
             self._check_finite(actor_loss, idx, "actor")
             grads = torch.autograd.grad(actor_loss.sum(), actor)
             model.actor_opt.step(grads, full)

@@ -156,8 +156,11 @@ def grouped_apply(
 class GreedyPolicy:
     """The deployed policy: actor per module, critic-scored ε-choices, no noise."""
 
-    def __init__(self, layout: ModuleLayout, actor: Params, critic: Params) -> None:
+    def __init__(
+        self, layout: ModuleLayout, actor: Params, critic: Params, epsilon_margin: float = 0.0
+    ) -> None:
         self.layout, self.actor, self.critic = layout, actor, critic
+        self.epsilon_margin = epsilon_margin  # DDPGConfig.epsilon_margin
         self.device = actor[0].device
 
     def _take(self, params: Params, idx: torch.Tensor) -> Params:
@@ -194,15 +197,16 @@ class GreedyPolicy:
         obs: np.ndarray,
         q: np.ndarray,
         rng: np.random.Generator | None = None,
-        explore: float = 0.0,
+        explore: float | np.ndarray = 0.0,
         forced_stay: np.ndarray | None = None,
     ) -> np.ndarray | None:
         """Per rover: 0 = move, k ≥ 1 = take the k-th ε-edge of its state (env.step's epsilon).
 
-        Critic-scored: the rover jumps to ε-target j when V_j(s) = Q_j(s, μ_j(s)) beats staying,
-        V_q(s); with probability ``explore`` a uniformly random option instead. Where
-        ``forced_stay`` is true (modules still without data) the rover stays, except for the
-        random ``explore`` draws. None when no rover is at a state with ε-edges.
+        Critic-scored: the rover jumps to ε-target j when V_j(s) = Q_j(s, μ_j(s)) comes within
+        ``epsilon_margin`` of staying, V_q(s), or beats it; with probability ``explore`` (one
+        for all, or one per rover) a uniformly random option instead. Where ``forced_stay`` is
+        true (modules still without data) the rover stays, except for the random ``explore``
+        draws. None when no rover is at a state with ε-edges.
         """
         lay = self.layout
         counts = np.array([len(lay.epsilon_targets[int(x)]) for x in q])
@@ -223,11 +227,12 @@ class GreedyPolicy:
         choice = np.zeros(len(q), np.int64)
         best = np.full(len(q), -np.inf)
         for r, k, v in zip(cand_r, cand_k, values, strict=True):
+            v = v + (self.epsilon_margin if k else 0.0)  # a jump wins near-ties
             if v > best[r]:
                 best[r], choice[r] = v, k
         if forced_stay is not None:
             choice[forced_stay] = 0
-        if rng is not None and explore > 0:
+        if rng is not None and np.any(np.asarray(explore) > 0):
             draw = rng.random(len(q)) < explore
             rand = (rng.random(len(q)) * (counts + 1)).astype(np.int64)
             choice = np.where(has & draw, rand, choice)

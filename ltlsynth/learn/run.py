@@ -11,6 +11,7 @@ import dataclasses
 import math
 import pickle
 import signal
+import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -23,7 +24,7 @@ from ltlsynth.automata.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.product import ProductEnv
-from ltlsynth.errors import CheckpointError
+from ltlsynth.errors import CheckpointError, ConfigError
 from ltlsynth.learn.checkpoint import MetricsLog, RunDir, load_checkpoint, save_checkpoint
 from ltlsynth.learn.checks import Candidate, GreedyCheck, deployed
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml
@@ -34,6 +35,8 @@ from ltlsynth.learn.tensorboard import ScalarLog
 __all__ = ["TIME_COLUMNS", "LoadedRun", "load_policy", "synthesize"]
 
 TIME_COLUMNS = ("wall_s", "steps_per_s", "updates_per_s")
+PROGRESS_EVERY = 10.0
+"""Seconds between two progress lines (``progress="lines"``)."""
 """metrics.csv columns that depend on the machine's speed (everything else is reproducible)."""
 
 
@@ -83,7 +86,7 @@ def _write_static_files(
 def _columns(learner: ModularDDPG) -> list[str]:
     row = learner.metrics()
     learner.loss_sum.zero_()
-    return [*row.keys(), "eval_success", *TIME_COLUMNS]
+    return [*row.keys(), "eval_success", "best_check", *TIME_COLUMNS]
 
 
 def synthesize(
@@ -97,9 +100,15 @@ def synthesize(
     budget: Budget,
     env_config: EnvConfig | None = None,
     resume: bool = False,
-    progress: bool = False,
+    progress: str = "off",
+    until: float | None = None,
 ) -> dict[str, Any]:
-    """Train into run folder ``out`` until ``budget`` is spent; returns a summary dict."""
+    """Train into run folder ``out`` until ``budget`` is spent or, with ``until``, a greedy
+    check reaches that success rate; returns a summary dict. ``progress``: "bar" (a tqdm bar,
+    for a terminal), "lines" (a line every ``PROGRESS_EVERY`` seconds, for a log or a pipe) or
+    "off"."""
+    if until is not None and not config.eval_every:
+        raise ConfigError("--until stops at a greedy check: it needs eval_every > 0")
     run = RunDir(out)
     env_config = env_config or EnvConfig()
     if resume:
@@ -130,6 +139,7 @@ def synthesize(
             )
         env = _fresh_env(ldba, lmap, config, env_config)
         learner = ModularDDPG(env, ldba, config)
+        config = learner.cfg  # with the map's automatic settings worked out
         info = {
             "map": str(Path(map_path).resolve()),
             "algo": config.algo,
@@ -180,7 +190,9 @@ def synthesize(
 
     started = time.monotonic()
     last_t, last_steps, last_updates = started, learner.env_steps, learner.sample_updates
-    bar = _progress_bar(budget, learner, progress)
+    bar = _progress_bar(budget, learner, progress == "bar")
+    lines = _ProgressLines(started) if progress == "lines" else None
+    reached: dict[str, float] | None = None
     check = GreedyCheck(ldba, lmap, env_config, config) if config.eval_every else None
     if check is not None and check_state is not None:
         check.load(check_state)
@@ -205,10 +217,21 @@ def synthesize(
                     if top.score > best_score:
                         best_score = top.score
                         save_best(top)
-                if learner.iterations % config.log_every == 0:
+                    if until is not None and reached is None and best_score >= until:
+                        reached = {
+                            "rate": until,
+                            "check": best_score,
+                            "wall_s": time.monotonic() - started,
+                            "env_steps": learner.env_steps,
+                            "grad_steps": learner.grad_steps,
+                        }
+                if lines is not None:
+                    lines(learner, eval_success, best_score)
+                if learner.iterations % config.log_every == 0 or reached is not None:
                     now = time.monotonic()
                     row = learner.metrics()
                     row["eval_success"] = eval_success
+                    row["best_check"] = best_score if best_score >= 0 else math.nan
                     dt = max(now - last_t, 1e-9)
                     row["wall_s"] = now - started
                     row["steps_per_s"] = (learner.env_steps - last_steps) / dt
@@ -230,6 +253,8 @@ def synthesize(
                         save_best(deployed(learner, best_score))
                 if learner.iterations % config.checkpoint_every == 0:
                     save_last()
+                if reached is not None:
+                    break
                 if flag["stop"]:
                     interrupted = True
                     break
@@ -240,6 +265,13 @@ def synthesize(
     save_last()
     if not run.best.exists():
         save_best(deployed(learner, max(best_score, 0.0)))
+    target = None
+    if until is not None:
+        target = reached or {"rate": until, "check": max(best_score, 0.0)}
+        target["reached"] = reached is not None
+        info = run.read_info()
+        info["until"] = target
+        run.write_json(run.info, info)
     if interrupted:
         raise KeyboardInterrupt
     rec = learner.metrics()
@@ -256,6 +288,7 @@ def synthesize(
         "greedy_checks": check is not None,
         "eval_starts": config.eval_starts if check is None else len(check.starts),
         "best_source": load_checkpoint(run.best).get("source", ""),
+        "until": target,
     }
 
 
@@ -320,6 +353,31 @@ def _advance(
         )
 
 
+class _ProgressLines:
+    """A progress line on stderr every ``PROGRESS_EVERY`` seconds: for logs and pipes, where a
+    tqdm bar stays silent."""
+
+    def __init__(self, started: float) -> None:
+        self.started = started
+        self.next = started + PROGRESS_EVERY
+
+    def __call__(self, learner: ModularDDPG, greedy: float, best: float) -> None:
+        now = time.monotonic()
+        if now < self.next:
+            return
+        self.next = now + PROGRESS_EVERY
+        check = "no greedy check yet" if math.isnan(greedy) else f"greedy check {greedy:.1%}"
+        if best >= 0 and not math.isnan(greedy):
+            check += f" (best {best:.1%})"
+        print(
+            f"synthesize {now - self.started:5.0f} s: {learner.grad_steps:,} gradient steps, "
+            f"{learner.env_steps:,} rover-steps, {learner.episodes:,} episodes, {check}, "
+            f"furthest q{learner.furthest_state()}",
+            file=sys.stderr,
+            flush=True,
+        )
+
+
 class LoadedRun:
     """A trained policy with what is needed to roll it out again (LDBA, map path, env config)."""
 
@@ -352,7 +410,10 @@ class LoadedRun:
             actor = deploy(model["actor"], model["swa_actor"])
             critic = deploy(model["critic"], model["swa_critic"])
         self.policy = GreedyPolicy(
-            self.layout, [p.to(self.device) for p in actor], [p.to(self.device) for p in critic]
+            self.layout,
+            [p.to(self.device) for p in actor],
+            [p.to(self.device) for p in critic],
+            self.config.epsilon_margin,
         )
         self.env_config = EnvConfig(**self.info.get("env_config", {}))
         self.map_path = Path(self.info["map"])
