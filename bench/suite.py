@@ -467,7 +467,8 @@ def main(argv: list[str] | None = None) -> int:
     rate = f"{args.target:.0%}"
     print(
         f"\nSuite ({len(cells)} cells, seeds {','.join(map(str, args.seeds))}, cap {args.time} "
-        f"per training, until {rate}, {args.jobs} at once, 1 torch thread each)\n"
+        f"per training, until {args.until}, target {rate}, {args.jobs} at once, 1 torch thread "
+        "each)\n"
     )
     print(table(cells, results, rate))
     out = {

@@ -35,9 +35,9 @@ from ltlsynth.learn.tensorboard import ScalarLog
 __all__ = ["TIME_COLUMNS", "LoadedRun", "load_policy", "synthesize"]
 
 TIME_COLUMNS = ("wall_s", "steps_per_s", "updates_per_s")
+"""metrics.csv columns that depend on the machine's speed (everything else is reproducible)."""
 PROGRESS_EVERY = 10.0
 """Seconds between two progress lines (``progress="lines"``)."""
-"""metrics.csv columns that depend on the machine's speed (everything else is reproducible)."""
 
 
 @contextmanager
