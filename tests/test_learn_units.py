@@ -575,3 +575,28 @@ def test_guided_explorers_take_the_planners_heading_and_epsilon_choice():
     )
     assert np.array_equal(got[g], want) and np.array_equal(eps[g], jump)
     assert np.array_equal(got[~g], action[~g]) and (eps[~g] == 0).all()
+
+
+def test_the_paper_preset_and_the_automatic_settings():
+    from ltlsynth.learn.config import preset
+
+    paper = preset("paper")
+    assert paper.hidden == (400, 400) and paper.n_step == 1 and paper.gamma == 0.99
+    assert paper.exploring_starts == 0 and paper.guide_share == 0 and paper.eval_every == 0
+    with pytest.raises(ConfigError, match="unknown preset 'fast'; presets: paper"):
+        preset("fast")
+    melas = DDPGConfig().resolved(456_980.0, 2_000.0, 1000)  # Melas: extent, D, max_steps
+    assert melas.fourier_features == 7 and melas.gamma == pytest.approx(0.998)
+    assert melas.reward_scale == pytest.approx(0.002)
+    tiny = DDPGConfig().resolved(20.0, 1.5, 60)
+    assert tiny.fourier_features == 3 and tiny.gamma == pytest.approx(1 - 2 / 60)
+    fixed = DDPGConfig(gamma=0.99, reward_scale=0.5, fourier_features=0)
+    assert fixed.resolved(20.0, 1.5, 60) == fixed  # explicit settings stay
+    with pytest.raises(ConfigError, match="gamma must be in"):
+        DDPGConfig(gamma=-0.5)
+
+
+def test_retired_settings_load_when_off_and_are_refused_when_on():
+    assert config_from_dict({"counterfactual": False, "twin_critics": False}) == DDPGConfig()
+    with pytest.raises(ConfigError, match="'twin_critics' = True: this version no longer"):
+        config_from_dict({"twin_critics": True})

@@ -279,7 +279,9 @@ def test_simplify_and_normalize_preserve_language(f: Formula, ws) -> None:
     s, m = simplify(f), normalize(f)
     assert is_nnf(m)
     assert simplify(s) is s, "simplify is idempotent"
-    assert s.size <= f.size
+    # smaller, but for the suffix-invariance rules' one G or F per goal: G (a & F b) = G a & G F b
+    temporal = sum(isinstance(g, (Finally, Globally)) for g in f.subformulas())
+    assert s.size <= f.size + temporal
     for w in ws:
         expected = evaluate(f, w)
         assert evaluate(s, w) == expected
