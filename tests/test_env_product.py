@@ -515,3 +515,20 @@ def test_exploring_starts_cover_states_entered_by_a_jump_without_reading_the_lab
     assert 0.3 < on_a.mean() < 0.7  # both halves of the map
     s = env.step(np.tile(LEFT, (400, 1)))  # one step west
     assert s.terminated[~on_a].all()  # off a, a move that stays off a falls into the sink
+
+
+def test_an_environment_pickled_before_cycles_were_counted_still_steps(melas) -> None:
+    import types
+
+    env = ProductEnv(melas_ldba(), melas, num_envs=4, seed=0)
+    env.reset()
+    state = dict(env.__dict__)
+    for key in ("cycles", "_cycle_mask", "_all_sets"):
+        del state[key]
+    old = {k: v for k, v in vars(env.tables).items() if k != "set_bits"}
+    state["tables"] = types.SimpleNamespace(**old)  # tables without the newer field
+    restored = ProductEnv.__new__(ProductEnv)
+    restored.__setstate__(state)
+    s = restored.step(np.tile(RIGHT, (4, 1)))
+    assert s.info["cycles"].tolist() == [0, 0, 0, 0]
+    assert restored.tables.set_bits.tolist() == env.tables.set_bits.tolist()

@@ -304,9 +304,16 @@ class ProductEnv:
         return np.array(sorted(self._exploring_pixels()), dtype=np.int64)
 
     def __setstate__(self, state: dict[str, Any]) -> None:
-        """Unpickle, also an environment pickled before exploring starts could be focused."""
+        """Unpickle, also an environment pickled before exploring starts could be focused or
+        before it counted accepting cycles (its episodes then count from 0)."""
         state.setdefault("_focus", {})
         state.setdefault("_focus_share", 0.0)
+        if not hasattr(state["tables"], "set_bits"):
+            state["tables"] = build_tables(state["ldba"], state["map"].propositions)
+        n = int(state["num_envs"])
+        state.setdefault("cycles", np.zeros(n, dtype=np.int64))
+        state.setdefault("_cycle_mask", np.zeros(n, dtype=np.int64))
+        state.setdefault("_all_sets", (1 << state["tables"].num_sets) - 1)
         self.__dict__.update(state)
 
     def focus_exploring(self, points: dict[int, np.ndarray], share: float, radius_m: float) -> None:
