@@ -1,4 +1,5 @@
-"""Hand-built LDBAs for the env tests, and Def. 7 written out independently as the test oracle.
+"""Hand-built LDBAs for the env tests, Def. 7 written out independently as the test oracle, and a
+generator that makes every rover step exactly D.
 
 The oracle follows the project's reading of Def. 7 (``ltlsynth.automata.frontier``): when a
 visit empties the frontier it resets to all sets minus the visited ones, and to all sets
@@ -6,6 +7,8 @@ when that is empty too (a one-set automaton), so r_p is paid on every accepting 
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.automaton import Automaton
@@ -75,3 +78,10 @@ def fga_ldba() -> LDBA:
     edges = [(0, 0, al.true), (1, 1, a), (1, 2, al.negate(a)), (2, 2, al.true)]
     aut = Automaton.build(al, 3, [0], edges, [[1]], epsilon=[(0, 1)])
     return LDBA(aut, q_n=frozenset({0}), q_d=frozenset({1, 2}), sinks=frozenset({2}))
+
+
+class FullSteps:
+    """A stand-in generator whose uniforms are 0, so every step covers exactly D."""
+
+    def random(self, size: int | None = None) -> float | np.ndarray:
+        return 0.0 if size is None else np.zeros(size)

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from env_automata import (
+    FullSteps,
     fga_ldba,
     gfa_gfb_ldba,
     melas_ldba,
@@ -54,13 +55,6 @@ def grid_map(labels: list[list[int]], props: tuple[str, ...], **kw: object) -> L
     }
     fields.update(kw)
     return LabelledMap(**fields)  # type: ignore[arg-type]
-
-
-class FullSteps:
-    """A stand-in generator whose uniforms are 0, so every step covers exactly D."""
-
-    def random(self, size: int | None = None) -> float | np.ndarray:
-        return 0.0 if size is None else np.zeros(size)
 
 
 RIGHT, LEFT = np.array([[0.0, 1.0]]), np.array([[0.0, -1.0]])

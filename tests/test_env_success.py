@@ -8,7 +8,7 @@ step exactly D = 1 m) for a recurrence mission and for ``F G home`` (an ε-jump)
 from __future__ import annotations
 
 import numpy as np
-from env_automata import fga_ldba
+from env_automata import FullSteps, fga_ldba
 from learn_fixtures import make_map
 
 from ltlsynth.automata.translate import translate
@@ -18,13 +18,6 @@ from ltlsynth.env.product import ProductEnv, Step
 from ltlsynth.logic.parser import parse
 
 RIGHT, LEFT = np.array([[0.0, 1.0]]), np.array([[0.0, -1.0]])
-
-
-class FullSteps:
-    """A stand-in generator whose uniforms are 0, so every step covers exactly D."""
-
-    def random(self, size: int | None = None) -> float | np.ndarray:
-        return 0.0 if size is None else np.zeros(size)
 
 
 def row_map(labels: list[int], props: tuple[str, ...], start_col: int) -> LabelledMap:

@@ -245,12 +245,10 @@ class ModularDDPG:
         heading, jump = self.guide.act(self.env.positions[g], self.env.product_state[g], self.rng)
         action = action.copy()
         action[g] = heading
-        if jump.any():
-            eps = np.zeros(len(action), np.int64) if eps is None else eps.copy()
-            eps[g] = jump
-        elif eps is not None:
-            eps = eps.copy()
-            eps[g] = 0
+        if eps is None and not jump.any():
+            return action, None
+        eps = np.zeros(len(action), np.int64) if eps is None else eps.copy()
+        eps[g] = jump
         return action, eps
 
     def epsilon_choices(self, obs: np.ndarray, q: np.ndarray) -> np.ndarray | None:
