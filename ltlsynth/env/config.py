@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ltlsynth.errors import ConfigError
+from ltlsynth.ranges import Range, check_fields
 
-__all__ = ["EnvConfig"]
+__all__ = ["ENV_RANGES", "EnvConfig"]
 
 
 @dataclass(frozen=True)
@@ -42,15 +42,15 @@ class EnvConfig:
     the target. 0 = success at the K-th cycle itself (the previous rule)."""
 
     def __post_init__(self) -> None:
-        if not self.r_pos > 0:
-            raise ConfigError(f"r_pos must be positive (eq. 6), got {self.r_pos}")
-        if not self.r_neg < 0:
-            raise ConfigError(f"r_neg must be negative (eq. 6), got {self.r_neg}")
-        if self.max_steps is not None and self.max_steps < 1:
-            raise ConfigError(f"max_steps must be a positive integer, got {self.max_steps}")
-        if not self.disturbance >= 0:
-            raise ConfigError(f"disturbance must be ≥ 0, got {self.disturbance}")
-        if self.success_dwell < 0:
-            raise ConfigError(f"success_dwell must be ≥ 0, got {self.success_dwell}")
-        if self.success_cycles < 1:
-            raise ConfigError(f"success_cycles must be ≥ 1, got {self.success_cycles}")
+        check_fields(self, ENV_RANGES)
+
+
+ENV_RANGES: dict[str, Range] = {
+    "r_pos": Range(0.0, 1e6, open_lo=True, words="positive (eq. 6) and at most 1e6"),
+    "r_neg": Range(-1e6, 0.0, open_hi=True, words="negative (eq. 6) and at least -1e6"),
+    "max_steps": Range(1, 2**31),
+    "disturbance": Range(0.0, 100.0),
+    "success_cycles": Range(1, 1_000_000),
+    "success_dwell": Range(0, 2**31),
+}
+"""Field name → allowed values of every numeric ``EnvConfig`` setting (r_p > 0 > r_n: eq. 6)."""

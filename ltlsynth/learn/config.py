@@ -18,6 +18,8 @@ from pathlib import Path
 from typing import Any, get_type_hints
 
 from ltlsynth.errors import ConfigError
+from ltlsynth.learn.config_ranges import DDPG_RANGES, MAX_HIDDEN_LAYERS, MAX_WIDTH
+from ltlsynth.ranges import check_fields
 
 __all__ = [
     "PRESETS",
@@ -185,51 +187,24 @@ class DDPGConfig:
                 "noise must be 'ou', 'gaussian' or 'heading'",
             ),
             (self.device in ("auto", "cpu", "cuda"), "device must be 'auto', 'cpu' or 'cuda'"),
-            (self.gamma == -1 or 0.0 < self.gamma <= 1.0, "gamma must be in (0, 1] or -1 (auto)"),
-            (0.0 < self.tau <= 1.0, "tau must be in (0, 1]"),
             (
-                self.reward_scale == -1 or self.reward_scale > 0.0,
-                "reward_scale must be positive or -1 (auto)",
+                1 <= len(self.hidden) <= MAX_HIDDEN_LAYERS
+                and all(1 <= w <= MAX_WIDTH for w in self.hidden),
+                f"hidden needs 1 to {MAX_HIDDEN_LAYERS} widths, each in 1..{MAX_WIDTH}, "
+                f"got {list(self.hidden)}",
             ),
-            (0.0 <= self.success_fraction <= 1.0, "success_fraction must be in [0, 1]"),
-            (0.0 <= self.epsilon_explore <= 1.0, "epsilon_explore must be in [0, 1]"),
-            (0.0 <= self.exploring_starts <= 1.0, "exploring_starts must be in [0, 1]"),
-            (0.0 <= self.explore_failures <= 1.0, "explore_failures must be in [0, 1]"),
-            (
-                0.0 <= self.explore_failures_after <= 1.0,
-                "explore_failures_after must be in [0, 1]",
-            ),
-            (self.explorer_noise_sigma >= 0.0, "explorer_noise_sigma must be at least 0"),
-            (self.epsilon_margin >= 0.0, "epsilon_margin must be at least 0"),
-            (0.0 <= self.guide_share <= 1.0, "guide_share must be in [0, 1]"),
-            (
-                self.noise_sigma > 0.0 or self.explorer_noise_sigma == 0.0,
-                "explorer_noise_sigma scales the noise: it needs noise_sigma > 0",
-            ),
-            (-1 <= self.fourier_features <= 16, "fourier_features must be -1 (auto) or 0..16"),
-            (len(self.hidden) >= 1 and min(self.hidden) >= 1, "hidden needs positive widths"),
         ]
-        for name in (
-            "batch_size",
-            "buffer_size",
-            "num_envs",
-            "gradient_steps",
-            "n_step",
-            "policy_frequency",
-            "swa_after",
-            "split_min",
-            "swa_every",
-            "log_every",
-            "eval_starts",
-            "checkpoint_every",
-            "threads",
-        ):
-            checks.append((getattr(self, name) >= 1, f"{name} must be at least 1"))
-        for name in ("learning_starts", "learning_starts_long", "eval_every"):
-            checks.append((getattr(self, name) >= 0, f"{name} must be at least 0"))
         for ok, msg in checks:
             if not ok:
                 raise ConfigError(msg)
+        check_fields(self, DDPG_RANGES)
+        if self.noise_sigma == 0.0 and self.explorer_noise_sigma != 0.0:
+            raise ConfigError("explorer_noise_sigma scales the noise: it needs noise_sigma > 0")
+        if self.buffer_size < self.batch_size:
+            raise ConfigError(
+                f"buffer_size ({self.buffer_size}) must be at least batch_size "
+                f"({self.batch_size}): a minibatch is drawn from one buffer"
+            )
 
     def learning_starts_for(self, num_modules: int) -> int:
         """The learning_starts that applies to a mission with this many modules (appendix C)."""
@@ -308,7 +283,10 @@ def _coerce(name: str, typ: Any, value: Any) -> Any:
         ok = isinstance(value, int) and not isinstance(value, bool)
     elif typ is float:
         ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-        value = float(value) if ok else value
+        try:
+            value = float(value) if ok else value
+        except OverflowError:
+            raise ConfigError(f"config key {name!r}: {value} is too large for a float") from None
     elif typ is str:
         ok = isinstance(value, str)
     else:  # tuple[int, ...]
