@@ -54,7 +54,7 @@ def test_every_pixel_label_is_as_drawn(tmp_path: Path) -> None:
     for k, (_, rows, cols) in enumerate(RECTS.values(), start=1):
         expected[rows, cols] = k
     assert lm.propositions == ("a", "b", "c")
-    assert lm.labels.dtype == np.int16
+    assert lm.labels.dtype == np.uint8  # one byte per pixel
     assert np.array_equal(lm.labels, expected)
     assert lm.pixel_counts() == {"": int((expected == 0).sum()), "a": 136, "b": 175, "c": 220}
     assert lm.start == StartSpec("random-safe") and lm.max_steps == 50

@@ -27,6 +27,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ltlsynth.errors import MapError
+from ltlsynth.sysmem import available_bytes
 
 __all__ = [
     "Binding",
@@ -41,6 +42,16 @@ __all__ = [
 UNITS = {"m": 1.0, "km": 1000.0}
 START_KINDS = ("point", "region", "random-safe")
 TOP_KEYS = ("image", "width", "height", "unit", "step_length", "max_steps", "start", "labels")
+MIN_LENGTH_M = 1e-3
+"""Shortest width, height or step length a legend may give (a millimetre)."""
+MAX_LENGTH_M = 1e9
+"""Longest one (a million km): beyond, areas and pixel sizes lose their meaning."""
+MAX_PIXELS = 2**28
+"""Most pixels a map image may have (16384 × 16384); label classes take one byte each."""
+BYTES_PER_PIXEL = 12
+"""Peak bytes per pixel while loading: the decoded image (3-4), RGB (3), labels (1), masks."""
+MAX_STEPS = 10_000_000
+"""Longest episode limit a legend may give."""
 _NAME = re.compile(r"[a-z_][A-Za-z0-9_]*\Z")
 _HEX = re.compile(r"#?([0-9a-fA-F]{6})\Z")
 
@@ -161,19 +172,24 @@ def classify_pixels(
     bindings: tuple[Binding, ...],
     where: str = "legend",
     image_name: str = "the image",
+    clear: np.ndarray | None = None,
 ) -> np.ndarray:
     """Label class of every pixel of an RGB image: k when it matches binding k-1, else 0.
 
-    A pixel matches a colour when every channel differs by at most the tolerance.
-    Raises MapError when a binding's colour occurs on no pixel, or when a pixel matches
-    two bindings (labels must be mutually exclusive).
+    A pixel matches a colour when every channel differs by at most the tolerance; pixels in
+    ``clear`` (fully transparent) match nothing. The result is uint8 (one byte per pixel;
+    uint16 beyond 255 bindings). Raises MapError when a binding's colour occurs on no pixel, or
+    when a pixel matches two bindings (labels must be mutually exclusive).
     """
-    img = rgb.astype(np.int16)
-    labels = np.zeros(rgb.shape[:2], dtype=np.int16)
+    dtype = np.uint8 if len(bindings) < 256 else np.uint16
+    labels = np.zeros(rgb.shape[:2], dtype=dtype)
+    channels = [rgb[..., i] for i in range(3)]
     for k, b in enumerate(bindings, start=1):
         hit = np.zeros(rgb.shape[:2], dtype=bool)
         for c in b.colours:
-            m = np.all(np.abs(img - np.array(c, dtype=np.int16)) <= b.tolerance, axis=-1)
+            m = _matches(channels, c, b.tolerance)
+            if clear is not None:
+                m &= ~clear
             if not m.any():
                 raise MapError(
                     f"{where}: labels.{b.name}: colour {_hex(c)} (tolerance {b.tolerance}) "
@@ -193,37 +209,60 @@ def classify_pixels(
     return labels
 
 
+def _matches(channels: list[np.ndarray], colour: tuple[int, int, int], tol: int) -> np.ndarray:
+    """Pixels whose every channel lies within ``tol`` of ``colour`` (bool masks, no int copies)."""
+    out: np.ndarray | None = None
+    for ch, v in zip(channels, colour, strict=True):
+        lo, hi = max(0, v - tol), min(255, v + tol)
+        m = (ch >= lo) & (ch <= hi) if (lo, hi) != (0, 255) else np.ones(ch.shape, bool)
+        out = m if out is None else np.logical_and(out, m, out=out)
+    assert out is not None
+    return out
+
+
 def load_map(toml_path: str | Path) -> LabelledMap:
     """Read and validate a legend and its image; MapError naming the first problem found."""
     path = Path(toml_path)
-    if not path.is_file():
+    if not _is_file(path):
         raise MapError(f"legend file not found: {path}")
     try:
-        with path.open("rb") as fh:
-            raw = tomllib.load(fh)
+        data = path.read_bytes()
+    except OSError as exc:
+        raise MapError(f"{path}: cannot read legend: {exc.strerror or exc}") from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise MapError(
+            f"{path}: not UTF-8 text (byte {exc.start}); save the legend as UTF-8"
+        ) from None
+    try:
+        raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise MapError(f"{path}: invalid TOML: {exc}") from None
-    except OSError as exc:
-        raise MapError(f"{path}: cannot read legend: {exc.strerror}") from None
+    except RecursionError:
+        raise MapError(f"{path}: invalid TOML: nested too deeply") from None
     where = str(path)
     for key in raw:
         if key not in TOP_KEYS:
             raise MapError(f"{where}: unknown key {key!r} (expected one of {', '.join(TOP_KEYS)})")
     unit = raw.get("unit", "m")
-    if unit not in UNITS:
+    if not isinstance(unit, str) or unit not in UNITS:
         raise MapError(f'{where}: \'unit\' must be "m" or "km", got {unit!r}')
     scale = UNITS[unit]
-    width = _positive(raw, "width", where) * scale
-    height = _positive(raw, "height", where) * scale
-    step = _positive(raw, "step_length", where) * scale
+    width = _positive(raw, "width", where, unit) * scale
+    height = _positive(raw, "height", where, unit) * scale
+    step = _positive(raw, "step_length", where, unit) * scale
     max_steps = raw.get("max_steps", 1000)
     if not isinstance(max_steps, int) or isinstance(max_steps, bool) or max_steps < 1:
         raise MapError(f"{where}: 'max_steps' must be a positive integer, got {max_steps!r}")
+    if max_steps > MAX_STEPS:
+        raise MapError(f"{where}: 'max_steps' must be at most {MAX_STEPS:,}, got {max_steps:,}")
     image_path = _image_path(raw, path, where)
     bindings = _bindings(raw, where)
     start = _start(raw.get("start", {"kind": "random-safe"}), where, scale, width, height, unit)
-    rgb = _read_image(image_path, where)
-    labels = classify_pixels(rgb, bindings, where, image_path.name)
+    rgb, clear = read_rgba(image_path, where)
+    labels = classify_pixels(rgb, bindings, where, image_path.name, clear)
+    del rgb
     return LabelledMap(
         labels=labels,
         propositions=tuple(b.name for b in bindings),
@@ -248,12 +287,18 @@ def _hex(c: tuple[int, int, int]) -> str:
     return "#{:02x}{:02x}{:02x}".format(*c)
 
 
-def _positive(raw: dict[str, Any], key: str, where: str) -> float:
+def _positive(raw: dict[str, Any], key: str, where: str, unit: str) -> float:
     if key not in raw:
         raise MapError(f"{where}: missing key {key!r}")
+    scale = UNITS[unit]
     v = raw[key]
     if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
         raise MapError(f"{where}: {key!r} must be a positive number, got {v!r}")
+    if not MIN_LENGTH_M <= v * scale <= MAX_LENGTH_M:
+        raise MapError(
+            f"{where}: {key!r} = {v:g} {unit} is out of range: lengths must lie between "
+            f"{MIN_LENGTH_M / scale:g} and {MAX_LENGTH_M / scale:g} {unit}"
+        )
     return float(v)
 
 
@@ -334,16 +379,78 @@ def _image_path(raw: dict[str, Any], legend: Path, where: str) -> Path:
     p = Path(name)
     if not p.is_absolute():
         p = legend.parent / p
-    if not p.is_file():
+    if not _is_file(p):
         raise MapError(f"{where}: image {name!r} not found (looked for {p})")
     return p
 
 
+def _is_file(p: Path) -> bool:
+    """Whether ``p`` is a regular file; False for names the OS refuses (NUL, too long)."""
+    try:
+        return p.is_file()
+    except (OSError, ValueError):
+        return False
+
+
 def _read_image(p: Path, where: str) -> np.ndarray:
+    """The image as RGB uint8 with the alpha channel applied (see ``read_rgba``)."""
+    return read_rgba(p, where)[0]
+
+
+def read_rgba(p: Path, where: str) -> tuple[np.ndarray, np.ndarray | None]:
+    """RGB uint8 (H, W, 3) and, for an image with an alpha channel, the mask of its fully
+    transparent pixels; MapError when it is too large, empty or not decodable."""
     import cv2
 
-    data = np.fromfile(p, dtype=np.uint8)
-    bgr = cv2.imdecode(data, cv2.IMREAD_COLOR) if data.size else None
-    if bgr is None:
+    try:
+        data = np.fromfile(p, dtype=np.uint8)
+    except OSError as exc:
+        raise MapError(f"{where}: cannot read image {p.name!r}: {exc.strerror or exc}") from None
+    size = png_size(data[:24].tobytes())
+    if size is not None:
+        check_image_size(size[0], size[1], p.name, where)
+    try:
+        img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+    except cv2.error:
+        img = None
+    if img is None or img.size == 0:
         raise MapError(f"{where}: cannot read image {p.name!r} (not an image opencv can decode)")
-    return np.ascontiguousarray(bgr[:, :, ::-1])
+    check_image_size(img.shape[1], img.shape[0], p.name, where)
+    if img.dtype != np.uint8:  # 16-bit or float images: keep the top 8 bits of each channel
+        scale = 255.0 / (65535.0 if img.dtype == np.uint16 else max(float(img.max()), 1.0))
+        img = np.clip(img.astype(np.float32) * scale, 0, 255).astype(np.uint8)
+    if img.ndim == 2 or img.shape[2] == 1:
+        return np.ascontiguousarray(np.repeat(img.reshape(*img.shape[:2], 1), 3, axis=2)), None
+    if img.shape[2] == 4:
+        clear = img[:, :, 3] == 0
+        rgb = np.ascontiguousarray(img[:, :, 2::-1])
+        return rgb, clear if clear.any() else None
+    return np.ascontiguousarray(img[:, :, ::-1]), None
+
+
+def png_size(head: bytes) -> tuple[int, int] | None:
+    """(width, height) from a PNG's IHDR header (its first 24 bytes), None if not a PNG."""
+    if len(head) < 24 or head[:8] != b"\x89PNG\r\n\x1a\n" or head[12:16] != b"IHDR":
+        return None
+    return int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+
+
+def check_image_size(width: int, height: int, name: str, where: str) -> None:
+    """MapError when a width × height image is empty or too large to label in memory."""
+    if width < 1 or height < 1:
+        raise MapError(f"{where}: image {name!r} is empty ({width} × {height} px)")
+    pixels = width * height
+    if pixels > MAX_PIXELS:
+        raise MapError(
+            f"{where}: image {name!r} is {width:,} × {height:,} px, more than the "
+            f"{MAX_PIXELS:,} pixels a map may have; scale it down (a pixel of D/10 to D/2 is "
+            "enough, docs/maps.md)"
+        )
+    need = pixels * BYTES_PER_PIXEL
+    free = available_bytes()
+    if need > free:
+        raise MapError(
+            f"{where}: image {name!r} ({width:,} × {height:,} px) needs about "
+            f"{need / 2**30:.1f} GiB to load but only {free / 2**30:.1f} GiB of memory is "
+            "available; scale it down"
+        )

@@ -214,7 +214,7 @@ class ProductEnv:
         self._cols = cols
         self._sx = cols / lmap.width_m
         self._sy = rows / lmap.height_m
-        self._labels_flat = np.ascontiguousarray(lmap.labels.ravel().astype(np.int64))
+        self._labels_flat = np.ascontiguousarray(lmap.labels.ravel())  # one byte per pixel
         self._obs_scale = np.array([2.0 / lmap.width_m, 2.0 / lmap.height_m])
         self._reward = np.where(
             t.in_frontier, np.float32(config.r_pos), np.where(t.sink_next, config.r_neg, 0.0)
@@ -387,7 +387,7 @@ class ProductEnv:
                 )
             return None
         rows, cols = lm.shape
-        ok = self._safe_classes[lm.labels.astype(np.int64)]
+        ok = self._safe_classes[lm.labels]
         if spec.kind == "region":
             assert spec.region is not None
             x0, y0, x1, y1 = spec.region
@@ -439,7 +439,7 @@ class ProductEnv:
         accepting state off home, whose values the jump's choice needs)."""
         if self._explore_pixels is None:
             t = self.tables
-            classes = self.map.labels.astype(np.int64).ravel()
+            classes = self.map.labels.ravel()
             live = np.flatnonzero(~t.sinks)
             alive = {int(q): self._alive_classes(q * t.num_frontiers)[classes] for q in live}
             pixels = {}
@@ -476,7 +476,7 @@ class ProductEnv:
         rows = self.map.labels.shape[0]
         col = np.minimum((pts[:, 0] * self._sx).astype(np.int64), self._cols - 1)
         row = np.minimum((pts[:, 1] * self._sy).astype(np.int64), rows - 1)
-        return self._labels_flat[row * self._cols + col]
+        return self._labels_flat[row * self._cols + col].astype(np.int64)
 
     # ----------------------------------------------------------------- step
     def _count_cycles(self, q: np.ndarray) -> np.ndarray:

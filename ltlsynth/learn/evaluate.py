@@ -26,10 +26,20 @@ from ltlsynth.env.product import ProductEnv
 from ltlsynth.errors import ConfigError, MapError
 from ltlsynth.learn.policy import GreedyPolicy
 
-__all__ = ["Rollout", "cycle_counts", "evaluate", "parse_point", "rollout", "start_positions"]
+__all__ = [
+    "MAX_TRIALS",
+    "Rollout",
+    "cycle_counts",
+    "evaluate",
+    "parse_point",
+    "rollout",
+    "start_positions",
+]
 
 CHUNK = 4096
 """Rovers stepped at once during evaluation."""
+MAX_TRIALS = 1_000_000
+"""Most trials one evaluation runs (``--runs``, ``random:N``, ``--grid-size``)."""
 
 
 @dataclass(frozen=True)
@@ -87,7 +97,7 @@ def start_positions(
         return np.tile(np.array(spec.point, np.float64), (runs, 1))
     if kind == "grid":
         rows, cols = lmap.shape
-        ok = safe_classes(ldba, lmap)[lmap.labels.astype(np.int64)]
+        ok = safe_classes(ldba, lmap)[lmap.labels]
         stride = max(1, int(np.ceil(np.sqrt(ok.sum() / max_grid))))
         rr, cc = np.mgrid[0:rows:stride, 0:cols:stride]
         x = (cc + 0.5) * lmap.width_m / cols
@@ -105,8 +115,8 @@ def start_positions(
             n = int(kind.split(":", 1)[1])
         except ValueError:
             n = 0
-        if n < 1:
-            raise ConfigError(f"--starts {kind!r}: expected random:N with N ≥ 1")
+        if not 1 <= n <= MAX_TRIALS:
+            raise ConfigError(f"--starts {kind!r}: expected random:N with 1 ≤ N ≤ {MAX_TRIALS:,}")
         env = ProductEnv(ldba, lmap, num_envs=n, seed=seed)
         env.reset(seed=seed)
         return env.positions.copy()
