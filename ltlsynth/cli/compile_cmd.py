@@ -113,15 +113,14 @@ def run(args: argparse.Namespace) -> int:
     from ltlsynth.automata.hoa import to_hoa
     from ltlsynth.automata.summary import summarize
     from ltlsynth.automata.translate import translate
-    from ltlsynth.logic.parser import parse, parse_file
+    from ltlsynth.cli.outputs import output_file, writing
+    from ltlsynth.cli.specs import read_spec
+    from ltlsynth.logic.parser import parse
     from ltlsynth.logic.printer import to_string
 
-    if args.formula is not None:
-        formula = parse(args.formula, "<-e>")
-    elif args.spec == "-":
-        formula = parse(sys.stdin.read(), "<stdin>")
-    else:
-        formula = parse_file(args.spec)
+    for path in args.output:
+        output_file(path, OUTPUT_FORMATS, "-o")
+    formula = parse(args.formula, "<-e>") if args.formula is not None else read_spec(args.spec)
     exclusive = _exclusive(args.exclusive, formula.atoms)
     translation = translate(
         formula, exclusive=exclusive, max_states=args.max_states, simplify=not args.no_simplify
@@ -133,17 +132,18 @@ def run(args: argparse.Namespace) -> int:
     written = []
     for path in args.output:
         ext = path.suffix.lower().lstrip(".")
-        if ext == "hoa":
-            data = to_hoa(translation.ldba, name=to_string(formula)).encode()
-            write_atomic(path, data)
-        elif ext == "json":
-            write_atomic(path, (summary.to_json() + "\n").encode())
-        else:
-            if dot_text is None:
-                dot_text = to_dot(translation.ldba, style=style, name=title)
-            if ext == "dot":
+        if ext not in ("hoa", "json") and dot_text is None:
+            dot_text = to_dot(translation.ldba, style=style, name=title)
+        with writing(path):
+            if ext == "hoa":
+                write_atomic(path, to_hoa(translation.ldba, name=to_string(formula)).encode())
+            elif ext == "json":
+                write_atomic(path, (summary.to_json() + "\n").encode())
+            elif ext == "dot":
+                assert dot_text is not None
                 write_atomic(path, dot_text.encode())
             else:
+                assert dot_text is not None
                 render(dot_text, path)
         written.append(str(path))
     if args.json:

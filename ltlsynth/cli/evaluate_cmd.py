@@ -52,15 +52,16 @@ def run(args: argparse.Namespace) -> int:
     """Evaluate and write eval.json."""
     import torch
 
+    from ltlsynth.cli.numbers import check_count, check_seed
     from ltlsynth.env.maps import load_map
-    from ltlsynth.errors import ConfigError
-    from ltlsynth.learn.evaluate import evaluate
+    from ltlsynth.learn.evaluate import MAX_TRIALS, evaluate
     from ltlsynth.learn.run import load_policy
+    from ltlsynth.learn.run_info import check_run_info
 
-    if args.grid_size < 1:
-        raise ConfigError(f"--grid-size must be at least 1, got {args.grid_size}")
-    if args.runs < 1:
-        raise ConfigError(f"--runs must be at least 1, got {args.runs}")
+    check_count(args.grid_size, "--grid-size", MAX_TRIALS)
+    check_count(args.runs, "--runs", MAX_TRIALS)
+    check_seed(args.seed)
+    check_run_info(args.run_dir)
     torch.set_num_threads(1)
     loaded = load_policy(args.run_dir, args.checkpoint, args.device)
     lmap = load_map(loaded.map_path)

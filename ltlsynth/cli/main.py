@@ -19,7 +19,8 @@ import traceback
 from collections.abc import Sequence
 
 from ltlsynth import __version__
-from ltlsynth.errors import LtlsynthError
+from ltlsynth.cli.messages import one_line, one_line_warnings
+from ltlsynth.errors import LtlsynthError, SpecError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
@@ -51,15 +52,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # argparse exits 2 on usage errors and 0 on --help/--version
         return int(exc.code or 0)
     try:
-        return int(args.handler(args) or 0)
+        with one_line_warnings():
+            return int(args.handler(args) or 0)
     except LtlsynthError as exc:
-        print(f"ltlsynth: error: {exc}", file=sys.stderr)
+        text = str(exc) if isinstance(exc, SpecError) else one_line(str(exc))  # carets: 3 lines
+        print(f"ltlsynth: error: {text}", file=sys.stderr)
         return EXIT_USER
     except KeyboardInterrupt:
         print("ltlsynth: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         return EXIT_OK
+    except MemoryError:
+        print(
+            "ltlsynth: error: out of memory; lower the input's size or the settings",
+            file=sys.stderr,
+        )
+        return EXIT_USER
     except Exception as exc:  # the one place that turns bugs into exit code 3
         if os.environ.get("LTLSYNTH_DEBUG"):
             traceback.print_exc()

@@ -27,13 +27,15 @@ def add_parser(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load the map (validating it) and draw or count it."""
+    from ltlsynth.cli.outputs import IMAGE_FORMATS, output_file
     from ltlsynth.env.maps import load_map
 
+    out = output_file(args.output, IMAGE_FORMATS, "-o") if args.map_command == "show" else None
     lmap = load_map(args.legend)
-    if args.map_command == "stats":
+    if out is None:
         print(stats_table(lmap))
         return 0
-    _show(lmap, Path(args.output))
+    _show(lmap, out)
     print(f"wrote {args.output}")
     return 0
 
@@ -71,6 +73,8 @@ def _show(lmap: Any, out: Path) -> None:
     import cv2
     import numpy as np
 
+    from ltlsynth.automata.dot import write_atomic
+    from ltlsynth.cli.outputs import writing
     from ltlsynth.env.maps import read_rgb
     from ltlsynth.errors import MapError
 
@@ -111,6 +115,8 @@ def _show(lmap: Any, out: Path) -> None:
     canvas = np.full((panel_h, img.shape[1] + panel.shape[1], 3), 255, np.uint8)
     canvas[: img.shape[0], : img.shape[1]] = img
     canvas[:, img.shape[1] :] = panel
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(str(out), np.ascontiguousarray(canvas[:, :, ::-1])):
-        raise MapError(f"cannot write image {out}")
+    with writing(out):
+        ok, data = cv2.imencode(out.suffix.lower(), np.ascontiguousarray(canvas[:, :, ::-1]))
+        if not ok:
+            raise MapError(f"cannot encode an image as {out.suffix!r} for {out}")
+        write_atomic(out, data.tobytes())

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 
+from ltlsynth.cli.specs import read_spec
 from ltlsynth.errors import SpecError
 from ltlsynth.logic.formula import Atom, Binary, Const, Formula, Unary
 from ltlsynth.logic.nnf import to_nnf
-from ltlsynth.logic.parser import parse, parse_file
+from ltlsynth.logic.parser import parse
 from ltlsynth.logic.printer import to_string
 from ltlsynth.logic.simplify import simplify
 
@@ -40,10 +40,8 @@ def run(args: argparse.Namespace) -> int:
     """Parse, transform as asked, print; errors surface as ``SpecError`` (exit 1)."""
     if args.formula is not None:
         formula = parse(args.formula, source="<-e>")
-    elif args.file == "-":
-        formula = parse(sys.stdin.read(), source="<stdin>")
     else:
-        formula = parse_file(args.file)
+        formula = read_spec(args.file)
     if args.nnf:
         formula = to_nnf(formula)
     if args.simplify:

@@ -24,9 +24,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def run(args: argparse.Namespace) -> int:
     """Read metrics.csv, draw, write."""
+    from ltlsynth.cli.outputs import IMAGE_FORMATS, output_file, writing
+    from ltlsynth.errors import CheckpointError
     from ltlsynth.learn.checkpoint import RunDir
     from ltlsynth.learn.render import plot_curves
 
-    plot_curves(RunDir(args.run_dir).metrics, args.output)
+    out = output_file(args.output, IMAGE_FORMATS, "-o")
+    if not args.run_dir or not Path(args.run_dir).is_dir():
+        raise CheckpointError(f"{args.run_dir}: not a run folder (no such directory)")
+    with writing(out):
+        plot_curves(RunDir(args.run_dir).metrics, out)
     print(f"wrote {args.output}")
     return 0

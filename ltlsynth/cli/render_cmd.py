@@ -5,7 +5,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-__all__ = ["add_parser", "run"]
+__all__ = ["MAX_STARTS", "add_parser", "run"]
+
+MAX_STARTS = 1000
+"""Most ``--start`` paths one picture draws."""
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -35,11 +38,22 @@ def run(args: argparse.Namespace) -> int:
     """Roll out, draw, write."""
     import torch
 
+    from ltlsynth.cli.numbers import check_seed
+    from ltlsynth.cli.outputs import IMAGE_FORMATS, VIDEO_FORMATS, output_file, writing
     from ltlsynth.env.maps import UNITS, load_map
+    from ltlsynth.errors import ConfigError
     from ltlsynth.learn.evaluate import parse_point, rollout, start_positions
     from ltlsynth.learn.render import draw_paths, legend, map_canvas, write_image, write_video
     from ltlsynth.learn.run import load_policy
+    from ltlsynth.learn.run_info import check_run_info
 
+    check_seed(args.seed)
+    if args.start and len(args.start) > MAX_STARTS:
+        raise ConfigError(f"--start given {len(args.start)} times; at most {MAX_STARTS} paths")
+    output_file(args.output, IMAGE_FORMATS, "-o")
+    if args.video:
+        output_file(args.video, VIDEO_FORMATS, "--video")
+    check_run_info(args.run_dir)
     torch.set_num_threads(1)
     loaded = load_policy(args.run_dir, args.checkpoint, "cpu")
     lmap = load_map(loaded.map_path)
@@ -66,12 +80,14 @@ def run(args: argparse.Namespace) -> int:
     img = legend(
         draw_paths(canvas, ppm, res.positions, res.states, sinks), loaded.ldba.num_states, sinks
     )
-    write_image(args.output, img)
+    with writing(args.output):
+        write_image(args.output, img)
     names = ("success", "fail", "time-out")
     for s, o, n, c in zip(args.start, res.outcome, res.steps, res.cycles, strict=True):
         print(f"start {s}: {names[int(o)]} after {int(n)} steps, {int(c)} full accepting cycles")
     print(f"wrote {args.output}")
     if args.video:
-        write_video(args.video, canvas, ppm, res.positions, res.states, sinks)
+        with writing(args.video):
+            write_video(args.video, canvas, ppm, res.positions, res.states, sinks)
         print(f"wrote {args.video}")
     return 0

@@ -104,21 +104,24 @@ def parse_rate(text: str) -> float:
 def run(args: argparse.Namespace) -> int:
     """Compile the spec, build the environment, train, print a summary."""
     from ltlsynth.automata.translate import translate
+    from ltlsynth.cli.outputs import output_dir, writing
+    from ltlsynth.cli.specs import read_spec, universal_newlines
     from ltlsynth.env.maps import load_map
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.config import DDPGConfig, load_config, preset
+    from ltlsynth.learn.memory import check_memory
     from ltlsynth.learn.modular_ddpg import Budget
     from ltlsynth.learn.run import synthesize
-    from ltlsynth.logic.parser import parse_file
 
-    for name in ("episodes", "steps"):
+    for name in ("episodes", "steps", "max_states"):
         v = getattr(args, name)
         if v is not None and v < 1:
-            raise ConfigError(f"--{name} must be at least 1, got {v}")
+            raise ConfigError(f"--{name.replace('_', '-')} must be at least 1, got {v}")
     seconds = parse_duration(args.time) if args.time else None
     until = parse_rate(args.until) if args.until is not None else None
     spec = Path(args.spec)
-    formula = parse_file(spec)
+    out = output_dir(args.out if args.out else Path("runs") / spec.stem, "--out")
+    formula = read_spec(spec)
     lmap = load_map(args.map)
     atoms = set(formula.atoms)
     lmap.check_propositions(sorted(atoms))  # MapError naming a proposition the map lacks
@@ -132,6 +135,8 @@ def run(args: argparse.Namespace) -> int:
             hidden = tuple(int(w) for w in args.hidden.split(","))
         except ValueError:
             raise ConfigError(f"--hidden {args.hidden!r}: expected widths like 64,64") from None
+        if len(hidden) > 64 or any(len(w.strip()) > 12 for w in args.hidden.split(",")):
+            raise ConfigError(f"--hidden {args.hidden[:40]!r}: expected a few widths like 64,64")
     overrides = {
         "algo": args.algo,
         "seed": args.seed,
@@ -146,19 +151,27 @@ def run(args: argparse.Namespace) -> int:
     if until is None and args.until is None and cfg.eval_every and not args.resume:
         until = DEFAULT_UNTIL
     budget = Budget(episodes=args.episodes, steps=args.steps, seconds=seconds)
-    out = Path(args.out) if args.out else Path("runs") / spec.stem
-    summary = synthesize(
-        spec_text=spec.read_text(encoding="utf-8"),
-        ldba=ldba,
-        lmap=lmap,
-        map_path=args.map,
-        out=out,
-        config=cfg,
-        budget=budget,
-        resume=args.resume,
-        progress="off" if args.no_progress else "bar" if sys.stderr.isatty() else "lines",
-        until=until,
-    )
+    if not args.resume:
+        check_memory(cfg, ldba, lmap)  # ConfigError naming hidden, buffer_size, num_envs, map
+    try:
+        with writing(out):
+            summary = synthesize(
+                spec_text=universal_newlines(spec.read_bytes().decode("utf-8")),
+                ldba=ldba,
+                lmap=lmap,
+                map_path=args.map,
+                out=out,
+                config=cfg,
+                budget=budget,
+                resume=args.resume,
+                progress="off" if args.no_progress else "bar" if sys.stderr.isatty() else "lines",
+                until=until,
+            )
+    except MemoryError:
+        raise ConfigError(
+            f"out of memory while training (hidden = {','.join(map(str, cfg.hidden))}, "
+            f"num_envs = {cfg.num_envs}, buffer_size = {cfg.buffer_size}); lower one of them"
+        ) from None
     print(
         f"trained {summary['episodes']} episodes, {summary['env_steps']:,} rover-steps, "
         f"{summary['grad_steps']:,} gradient steps in {summary['wall_s']:.1f} s; "

@@ -11,12 +11,14 @@ from __future__ import annotations
 import itertools
 
 from ltlsynth.automata.ldba import LDBA
+from ltlsynth.env.maps import LabelledMap
+from ltlsynth.env.product import ProductTables, build_tables
 from ltlsynth.errors import ConfigError
 from ltlsynth.learn.config import DDPGConfig
 from ltlsynth.learn.policy import ModuleLayout
 from ltlsynth.sysmem import available_bytes
 
-__all__ = ["check_memory", "estimate_bytes"]
+__all__ = ["check_memory", "estimate_bytes", "map_bytes"]
 
 PARAM_COPIES = 10
 """float32 copies of every parameter: live, target, SWA, Adam m and v, gradient, state dicts."""
@@ -25,6 +27,12 @@ STAGED_STEPS = 256
 ROVER_BYTES = 2048
 """Other per-rover arrays (positions, counters, noise, guide), a generous round figure."""
 ACTION_DIM = 2
+ENV_BYTES_PER_STATE_PIXEL = 16
+"""The environment's per-pixel lists (safe starts, exploring starts per automaton state)."""
+GUIDE_BYTES_PER_NODE = 128
+"""The planner's breadth-first search per (product state, pixel): its float64 distance, the
+float32 copy it keeps, and the search's frontiers (measured: over 100 bytes per node on an
+8000 × 8000 map, where it passed 19 GB)."""
 
 
 def _mlp_params(sizes: list[int]) -> int:
@@ -52,9 +60,21 @@ def _gib(n: float) -> str:
     return f"{n / 2**30:.1f} GiB" if n >= 2**28 else f"{n / 2**20:.0f} MiB"
 
 
-def check_memory(config: DDPGConfig, ldba: LDBA, available: int | None = None) -> dict[str, int]:
-    """The estimate for training ``config`` on ``ldba``; ConfigError naming the setting that
-    needs the most when the total exceeds the available memory."""
+def map_bytes(config: DDPGConfig, tables: ProductTables, pixels: int, explorers: bool) -> int:
+    """Bytes the map's per-pixel tables take: the environment's start and exploring-start pixel
+    lists and, with guided explorers, the planner's distance over every (product state, pixel)."""
+    nodes = tables.num_states * tables.num_frontiers * pixels
+    out = ENV_BYTES_PER_STATE_PIXEL * tables.num_states * pixels
+    if explorers and config.guide_share > 0:
+        out += GUIDE_BYTES_PER_NODE * nodes
+    return out
+
+
+def check_memory(
+    config: DDPGConfig, ldba: LDBA, lmap: LabelledMap | None = None, available: int | None = None
+) -> dict[str, int]:
+    """The estimate for training ``config`` on ``ldba`` (and ``lmap``); ConfigError naming the
+    setting that needs the most when the total exceeds the available memory."""
     sets = len(ldba.acceptance)
     obs_dim = 2 + (sets if sets > 1 else 0)  # as ProductEnv: position, then visited sets
     fourier = max(config.fourier_features, 0) if config.fourier_features >= 0 else 10
@@ -62,15 +82,30 @@ def check_memory(config: DDPGConfig, ldba: LDBA, available: int | None = None) -
     parts = estimate_bytes(config, layout.num_modules, layout.feature_dim(obs_dim), obs_dim)
     if config.device == "cuda":
         parts["hidden"] = 0  # the networks live on the GPU
+    if lmap is not None:
+        rows, cols = lmap.shape
+        tables = build_tables(ldba, lmap.propositions)
+        explorers = round(config.exploring_starts * config.num_envs) > 0
+        parts["map"] = map_bytes(config, tables, rows * cols, explorers)
     total = sum(parts.values())
     limit = available_bytes() if available is None else available
     if total > limit:
         name = max(parts, key=lambda k: parts[k])
-        value = ",".join(map(str, config.hidden)) if name == "hidden" else getattr(config, name)
         detail = ", ".join(f"{k} {_gib(v)}" for k, v in parts.items())
+        need = (
+            f"about {_gib(total)} ({detail}; {layout.num_modules} modules) but only "
+            f"{_gib(limit)} is available"
+        )
+        if name == "map":
+            assert lmap is not None
+            rows, cols = lmap.shape
+            raise ConfigError(
+                f"the map {lmap.legend_path} ({cols:,} × {rows:,} px) needs too much memory "
+                f"for training: {need}; scale its image down (a pixel of D/10 to D/2 is enough) "
+                "or set guide_share = 0"
+            )
+        value = ",".join(map(str, config.hidden)) if name == "hidden" else getattr(config, name)
         raise ConfigError(
-            f"{name} = {value} needs too much memory: the run would take about {_gib(total)} "
-            f"({detail}; {layout.num_modules} modules) but only {_gib(limit)} is available; "
-            f"lower {name}"
+            f"{name} = {value} needs too much memory: the run would take {need}; lower {name}"
         )
     return parts

@@ -4,6 +4,9 @@ Figs. 5–6), an mp4 animation of them, and learning curves from metrics.csv."""
 from __future__ import annotations
 
 import csv
+import io
+import math
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -28,6 +31,8 @@ PALETTE = [  # no red: maps usually draw the unsafe area red
     (34, 189, 188),
     (207, 190, 23),
 ]
+CURVE_COLUMNS = ("success_rate", "fail_rate", "mean_return")
+"""metrics.csv columns ``plot`` draws (besides env_steps, the x axis); a missing one is skipped."""
 LABEL_COLOURS = [(60, 60, 220), (60, 180, 60), (220, 120, 40), (40, 200, 220), (200, 60, 200)]
 
 
@@ -144,20 +149,40 @@ def write_video(
     return path
 
 
+def _cell(text: str | None) -> float:
+    try:
+        return float(text) if text is not None else math.nan
+    except (TypeError, ValueError):
+        return math.nan
+
+
 def _read_metrics(path: Path) -> dict[str, np.ndarray]:
+    """metrics.csv as numeric columns (a bad cell reads as NaN); CheckpointError naming the file
+    when it is missing, not UTF-8 CSV, empty, or has no ``env_steps`` column."""
     if not path.is_file():
         raise CheckpointError(f"no metrics file at {path}")
-    with path.open(newline="", encoding="utf-8") as fh:
-        rows = list(csv.DictReader(fh))
+    try:
+        text = path.read_bytes().decode("utf-8")
+        rows = list(csv.DictReader(io.StringIO(text, newline="")))
+    except OSError as exc:
+        raise CheckpointError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise CheckpointError(f"{path}: not UTF-8 text (byte {exc.start})") from None
+    except csv.Error as exc:
+        raise CheckpointError(f"{path}: not a CSV file ({exc})") from None
     if not rows:
         raise CheckpointError(f"{path}: no metrics rows yet")
-    out: dict[str, np.ndarray] = {}
-    for key in rows[0]:
-        try:
-            out[key] = np.array([float(r[key]) for r in rows])
-        except (TypeError, ValueError):
-            continue
-    return out
+    keys = [k for k in rows[0] if isinstance(k, str)]
+    if "env_steps" not in keys:
+        raise CheckpointError(f"{path}: no 'env_steps' column (the x axis of every curve)")
+    out = {key: np.array([_cell(r.get(key)) for r in rows]) for key in keys}
+    keep = np.isfinite(out["env_steps"])
+    if not keep.any():
+        raise CheckpointError(f"{path}: no row has a number in column 'env_steps'")
+    return {k: v[keep] for k, v in out.items()}
+
+
+_BIG = 1e300
 
 
 def _panel(
@@ -171,11 +196,17 @@ def _panel(
     """One line chart with axes, ticks and a key, drawn with opencv."""
     img = np.full((h, w, 3), 255, np.uint8)
     left, right, top, bottom = 70, 20, 30, 45
-    x0, x1 = float(x.min()), float(x.max()) if x.max() > x.min() else float(x.min()) + 1
-    allv = np.concatenate([y for _, y, _ in ys])
-    y0, y1 = float(np.nanmin(allv)), float(np.nanmax(allv))
-    if y1 - y0 < 1e-9:
-        y0, y1 = y0 - 0.5, y1 + 0.5
+    x = np.clip(x, -_BIG, _BIG)  # a hand-edited 1e308 must not overflow the axis arithmetic
+    ys = [(name, np.clip(y, -_BIG, _BIG), colour) for name, y, colour in ys]
+    x0, x1 = float(x.min()), float(x.max())
+    if not x1 > x0:
+        x1 = x0 + max(1.0, abs(x0))
+    allv = np.concatenate([y for _, y, _ in ys] + [np.zeros(0)])
+    allv = allv[np.isfinite(allv)]
+    y0, y1 = (float(allv.min()), float(allv.max())) if allv.size else (0.0, 1.0)
+    if y1 - y0 < 1e-9 * max(1.0, abs(y0)):
+        pad = max(0.5, abs(y0))
+        y0, y1 = y0 - pad, y1 + pad
 
     def px(xv: np.ndarray, yv: np.ndarray) -> np.ndarray:
         u = left + (xv - x0) / (x1 - x0) * (w - left - right)
@@ -211,11 +242,20 @@ def _panel(
 def plot_curves(metrics_csv: str | Path, out: str | Path) -> Path:
     """Learning curves (rolling success/fail rates, the greedy checks where the run made them,
     and mean return vs rover-steps) as an image."""
-    m = _read_metrics(Path(metrics_csv))
+    path = Path(metrics_csv)
+    m = _read_metrics(path)
     x = m["env_steps"]
+    missing = [c for c in CURVE_COLUMNS if c not in m]
+    if missing:
+        warnings.warn(
+            f"{path}: no column {', '.join(map(repr, missing))}; its curve is left out",
+            UserWarning,
+            stacklevel=2,
+        )
+    nan = np.full(x.shape, np.nan)
     rates = [
-        ("success (last 100)", m["success_rate"], (44, 160, 44)),
-        ("fail (last 100)", m["fail_rate"], (40, 39, 214)),
+        ("success (last 100)", m.get("success_rate", nan), (44, 160, 44)),
+        ("fail (last 100)", m.get("fail_rate", nan), (40, 39, 214)),
     ]
     if "eval_success" in m and np.isfinite(m["eval_success"]).any():
         rates.append(("greedy success", m["eval_success"], (0, 0, 0)))
@@ -224,7 +264,7 @@ def plot_curves(metrics_csv: str | Path, out: str | Path) -> Path:
         900,
         300,
         x,
-        [("mean return", m["mean_return"], (180, 119, 31))],
+        [("mean return", m.get("mean_return", nan), (180, 119, 31))],
         "Return (last 100 episodes)",
         "rover-steps",
     )
