@@ -17,7 +17,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "rover-steps from RUN_DIR/metrics.csv (opencv; no matplotlib needed).",
     )
     p.add_argument("run_dir", metavar="RUN_DIR")
-    p.add_argument("-o", "--output", type=Path, default=Path("curves.png"), metavar="FILE.png")
+    p.add_argument("-o", "--output", default="curves.png", metavar="FILE.png")
     p.set_defaults(handler=run)
     return p
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 __all__ = ["MAX_STARTS", "add_parser", "run"]
 
@@ -26,8 +25,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         metavar="X,Y",
         help="a start in the map's unit (repeatable; default: four starts by the map's start rule)",
     )
-    p.add_argument("-o", "--output", type=Path, default=Path("paths.png"), metavar="FILE.png")
-    p.add_argument("--video", type=Path, metavar="OUT.mp4", help="also write an animation")
+    p.add_argument("-o", "--output", default="paths.png", metavar="FILE.png")
+    p.add_argument("--video", metavar="OUT.mp4", help="also write an animation")
     p.add_argument("--checkpoint", choices=("last", "best"), default="last")
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(handler=run)
@@ -50,9 +49,9 @@ def run(args: argparse.Namespace) -> int:
     check_seed(args.seed)
     if args.start and len(args.start) > MAX_STARTS:
         raise ConfigError(f"--start given {len(args.start)} times; at most {MAX_STARTS} paths")
-    output_file(args.output, IMAGE_FORMATS, "-o")
-    if args.video:
-        output_file(args.video, VIDEO_FORMATS, "--video")
+    args.output = output_file(args.output, IMAGE_FORMATS, "-o")
+    if args.video is not None:
+        args.video = output_file(args.video, VIDEO_FORMATS, "--video")
     check_run_info(args.run_dir)
     torch.set_num_threads(1)
     loaded = load_policy(args.run_dir, args.checkpoint, "cpu")

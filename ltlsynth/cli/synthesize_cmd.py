@@ -120,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     seconds = parse_duration(args.time) if args.time else None
     until = parse_rate(args.until) if args.until is not None else None
     spec = Path(args.spec)
-    out = output_dir(args.out if args.out else Path("runs") / spec.stem, "--out")
+    out = output_dir(args.out if args.out is not None else Path("runs") / spec.stem, "--out")
     formula = read_spec(spec)
     lmap = load_map(args.map)
     atoms = set(formula.atoms)

@@ -16,10 +16,12 @@ clipped into the image, so the right and bottom edges belong to the last pixel.
 from __future__ import annotations
 
 import math
+import os
 import re
 import tomllib
 import warnings
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -410,7 +412,8 @@ def read_rgba(p: Path, where: str) -> tuple[np.ndarray, np.ndarray | None]:
     if size is not None:
         check_image_size(size[0], size[1], p.name, where)
     try:
-        img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+        with _quiet_stderr():  # libpng and libjpeg print their own complaints on fd 2
+            img = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
     except cv2.error:
         img = None
     if img is None or img.size == 0:
@@ -426,6 +429,23 @@ def read_rgba(p: Path, where: str) -> tuple[np.ndarray, np.ndarray | None]:
         rgb = np.ascontiguousarray(img[:, :, 2::-1])
         return rgb, clear if clear.any() else None
     return np.ascontiguousarray(img[:, :, ::-1]), None
+
+
+@contextmanager
+def _quiet_stderr() -> Iterator[None]:
+    """Send file descriptor 2 to /dev/null inside the block (C libraries write there)."""
+    try:
+        saved = os.dup(2)
+    except OSError:
+        yield
+        return
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 def png_size(head: bytes) -> tuple[int, int] | None:
