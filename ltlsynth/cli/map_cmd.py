@@ -78,15 +78,15 @@ def _show(lmap: Any, out: Path) -> None:
     from ltlsynth.env.maps import read_rgb
     from ltlsynth.errors import MapError
 
-    rgb = read_rgb(lmap.image_path)
-    grey = rgb.mean(axis=2, keepdims=True)
-    img = (0.35 * rgb + 0.35 * grey + 60).clip(0, 255).astype(np.uint8)
+    img = read_rgb(lmap.image_path)  # faded in place, in uint8: a big map costs a few bytes/px
+    grey = cv2.cvtColor(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY), cv2.COLOR_GRAY2RGB)
+    cv2.addWeighted(img, 0.35, grey, 0.35, 60, dst=img)
+    del grey
+    mask = np.empty(lmap.labels.shape, np.uint8)
     for k, b in enumerate(lmap.bindings, start=1):
-        mask = lmap.labels == k
-        img[mask] = b.colours[0]
-        contours, _ = cv2.findContours(
-            mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE
-        )
+        np.equal(lmap.labels, k, out=mask.view(bool))
+        img[mask.view(bool)] = b.colours[0]
+        contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
         cv2.drawContours(img, contours, -1, (255, 255, 255), 1)
     scale = max(1, int(np.ceil(400 / max(img.shape[:2]))))
     if scale > 1:
