@@ -158,3 +158,21 @@ def test_spec_text_kept_in_the_run_folder_has_unix_newlines(tmp_path: Path) -> N
 
     assert universal_newlines("# c\rF a\r\nG b\n") == "# c\nF a\nG b\n"
     assert SPEC.endswith("\n")
+
+
+def test_a_map_too_large_to_train_on_is_refused_up_front() -> None:
+    from learn_fixtures import make_map
+
+    lmap = make_map(np.zeros((2000, 2000), np.uint8), ("g", "u"))
+    cfg = DDPGConfig()
+    with pytest.raises(ConfigError, match=r"^the map map.toml \(2,000 × 2,000 px\) needs too much"):
+        check_memory(cfg, reach_avoid_ldba(), lmap, available=2**30)
+    assert check_memory(cfg.replace(guide_share=0.0), reach_avoid_ldba(), lmap, available=2**30)
+
+
+def test_an_image_too_large_for_memory_is_refused_before_labelling(tmp_path, capsys, monkeypatch):
+    legend = write_map_files(tmp_path, reach_avoid_labels(), ("g", "u"))
+    monkeypatch.setattr("ltlsynth.env.maps.available_bytes", lambda: 1000)
+    code, _, err = run(capsys, "map", "stats", legend)
+    assert code == 1 and err.startswith("ltlsynth: error: ") and len(err.splitlines()) == 1
+    assert "(20 × 20 px) needs about" in err and "scale it down" in err
