@@ -27,13 +27,15 @@ def add_parser(subparsers: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Load the map (validating it) and draw or count it."""
+    from ltlsynth.cli.outputs import IMAGE_FORMATS, output_file
     from ltlsynth.env.maps import load_map
 
+    out = output_file(args.output, IMAGE_FORMATS, "-o") if args.map_command == "show" else None
     lmap = load_map(args.legend)
-    if args.map_command == "stats":
+    if out is None:
         print(stats_table(lmap))
         return 0
-    _show(lmap, Path(args.output))
+    _show(lmap, out)
     print(f"wrote {args.output}")
     return 0
 
@@ -71,18 +73,20 @@ def _show(lmap: Any, out: Path) -> None:
     import cv2
     import numpy as np
 
+    from ltlsynth.automata.dot import write_atomic
+    from ltlsynth.cli.outputs import writing
     from ltlsynth.env.maps import read_rgb
     from ltlsynth.errors import MapError
 
-    rgb = read_rgb(lmap.image_path)
-    grey = rgb.mean(axis=2, keepdims=True)
-    img = (0.35 * rgb + 0.35 * grey + 60).clip(0, 255).astype(np.uint8)
+    img = read_rgb(lmap.image_path)  # faded in place, in uint8: a big map costs a few bytes/px
+    grey = cv2.cvtColor(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY), cv2.COLOR_GRAY2RGB)
+    cv2.addWeighted(img, 0.35, grey, 0.35, 60, dst=img)
+    del grey
+    mask = np.empty(lmap.labels.shape, np.uint8)
     for k, b in enumerate(lmap.bindings, start=1):
-        mask = lmap.labels == k
-        img[mask] = b.colours[0]
-        contours, _ = cv2.findContours(
-            mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE
-        )
+        np.equal(lmap.labels, k, out=mask.view(bool))
+        img[mask.view(bool)] = b.colours[0]
+        contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
         cv2.drawContours(img, contours, -1, (255, 255, 255), 1)
     scale = max(1, int(np.ceil(400 / max(img.shape[:2]))))
     if scale > 1:
@@ -111,6 +115,8 @@ def _show(lmap: Any, out: Path) -> None:
     canvas = np.full((panel_h, img.shape[1] + panel.shape[1], 3), 255, np.uint8)
     canvas[: img.shape[0], : img.shape[1]] = img
     canvas[:, img.shape[1] :] = panel
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if not cv2.imwrite(str(out), np.ascontiguousarray(canvas[:, :, ::-1])):
-        raise MapError(f"cannot write image {out}")
+    with writing(out):
+        ok, data = cv2.imencode(out.suffix.lower(), np.ascontiguousarray(canvas[:, :, ::-1]))
+        if not ok:
+            raise MapError(f"cannot encode an image as {out.suffix!r} for {out}")
+        write_atomic(out, data.tobytes())

@@ -17,16 +17,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "rover-steps from RUN_DIR/metrics.csv (opencv; no matplotlib needed).",
     )
     p.add_argument("run_dir", metavar="RUN_DIR")
-    p.add_argument("-o", "--output", type=Path, default=Path("curves.png"), metavar="FILE.png")
+    p.add_argument("-o", "--output", default="curves.png", metavar="FILE.png")
     p.set_defaults(handler=run)
     return p
 
 
 def run(args: argparse.Namespace) -> int:
     """Read metrics.csv, draw, write."""
+    from ltlsynth.cli.outputs import IMAGE_FORMATS, output_file, writing
+    from ltlsynth.errors import CheckpointError
     from ltlsynth.learn.checkpoint import RunDir
     from ltlsynth.learn.render import plot_curves
 
-    plot_curves(RunDir(args.run_dir).metrics, args.output)
+    out = output_file(args.output, IMAGE_FORMATS, "-o")
+    if not args.run_dir or not Path(args.run_dir).is_dir():
+        raise CheckpointError(f"{args.run_dir}: not a run folder (no such directory)")
+    with writing(out):
+        plot_curves(RunDir(args.run_dir).metrics, out)
     print(f"wrote {args.output}")
     return 0

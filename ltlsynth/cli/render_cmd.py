@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-__all__ = ["add_parser", "run"]
+__all__ = ["MAX_STARTS", "add_parser", "run"]
+
+MAX_STARTS = 1000
+"""Most ``--start`` paths one picture draws."""
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -23,8 +25,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         metavar="X,Y",
         help="a start in the map's unit (repeatable; default: four starts by the map's start rule)",
     )
-    p.add_argument("-o", "--output", type=Path, default=Path("paths.png"), metavar="FILE.png")
-    p.add_argument("--video", type=Path, metavar="OUT.mp4", help="also write an animation")
+    p.add_argument("-o", "--output", default="paths.png", metavar="FILE.png")
+    p.add_argument("--video", metavar="OUT.mp4", help="also write an animation")
     p.add_argument("--checkpoint", choices=("last", "best"), default="last")
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(handler=run)
@@ -35,11 +37,22 @@ def run(args: argparse.Namespace) -> int:
     """Roll out, draw, write."""
     import torch
 
+    from ltlsynth.cli.numbers import check_seed
+    from ltlsynth.cli.outputs import IMAGE_FORMATS, VIDEO_FORMATS, output_file, writing
     from ltlsynth.env.maps import UNITS, load_map
+    from ltlsynth.errors import ConfigError
     from ltlsynth.learn.evaluate import parse_point, rollout, start_positions
     from ltlsynth.learn.render import draw_paths, legend, map_canvas, write_image, write_video
     from ltlsynth.learn.run import load_policy
+    from ltlsynth.learn.run_info import check_run_info
 
+    check_seed(args.seed)
+    if args.start and len(args.start) > MAX_STARTS:
+        raise ConfigError(f"--start given {len(args.start)} times; at most {MAX_STARTS} paths")
+    args.output = output_file(args.output, IMAGE_FORMATS, "-o")
+    if args.video is not None:
+        args.video = output_file(args.video, VIDEO_FORMATS, "--video")
+    check_run_info(args.run_dir)
     torch.set_num_threads(1)
     loaded = load_policy(args.run_dir, args.checkpoint, "cpu")
     lmap = load_map(loaded.map_path)
@@ -66,12 +79,14 @@ def run(args: argparse.Namespace) -> int:
     img = legend(
         draw_paths(canvas, ppm, res.positions, res.states, sinks), loaded.ldba.num_states, sinks
     )
-    write_image(args.output, img)
+    with writing(args.output):
+        write_image(args.output, img)
     names = ("success", "fail", "time-out")
     for s, o, n, c in zip(args.start, res.outcome, res.steps, res.cycles, strict=True):
         print(f"start {s}: {names[int(o)]} after {int(n)} steps, {int(c)} full accepting cycles")
     print(f"wrote {args.output}")
     if args.video:
-        write_video(args.video, canvas, ppm, res.positions, res.states, sinks)
+        with writing(args.video):
+            write_video(args.video, canvas, ppm, res.positions, res.states, sinks)
         print(f"wrote {args.video}")
     return 0
