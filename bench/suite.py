@@ -23,10 +23,12 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import json
 import math
 import os
 import platform
+import queue
 import shutil
 import statistics
 import subprocess
@@ -43,6 +45,9 @@ ROOT = Path(__file__).resolve().parent.parent
 LTLSYNTH = ROOT / ".venv" / "bin" / "ltlsynth"
 
 _RUNNING: set[subprocess.Popen[bytes]] = set()
+_CORES: queue.SimpleQueue[int] | None = None
+"""Free CPU cores when there are no more jobs than cores: each subprocess gets one to itself
+(the kernel otherwise may let a low-priority process take a core and crowd two runs on one)."""
 _LOCK = threading.Lock()
 
 
@@ -129,13 +134,19 @@ def call(cmd: list[str], log: Path, timeout: float) -> tuple[int, str, float]:
     code (124: killed at ``timeout``, 127: not found), its stdout and the wall time."""
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
     t0 = time.monotonic()
+    core = _CORES.get() if _CORES is not None else None
+    pin = None if core is None else functools.partial(os.sched_setaffinity, 0, {core})
     with log.open("ab") as err:
         err.write(f"$ {' '.join(cmd)}\n".encode())
         err.flush()
         try:
-            proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=err)
+            proc = subprocess.Popen(
+                cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=err, preexec_fn=pin
+            )
         except OSError as exc:
             err.write(f"{exc}\n".encode())
+            if core is not None and _CORES is not None:
+                _CORES.put(core)
             return 127, "", 0.0
         with _LOCK:
             _RUNNING.add(proc)
@@ -149,6 +160,8 @@ def call(cmd: list[str], log: Path, timeout: float) -> tuple[int, str, float]:
         finally:
             with _LOCK:
                 _RUNNING.discard(proc)
+            if core is not None and _CORES is not None:
+                _CORES.put(core)
         text = out.decode(errors="replace")
         err.write(text.encode())
     return rc, text, time.monotonic() - t0
@@ -421,6 +434,12 @@ def main(argv: list[str] | None = None) -> int:
 
     results: dict[str, list[dict[str, Any]]] = {c.name: [] for c in cells}
     interrupted = False
+    global _CORES
+    cores = sorted(os.sched_getaffinity(0))
+    if args.jobs <= len(cores):
+        _CORES = queue.SimpleQueue()
+        for c in cores[: args.jobs]:
+            _CORES.put(c)
     pool = ThreadPoolExecutor(max_workers=args.jobs)
     futures = {pool.submit(run_one, c, s, args): (c, s) for c, s in jobs}
     t0 = time.monotonic()
