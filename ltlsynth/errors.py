@@ -15,6 +15,8 @@ __all__ = [
     "ConfigError",
     "CheckpointError",
     "TrainingError",
+    "WriteError",
+    "Interrupted",
 ]
 
 
@@ -47,4 +49,16 @@ class CheckpointError(LtlsynthError):
 
 
 class TrainingError(LtlsynthError):
-    """Training cannot go on (e.g. a diverged module); the last good checkpoint is kept."""
+    """Training cannot go on (e.g. a diverged module); the message says what was kept."""
+
+
+class WriteError(LtlsynthError):
+    """An output file that cannot be written (full disk, no permission); the old one stays."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped the command after it saved what it had (exit 128 + signum)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signum)
+        self.signum = signum

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import pickle
 from pathlib import Path
 
 import numpy as np
@@ -314,13 +313,11 @@ def test_focused_exploring_starts_land_near_their_points_on_live_pixels(
     assert near[chosen == 1].mean() < 0.05  # q1 keeps the draw over the whole map
     labels = melas.label_at(env.positions[chosen == 0])
     assert not (labels == melas.label_index("u")).any()  # still only where q0 stays alive
-    copy = pickle.loads(pickle.dumps(env))
-    state = copy.__dict__.copy()
-    del state["_focus"], state["_focus_share"]  # an environment pickled before focusing existed
-    old = ProductEnv.__new__(ProductEnv)
-    old.__setstate__(state)
-    old.reset_done(np.ones(2000, bool), chosen)  # uniform again
-    assert (np.abs(old.positions - point).max(axis=1) <= 9_000.0)[chosen == 0].mean() < 0.2
+    copy = ProductEnv(melas_ldba(), melas, num_envs=2000, seed=99)
+    copy.load_state(env.state())  # the focus travels in the data-only state
+    env.reset_done(np.ones(2000, bool), chosen)
+    copy.reset_done(np.ones(2000, bool), chosen)
+    assert np.array_equal(copy.positions, env.positions)
 
 
 def test_same_seed_same_episode(melas: LabelledMap) -> None:
@@ -511,18 +508,17 @@ def test_exploring_starts_cover_states_entered_by_a_jump_without_reading_the_lab
     assert s.terminated[~on_a].all()  # off a, a move that stays off a falls into the sink
 
 
-def test_an_environment_pickled_before_cycles_were_counted_still_steps(melas) -> None:
-    import types
-
+def test_the_data_only_state_continues_the_environment_bit_for_bit(melas) -> None:
     env = ProductEnv(melas_ldba(), melas, num_envs=4, seed=0)
     env.reset()
-    state = dict(env.__dict__)
-    for key in ("cycles", "_cycle_mask", "_all_sets"):
-        del state[key]
-    old = {k: v for k, v in vars(env.tables).items() if k != "set_bits"}
-    state["tables"] = types.SimpleNamespace(**old)  # tables without the newer field
-    restored = ProductEnv.__new__(ProductEnv)
-    restored.__setstate__(state)
-    s = restored.step(np.tile(RIGHT, (4, 1)))
-    assert s.info["cycles"].tolist() == [0, 0, 0, 0]
-    assert restored.tables.set_bits.tolist() == env.tables.set_bits.tolist()
+    env.step(np.tile(RIGHT, (4, 1)))
+    state = env.state()
+    assert all(isinstance(v, np.ndarray | dict | float) for v in state.values())
+    copy = ProductEnv(melas_ldba(), melas, num_envs=4, seed=7)  # another seed: state wins
+    copy.reset()
+    copy.load_state(state)
+    for _ in range(5):
+        a, b = env.step(np.tile(RIGHT, (4, 1))), copy.step(np.tile(RIGHT, (4, 1)))
+        assert np.array_equal(a.obs, b.obs) and np.array_equal(a.q, b.q)
+    with pytest.raises(ValueError, match="shape"):
+        ProductEnv(melas_ldba(), melas, num_envs=3, seed=0).load_state(state)

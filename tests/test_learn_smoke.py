@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import os
-import pickle
 import signal
 
 import pytest
@@ -19,8 +18,8 @@ from learn_fixtures import (
 )
 
 from ltlsynth.cli.main import main
-from ltlsynth.errors import CheckpointError
-from ltlsynth.learn.checkpoint import MetricsLog, RunDir
+from ltlsynth.errors import CheckpointError, WriteError
+from ltlsynth.learn.checkpoint import MetricsLog, RunDir, load_checkpoint
 from ltlsynth.learn.modular_ddpg import ModularDDPG
 from ltlsynth.learn.run import TIME_COLUMNS
 
@@ -183,7 +182,7 @@ def test_a_full_disk_leaves_the_old_checkpoint_and_no_temp_file(tmp_path, monkey
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(checkpoint.os, "fsync", full)
-    with pytest.raises(CheckpointError, match="No space left on device"):
+    with pytest.raises(WriteError, match="No space left on device"):
         checkpoint.save_checkpoint(target, {"x": 2})
     monkeypatch.setattr(checkpoint.os, "fsync", real_fsync)
     assert checkpoint.load_checkpoint(target)["x"] == 1
@@ -199,7 +198,7 @@ def test_greedy_checks_are_logged_and_pick_the_best_checkpoint(legend, tmp_path)
     assert all(s != s for s in scores[:1])  # NaN until the first check (iteration 10)
     checked = [s for s in scores if s == s]
     assert checked and all(0.0 <= s <= 1.0 for s in checked)
-    best = torch.load(RunDir(out).best, weights_only=False)
+    best = load_checkpoint(RunDir(out).best)
     assert best["kind"] == "best" and best["score"] == max(max(checked), 0.0)
 
 
@@ -217,20 +216,20 @@ def test_module_wise_checks_and_focused_starts_survive_ctrl_c_and_resume(
     full, cut = tmp_path / "full", tmp_path / "cut"
     train_reach_avoid(legend, full, 640, config=cfg)
     summary = interrupted_then_resumed(legend, cut, monkeypatch, cfg)
-    a, b = (torch.load(RunDir(r).best, weights_only=False) for r in (full, cut))
+    a, b = (load_checkpoint(RunDir(r).best) for r in (full, cut))
     assert a["source"] == b["source"] == summary["best_source"]
     assert a["score"] == b["score"]
     assert all(torch.equal(x, y) for x, y in zip(a["actor"], b["actor"], strict=True))
     records = [
         [
             r and (r["source"], r["estimate"])
-            for r in torch.load(RunDir(x).last, weights_only=False)["check"]["records"]
+            for r in load_checkpoint(RunDir(x).last)["check"]["records"]
         ]
         for x in (full, cut)
     ]
     assert records[0] == records[1] and len(records[0]) == 2
     rows = [reproducible(MetricsLog(RunDir(x).metrics, []).rows()) for x in (full, cut)]
     assert rows[0] == rows[1]  # the focused exploring starts travel in the checkpoint's env
-    env = pickle.loads(torch.load(RunDir(full).last, weights_only=False)["env"])
-    assert env._focus_share == 0.5  # the run handed the checks' failures to the explorers
-    assert any(len(points) for points in env._focus.values())
+    env = load_checkpoint(RunDir(full).last)["env"]
+    assert env["focus_share"] == 0.5  # the run handed the checks' failures to the explorers
+    assert any(len(points) for points in env["focus"].values())

@@ -11,11 +11,11 @@ can be kept in golden files.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 
 from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.files import write_atomic
 from ltlsynth.automata.guards import format_guard
 from ltlsynth.automata.ldba import LDBA
 from ltlsynth.errors import AutomatonError
@@ -150,19 +150,3 @@ def render(dot_text: str, path: str | os.PathLike[str]) -> Path:
         raise AutomatonError(f"Graphviz could not render {str(target)!r}: {detail}") from None
     write_atomic(target, data)
     return target
-
-
-def write_atomic(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file and a rename, so no half file is left."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise

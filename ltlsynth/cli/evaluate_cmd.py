@@ -52,7 +52,6 @@ def run(args: argparse.Namespace) -> int:
     """Evaluate and write eval.json."""
     import torch
 
-    from ltlsynth.env.maps import load_map
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.evaluate import evaluate
     from ltlsynth.learn.run import load_policy
@@ -63,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"--runs must be at least 1, got {args.runs}")
     torch.set_num_threads(1)
     loaded = load_policy(args.run_dir, args.checkpoint, args.device)
-    lmap = load_map(loaded.map_path)
+    lmap = loaded.load_map()
     result = evaluate(
         loaded.policy,
         loaded.ldba,

@@ -5,28 +5,54 @@ Each subcommand lives in its own module of this package, which defines
 ``(args) -> int``. Heavy imports (torch, opencv) happen inside handlers, so
 ``ltlsynth parse`` and ``ltlsynth compile`` start without the learning stack.
 
-Exit codes (DESIGN.md): 0 success, 1 user error, 2 usage error, 3 internal error,
-130 interrupted.
+Exit codes (docs/failure.md): 0 success, 1 user error, 2 usage error, 3 internal error,
+130 interrupted by SIGINT (Ctrl-C), 143 stopped by SIGTERM. Both signals stop a command the
+same way (``synthesize`` saves a final checkpoint first); once one arrived, further ones are
+ignored, so the exit stays quiet.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import os
+import signal
 import sys
 import traceback
 from collections.abc import Sequence
 
 from ltlsynth import __version__
-from ltlsynth.errors import LtlsynthError
+from ltlsynth.errors import Interrupted, LtlsynthError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
-COMMANDS: tuple[str, ...] = ("parse", "compile", "map", "synthesize", "evaluate", "render", "plot")
+COMMANDS: tuple[str, ...] = (
+    "parse",
+    "compile",
+    "map",
+    "synthesize",
+    "evaluate",
+    "render",
+    "plot",
+)
 """Subcommand modules of ``ltlsynth.cli``, in the order ``--help`` lists them."""
 
 EXIT_OK, EXIT_USER, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_TERMINATED = 128 + signal.SIGTERM
+"""143: stopped by SIGTERM (the shell's convention, 128 + the signal number)."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    """SIGTERM outside training: stop like Ctrl-C (files being written are not left half)."""
+    raise Interrupted(signum)
+
+
+def _quiet() -> None:
+    """Ignore further SIGINT/SIGTERM: the command is exiting and has saved what it had."""
+    for s in (signal.SIGINT, signal.SIGTERM):
+        with contextlib.suppress(ValueError):  # not the main thread
+            signal.signal(s, signal.SIG_IGN)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -51,11 +77,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # argparse exits 2 on usage errors and 0 on --help/--version
         return int(exc.code or 0)
     try:
+        old_term = signal.signal(signal.SIGTERM, _terminate)
+    except ValueError:  # not the main thread: leave SIGTERM alone
+        old_term = None
+    try:
         return int(args.handler(args) or 0)
     except LtlsynthError as exc:
         print(f"ltlsynth: error: {exc}", file=sys.stderr)
         return EXIT_USER
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
+        _quiet()
+        if getattr(exc, "signum", signal.SIGINT) == signal.SIGTERM:
+            print("ltlsynth: terminated", file=sys.stderr)
+            return EXIT_TERMINATED
         print("ltlsynth: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
@@ -69,6 +103,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_INTERNAL
+    finally:
+        if old_term is not None and signal.getsignal(signal.SIGTERM) is _terminate:
+            signal.signal(signal.SIGTERM, old_term)
 
 
 if __name__ == "__main__":

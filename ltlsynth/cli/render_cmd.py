@@ -35,14 +35,14 @@ def run(args: argparse.Namespace) -> int:
     """Roll out, draw, write."""
     import torch
 
-    from ltlsynth.env.maps import UNITS, load_map
+    from ltlsynth.env.maps import UNITS
     from ltlsynth.learn.evaluate import parse_point, rollout, start_positions
     from ltlsynth.learn.render import draw_paths, legend, map_canvas, write_image, write_video
     from ltlsynth.learn.run import load_policy
 
     torch.set_num_threads(1)
     loaded = load_policy(args.run_dir, args.checkpoint, "cpu")
-    lmap = load_map(loaded.map_path)
+    lmap = loaded.load_map()
     import numpy as np
 
     if args.start:

@@ -63,8 +63,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument(
         "--resume",
         action="store_true",
-        help="continue RUN_DIR bit-for-bit from its last checkpoint (its own config; the budget "
-        "given here counts episodes/steps in total, time for this call)",
+        help="continue RUN_DIR bit-for-bit from its last checkpoint (its own config; SPEC, --map "
+        "and any config option given must equal the run's; the budget given here counts "
+        "episodes/steps in total, time for this call)",
     )
     p.add_argument("--threads", type=int, help="torch threads (default 1: fastest on 2 cores)")
     p.add_argument("--device", choices=("auto", "cpu", "cuda"), help="default auto")
@@ -140,7 +141,9 @@ def run(args: argparse.Namespace) -> int:
         "num_envs": args.num_envs,
         "hidden": hidden,
     }
-    cfg = cfg.replace(**{k: v for k, v in overrides.items() if v is not None})
+    given = {k: v for k, v in overrides.items() if v is not None}
+    cfg = cfg.replace(**given)
+    own_config = args.resume and not (given or args.config or args.preset)
     if args.episodes is None and args.steps is None and seconds is None:
         seconds = DEFAULT_TIME
     if until is None and args.until is None and cfg.eval_every and not args.resume:
@@ -153,7 +156,7 @@ def run(args: argparse.Namespace) -> int:
         lmap=lmap,
         map_path=args.map,
         out=out,
-        config=cfg,
+        config=None if own_config else cfg,  # None: the run's own, else checked against it
         budget=budget,
         resume=args.resume,
         progress="off" if args.no_progress else "bar" if sys.stderr.isatty() else "lines",

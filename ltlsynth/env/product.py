@@ -303,18 +303,43 @@ class ProductEnv:
         """Live automaton states an exploring start can use (some map pixel keeps them alive)."""
         return np.array(sorted(self._exploring_pixels()), dtype=np.int64)
 
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        """Unpickle, also an environment pickled before exploring starts could be focused or
-        before it counted accepting cycles (its episodes then count from 0)."""
-        state.setdefault("_focus", {})
-        state.setdefault("_focus_share", 0.0)
-        if not hasattr(state["tables"], "set_bits"):
-            state["tables"] = build_tables(state["ldba"], state["map"].propositions)
-        n = int(state["num_envs"])
-        state.setdefault("cycles", np.zeros(n, dtype=np.int64))
-        state.setdefault("_cycle_mask", np.zeros(n, dtype=np.int64))
-        state.setdefault("_all_sets", (1 << state["tables"].num_sets) - 1)
-        self.__dict__.update(state)
+    def state(self) -> dict[str, Any]:
+        """The rovers' changing state as plain data (arrays, numbers, the random generator's
+        state): with the LDBA, map and config it rebuilds this environment (``load_state``)."""
+        return {
+            "positions": self.positions.copy(),
+            "z": self._z.copy(),
+            "steps": self.steps.copy(),
+            "resets": self.resets.copy(),
+            "dwell": self.dwell.copy(),
+            "cycles": self.cycles.copy(),
+            "cycle_mask": self._cycle_mask.copy(),
+            "focus": {int(q): p.copy() for q, p in self._focus.items()},
+            "focus_share": self._focus_share,
+            "rng": self.rover.rng.bit_generator.state,
+        }
+
+    def load_state(self, state: dict[str, Any]) -> None:
+        """Restore ``state()`` into an environment built from the same LDBA, map and config;
+        ValueError when its shapes do not fit this one."""
+        for key, dst in (
+            ("positions", self.positions),
+            ("z", self._z),
+            ("steps", self.steps),
+            ("resets", self.resets),
+            ("dwell", self.dwell),
+            ("cycles", self.cycles),
+            ("cycle_mask", self._cycle_mask),
+        ):
+            src = np.asarray(state[key])
+            if src.shape != dst.shape:
+                raise ValueError(f"environment {key}: shape {src.shape} != {dst.shape}")
+            dst[...] = src
+        if (self._z < 0).any() or (self._z >= self.tables.q_of_z.size).any():
+            raise ValueError("environment z: product states outside this automaton's tables")
+        self._focus = {int(q): np.asarray(p, dtype=np.int64) for q, p in state["focus"].items()}
+        self._focus_share = float(state["focus_share"])
+        self.rover.rng.bit_generator.state = state["rng"]
 
     def focus_exploring(self, points: dict[int, np.ndarray], share: float, radius_m: float) -> None:
         """Send a ``share`` of each automaton state q's exploring starts to within ``radius_m``

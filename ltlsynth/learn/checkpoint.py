@@ -1,92 +1,158 @@
-"""Run folders, atomic checkpoints and the append-only metrics file.
+"""Run folders, data-only atomic checkpoints and the append-only metrics file.
 
 Layout of a run folder::
 
     RUN_DIR/
       spec.ltl           the mission as given
-      ldba.hoa, ldba.svg the automaton (when ltlsynth.automata.hoa / dot are available)
+      ldba.hoa, ldba.svg the automaton
       config.toml        the resolved DDPGConfig
-      run.json           map path, env settings, algo, seed, module names
+      run.json           map path, env settings, algo, seed, module names, format, digests
       metrics.csv        one row per logging interval (appended; never a half row)
       tensorboard/       the same rows as TensorBoard scalars (only if tensorboard is installed)
       checkpoints/last.pt   full training state (resume bit-for-bit)
       checkpoints/best.pt   deployed policy with the best rolling success rate
       eval.json          written by ``ltlsynth evaluate``
 
-Every file that is replaced is written to a temporary file in the same folder and moved into
-place with ``os.replace`` (atomic on POSIX), so a crash or a full disk never leaves a half
-checkpoint; failures become ``CheckpointError`` with the reason.
+A checkpoint is data: tensors and plain containers (dict, list, tuple, str, int, float, bool,
+None) that ``torch.load(weights_only=True)`` reads without running code. numpy arrays and
+scalars travel as tagged tensors (``{"__numpy__": tensor, "scalar": bool}``), the LDBA as its
+HOA text; the environment is rebuilt from the spec and the map. Every file that is replaced is
+written by ``ltlsynth.automata.files.write_atomic``, so a crash or a full disk never leaves a
+half checkpoint.
 """
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import json
 import os
-import tempfile
+import pickle
+import pickletools
+import warnings
+import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 
+from ltlsynth.automata.files import TEMP_GLOB, write_atomic
 from ltlsynth.errors import CheckpointError
 
 __all__ = [
     "FORMAT",
+    "OLDER",
     "MetricsLog",
     "RunDir",
-    "atomic_write",
+    "decode",
+    "encode",
     "load_checkpoint",
     "save_checkpoint",
 ]
 
-FORMAT = "ltlsynth-ddpg-1"
-"""Tag stored in every checkpoint; a file without it is not one of ours."""
+FORMAT = "ltlsynth-ddpg-2"
+"""Tag stored in every checkpoint (and run.json); a file without it is not one of ours."""
+OLDER = ("ltlsynth-ddpg-1",)
+"""Tags of earlier, pickled formats, which are refused rather than unpickled."""
+_NUMPY = "__numpy__"
 
 
-def atomic_write(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path``: temp file, fsync, os.replace; CheckpointError on failure."""
-    path = Path(path)
-    tmp = None
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-        tmp = None
-    except OSError as exc:
-        raise CheckpointError(f"cannot write {path}: {exc.strerror or exc}") from None
-    finally:
-        if tmp is not None:
-            with contextlib.suppress(OSError):
-                os.unlink(tmp)
+def encode(value: Any) -> Any:
+    """``value`` with numpy arrays and scalars as tagged tensors; TypeError on anything that is
+    not a tensor or plain data (so no object is ever pickled into a checkpoint)."""
+    if isinstance(value, torch.Tensor):
+        return value.detach()
+    if isinstance(value, np.ndarray | np.generic):
+        arr = np.asarray(value)
+        return {_NUMPY: torch.from_numpy(arr.copy()), "scalar": isinstance(value, np.generic)}
+    if isinstance(value, dict):
+        if not all(isinstance(k, str | int) for k in value):
+            raise TypeError("checkpoint dict keys must be str or int")
+        return {k: encode(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        items = [encode(v) for v in value]
+        return items if isinstance(value, list) else tuple(items)
+    if value is None or isinstance(value, bool | int | float | str | bytes):
+        return value
+    raise TypeError(f"a checkpoint holds data only, not {type(value).__name__}")
+
+
+def decode(value: Any) -> Any:
+    """The inverse of ``encode``: tagged tensors back to numpy arrays and scalars."""
+    if isinstance(value, dict):
+        if _NUMPY in value:
+            arr = value[_NUMPY].numpy()
+            return arr[()] if value.get("scalar") else arr
+        return {k: decode(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [decode(v) for v in value]
+    if isinstance(value, tuple):
+        return tuple(decode(v) for v in value)
+    return value
 
 
 def save_checkpoint(path: Path, payload: dict[str, Any]) -> None:
     """Serialise ``payload`` (tensors, numpy, plain data) atomically, tagged with FORMAT."""
     buf = io.BytesIO()
-    torch.save({"format": FORMAT, **payload}, buf)
-    atomic_write(path, buf.getvalue())
+    torch.save(encode({"format": FORMAT, **payload}), buf)
+    write_atomic(path, buf.getvalue())
 
 
 def load_checkpoint(path: Path, device: torch.device | str = "cpu") -> dict[str, Any]:
-    """Read a checkpoint; CheckpointError when it is missing, unreadable or not ours."""
+    """Read a checkpoint as data (``weights_only=True``: nothing in the file runs);
+    CheckpointError when it is missing, unreadable, of an older format or not ours."""
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"no checkpoint at {path}")
     try:
-        data = torch.load(path, map_location=device, weights_only=False)
+        with warnings.catch_warnings():  # torch warns about foreign pickle protocols
+            warnings.simplefilter("ignore")
+            data = torch.load(path, map_location=device, weights_only=True)
     except Exception as exc:
-        raise CheckpointError(f"{path}: corrupt checkpoint ({type(exc).__name__}: {exc})") from None
+        tags, objects = _scan(path)
+        if set(tags) & set(OLDER):
+            raise CheckpointError(
+                f"{path}: made by an older ltlsynth (a pickled checkpoint, which is not "
+                "loaded: it could run code); retrain"
+            ) from None
+        if objects and isinstance(exc, pickle.UnpicklingError):
+            raise CheckpointError(
+                f"{path}: not a data-only checkpoint: it asks to load {objects[0]}, which "
+                "could run code; refused"
+            ) from None
+        raise CheckpointError(f"{path}: corrupt checkpoint ({type(exc).__name__})") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
+        if isinstance(data, dict) and data.get("format") in OLDER:
+            raise CheckpointError(f"{path}: made by an older ltlsynth; retrain")
         raise CheckpointError(f"{path}: not an ltlsynth checkpoint (format tag missing)")
-    return data
+    return decode(data)
+
+
+def _scan(path: Path) -> tuple[list[str], list[str]]:
+    """The strings and the Python objects (module.name) a checkpoint's pickle names, read by
+    ``pickletools``, which parses the opcodes and executes nothing; ([], []) if unparseable."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            name = next(n for n in zf.namelist() if n.endswith("data.pkl"))
+            stream = zf.read(name)
+    except (OSError, zipfile.BadZipFile, StopIteration):
+        stream = path.read_bytes()
+    strings: list[str] = []
+    objects: list[str] = []
+    try:
+        for op, arg, _ in pickletools.genops(stream):
+            if isinstance(arg, str):
+                if op.name == "GLOBAL":
+                    objects.append(arg.replace(" ", "."))
+                else:
+                    strings.append(arg)
+            elif op.name == "STACK_GLOBAL" and len(strings) >= 2:
+                objects.append(".".join(strings[-2:]))
+    except Exception:  # not a pickle at all: nothing it names is known
+        return strings, objects
+    return strings, [o for o in objects if not o.startswith(("torch.", "collections."))]
 
 
 class RunDir:
@@ -107,11 +173,21 @@ class RunDir:
 
     def write_text(self, path: Path, text: str) -> None:
         """Atomically write a text file of the run."""
-        atomic_write(path, text.encode("utf-8"))
+        write_atomic(path, text.encode("utf-8"))
 
     def write_json(self, path: Path, data: Any) -> None:
         """Atomically write a JSON file of the run."""
         self.write_text(path, json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+    def remove_stale_temps(self) -> list[Path]:
+        """Delete the temporary files an interrupted write (SIGKILL, power loss) left behind in
+        checkpoints/ and of the run's own files; returns them."""
+        own = [self.spec, self.hoa, self.svg, self.config, self.info, self.metrics]
+        stale = list((self.root / "checkpoints").glob(TEMP_GLOB))
+        stale += [p for f in own for p in self.root.glob(f".{f.name}.*.tmp")]
+        for p in stale:
+            p.unlink(missing_ok=True)
+        return stale
 
     def read_info(self) -> dict[str, Any]:
         """run.json; CheckpointError when the folder is not a run folder."""
@@ -148,7 +224,7 @@ class MetricsLog:
         w.writeheader()
         for r in rows:
             w.writerow({k: r.get(k, "") for k in self.columns})
-        atomic_write(self.path, buf.getvalue().encode("utf-8"))
+        write_atomic(self.path, buf.getvalue().encode("utf-8"))
 
     def append(self, row: dict[str, Any]) -> None:
         """Append one row (missing columns empty, extra keys ignored) as one complete line."""

@@ -396,7 +396,7 @@ class ModularDDPG:
             raise TrainingError(
                 f"the {what} loss of module {names[module]} (automaton state "
                 f"{names[module].lstrip('q')}) diverged to {value} at gradient step "
-                f"{self.grad_steps}; the last good checkpoint is kept"
+                f"{self.grad_steps}"
             )
 
     # ----- metrics ----------------------------------------------------------------------------
@@ -444,7 +444,7 @@ class ModularDDPG:
 
     # ----- checkpoint state -------------------------------------------------------------------
     def state(self) -> dict[str, Any]:
-        """Everything needed to continue bit-for-bit (env included, pickled by the caller)."""
+        """Everything needed to continue bit-for-bit, as data (the env's state is separate)."""
         return {
             "model": self.model.state(),
             "replay": self.replay.state(),

@@ -3,16 +3,18 @@ Figs. 5–6), an mp4 animation of them, and learning curves from metrics.csv."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
 import cv2
 import numpy as np
 
+from ltlsynth.automata.files import temp_file, write_atomic
 from ltlsynth.env.maps import LabelledMap, read_rgb
-from ltlsynth.errors import CheckpointError, LtlsynthError
-from ltlsynth.learn.checkpoint import atomic_write
+from ltlsynth.errors import CheckpointError, LtlsynthError, WriteError
 
 __all__ = ["draw_paths", "map_canvas", "plot_curves", "write_image", "write_video"]
 
@@ -111,7 +113,7 @@ def write_image(path: str | Path, img: np.ndarray) -> Path:
     ok, data = cv2.imencode(ext, img)
     if not ok:
         raise LtlsynthError(f"cannot encode an image as {ext!r} for {path}")
-    atomic_write(path, data.tobytes())
+    write_atomic(path, data.tobytes())
     return path
 
 
@@ -125,23 +127,57 @@ def write_video(
     fps: int = 30,
     max_frames: int = 600,
 ) -> Path:
-    """An mp4 of the paths being drawn step by step (opencv's mp4v codec)."""
+    """An mp4 of the paths being drawn step by step (opencv's mp4v codec), written all or
+    nothing: into a temporary file beside ``path``, read back to count its frames, synced and
+    renamed; WriteError (and no file at ``path``) when any of that fails."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     h, w = canvas.shape[:2]
     h2, w2 = h - h % 2, w - w % 2
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w2, h2))
-    if not writer.isOpened():
-        raise LtlsynthError(f"opencv cannot write video {path}")
     t_total = positions.shape[0]
     stride = max(1, int(np.ceil(t_total / max_frames)))
+    frames = [*range(1, t_total + 1, stride), t_total]
+    tmp: Path | None = temp_file(path, suffix=path.suffix or ".mp4")
     try:
-        for t in [*range(1, t_total + 1, stride), t_total]:
-            frame = draw_paths(canvas, ppm, positions, states, sinks, upto=t)
-            writer.write(np.ascontiguousarray(frame[:h2, :w2]))
+        writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w2, h2))
+        if not writer.isOpened():
+            raise WriteError(f"cannot write {path}: opencv cannot open an mp4 writer there")
+        try:
+            for t in frames:
+                frame = draw_paths(canvas, ppm, positions, states, sinks, upto=t)
+                writer.write(np.ascontiguousarray(frame[:h2, :w2]))
+        finally:
+            writer.release()
+        written = _frame_count(tmp)
+        if written != len(frames):
+            raise WriteError(
+                f"cannot write {path}: the video holds {written} of {len(frames)} frames "
+                "(disk full?)"
+            )
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+        tmp = None
+    except OSError as exc:
+        raise WriteError(f"cannot write {path}: {exc.strerror or exc}") from None
     finally:
-        writer.release()
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
     return path
+
+
+def _frame_count(path: Path) -> int:
+    """Frames opencv reads back from a video file (0 when it cannot open it)."""
+    cap = cv2.VideoCapture(str(path))
+    try:
+        if not cap.isOpened():
+            return 0
+        count = 0
+        while cap.grab():
+            count += 1
+        return count
+    finally:
+        cap.release()
 
 
 def _read_metrics(path: Path) -> dict[str, np.ndarray]:

@@ -1,15 +1,19 @@
 """A training run end to end: run folder, budget, progress bar, metrics, checkpoints, resume.
 
-``synthesize`` is what ``ltlsynth synthesize`` and ``bench/synthesis.py`` call. Ctrl-C sets a
-flag that the loop checks between iterations, so the saved state is always consistent; the run
-then saves its last checkpoint and re-raises KeyboardInterrupt (the CLI exits 130).
+``synthesize`` is what ``ltlsynth synthesize`` and ``bench/synthesis.py`` call. SIGINT (Ctrl-C)
+and SIGTERM set a flag that the loop checks between iterations, so the saved state is always
+consistent; the run then saves its last checkpoint once (further signals meanwhile are only
+noted) and raises ``Interrupted`` (the CLI exits 130 for SIGINT, 143 for SIGTERM).
+
+Checkpoints are data (``ltlsynth.learn.checkpoint``): the LDBA travels as HOA, the environment
+is rebuilt from the spec and the map and given back its rovers' state, and ``--resume`` first
+checks the run's digests (``ltlsynth.learn.provenance``) against what it is given.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import pickle
 import signal
 import sys
 import time
@@ -20,16 +24,18 @@ from typing import Any
 
 import torch
 
+from ltlsynth.automata.hoa import from_hoa, to_hoa
 from ltlsynth.automata.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
-from ltlsynth.env.maps import LabelledMap
+from ltlsynth.env.maps import LabelledMap, load_map
 from ltlsynth.env.product import ProductEnv
-from ltlsynth.errors import CheckpointError, ConfigError
-from ltlsynth.learn.checkpoint import MetricsLog, RunDir, load_checkpoint, save_checkpoint
+from ltlsynth.errors import CheckpointError, ConfigError, Interrupted, LtlsynthError, TrainingError
+from ltlsynth.learn.checkpoint import FORMAT, MetricsLog, RunDir, load_checkpoint, save_checkpoint
 from ltlsynth.learn.checks import Candidate, GreedyCheck, deployed
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml
 from ltlsynth.learn.modular_ddpg import RECENT, Budget, ModularDDPG, resolve_device
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
+from ltlsynth.learn.provenance import config_changes, digests, map_digests, resolve_for, sha256
 from ltlsynth.learn.tensorboard import ScalarLog
 
 __all__ = ["TIME_COLUMNS", "LoadedRun", "load_policy", "synthesize"]
@@ -40,23 +46,29 @@ PROGRESS_EVERY = 10.0
 """Seconds between two progress lines (``progress="lines"``)."""
 
 
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+"""Signals that stop training cleanly: a final checkpoint, then ``Interrupted``."""
+
+
 @contextmanager
-def _sigint_flag() -> Iterator[dict[str, bool]]:
-    """Turn Ctrl-C into a flag checked between iterations (main thread only)."""
-    flag = {"stop": False}
+def _stop_flag() -> Iterator[dict[str, int]]:
+    """Turn SIGINT and SIGTERM into a flag checked between iterations (main thread only);
+    the first signal's number is kept in ``flag["signum"]``, later ones are only noted."""
+    flag = {"signum": 0}
 
     def handler(signum: int, frame: Any) -> None:
-        flag["stop"] = True
+        flag["signum"] = flag["signum"] or signum
 
     try:
-        old = signal.signal(signal.SIGINT, handler)
-    except ValueError:  # not the main thread: leave Ctrl-C alone
+        old = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
+    except ValueError:  # not the main thread: leave the signals alone
         yield flag
         return
     try:
         yield flag
     finally:
-        signal.signal(signal.SIGINT, old)
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 def _write_static_files(
@@ -65,12 +77,7 @@ def _write_static_files(
     """spec, LDBA (HOA + SVG where those writers exist), resolved config and run.json."""
     run.root.mkdir(parents=True, exist_ok=True)
     run.write_text(run.spec, spec_text)
-    try:
-        from ltlsynth.automata.hoa import to_hoa
-
-        run.write_text(run.hoa, to_hoa(ldba))
-    except ImportError:
-        pass
+    run.write_text(run.hoa, to_hoa(ldba))
     try:
         from ltlsynth.automata.dot import render, to_dot
 
@@ -96,7 +103,7 @@ def synthesize(
     lmap: LabelledMap,
     map_path: str | Path,
     out: str | Path,
-    config: DDPGConfig,
+    config: DDPGConfig | None,
     budget: Budget,
     env_config: EnvConfig | None = None,
     resume: bool = False,
@@ -106,24 +113,26 @@ def synthesize(
     """Train into run folder ``out`` until ``budget`` is spent or, with ``until``, a greedy
     check reaches that success rate; returns a summary dict. ``progress``: "bar" (a tqdm bar,
     for a terminal), "lines" (a line every ``PROGRESS_EVERY`` seconds, for a log or a pipe) or
-    "off"."""
+    "off". With ``resume``, ``config`` and ``env_config`` may be None (the run's own); given,
+    they must equal the run's, as the spec and the map must (CheckpointError naming which
+    differs)."""
+    run = RunDir(out)
+    if resume:
+        state, config, env_config = _resumable(run, spec_text, ldba, lmap, config, env_config)
+    else:
+        state = None
+        config = config or DDPGConfig()
+        env_config = env_config or EnvConfig()
     if until is not None and not config.eval_every:
         raise ConfigError("--until stops at a greedy check: it needs eval_every > 0")
-    run = RunDir(out)
-    env_config = env_config or EnvConfig()
-    if resume:
-        state = load_checkpoint(run.last)
-        config = config_from_dict(state["config"])
+    if state is not None:
+        run.remove_stale_temps()
         torch.set_num_threads(config.threads)
-        try:
-            env = pickle.loads(state["env"])
-        except Exception as exc:
-            raise CheckpointError(f"{run.last}: cannot restore the environment ({exc})") from None
         learner = ModularDDPG(_fresh_env(ldba, lmap, config, env_config), ldba, config)
-        learner.env = env
         try:
+            learner.env.load_state(state["env"])
             learner.load(state["learner"])
-        except (KeyError, ValueError, RuntimeError) as exc:
+        except (KeyError, TypeError, ValueError, RuntimeError) as exc:
             raise CheckpointError(f"{run.last}: incompatible checkpoint ({exc})") from None
         best_score = float(state["best_score"])
         check_state = state.get("check")
@@ -131,22 +140,30 @@ def synthesize(
         log = MetricsLog(run.metrics, _columns_from_file(run) or _columns(learner))
         log.truncate(int(state["metrics_rows"]))
         rows = int(state["metrics_rows"])
+        info = run.read_info()
+        if info.get("map") != str(Path(map_path).resolve()):  # moved, same bytes: follow it
+            info["map"] = str(Path(map_path).resolve())
+            run.write_json(run.info, info)
+        saved_at: int | None = learner.iterations
     else:
         if run.last.exists():
             raise CheckpointError(
                 f"{run.root} already holds a training run; continue it with --resume or "
                 "choose another --out"
             )
+        run.remove_stale_temps()
         env = _fresh_env(ldba, lmap, config, env_config)
         learner = ModularDDPG(env, ldba, config)
         config = learner.cfg  # with the map's automatic settings worked out
         info = {
+            "format": FORMAT,
             "map": str(Path(map_path).resolve()),
             "algo": config.algo,
             "seed": config.seed,
             "num_states": ldba.num_states,
             "modules": learner.layout.module_names(),
             "env_config": dataclasses.asdict(env_config),
+            "digests": digests(spec_text, lmap, config, env_config),
         }
         _write_static_files(run, spec_text, ldba, config, info)
         if run.metrics.exists():
@@ -155,15 +172,20 @@ def synthesize(
         best_score, rows = -1.0, 0
         check_state = None
         eval_success = math.nan
+        saved_at = None
+    hoa = to_hoa(ldba)
+    run_digests = info["digests"]
 
     def save_last() -> None:
+        nonlocal saved_at
         save_checkpoint(
             run.last,
             {
                 "kind": "last",
                 "config": dataclasses.asdict(config),
-                "ldba": pickle.dumps(ldba),
-                "env": pickle.dumps(learner.env),
+                "digests": run_digests,
+                "ldba": hoa,
+                "env": learner.env.state(),
                 "learner": learner.state(),
                 "best_score": best_score,
                 "check": None if check is None else check.state(),
@@ -171,6 +193,7 @@ def synthesize(
                 "metrics_rows": rows,
             },
         )
+        saved_at = learner.iterations
 
     def save_best(best: Candidate) -> None:
         save_checkpoint(
@@ -178,7 +201,8 @@ def synthesize(
             {
                 "kind": "best",
                 "config": dataclasses.asdict(config),
-                "ldba": pickle.dumps(ldba),
+                "digests": run_digests,
+                "ldba": hoa,
                 "actor": [p.cpu() for p in best.actor],
                 "critic": [p.cpu() for p in best.critic],
                 "score": best.score,
@@ -198,8 +222,7 @@ def synthesize(
         check.load(check_state)
     # Events after the checkpoint (logged before a crash) are purged, as metrics.csv is truncated.
     scalars = ScalarLog(run.root / "tensorboard", purge_step=learner.env_steps + 1 if resume else 0)
-    interrupted = False
-    with _sigint_flag() as flag:
+    with _stop_flag() as flag:
         try:
             while not learner.done(budget, started):
                 before_eps, before_steps = learner.episodes, learner.env_steps
@@ -253,27 +276,27 @@ def synthesize(
                         save_best(deployed(learner, best_score))
                 if learner.iterations % config.checkpoint_every == 0:
                     save_last()
-                if reached is not None:
+                if reached is not None or flag["signum"]:
                     break
-                if flag["stop"]:
-                    interrupted = True
-                    break
+        except TrainingError as exc:
+            raise TrainingError(f"{exc}; {_kept(run, saved_at)}") from None
         finally:
             scalars.close()
             if bar is not None:
                 bar.close()
-    save_last()
-    if not run.best.exists():
-        save_best(deployed(learner, max(best_score, 0.0)))
-    target = None
-    if until is not None:
-        target = reached or {"rate": until, "check": max(best_score, 0.0)}
-        target["reached"] = reached is not None
-        info = run.read_info()
-        info["until"] = target
-        run.write_json(run.info, info)
-    if interrupted:
-        raise KeyboardInterrupt
+        # still inside the handler: a second Ctrl-C or a SIGTERM now cannot cut the final save
+        save_last()
+        if not run.best.exists():
+            save_best(deployed(learner, max(best_score, 0.0)))
+        target = None
+        if until is not None:
+            target = reached or {"rate": until, "check": max(best_score, 0.0)}
+            target["reached"] = reached is not None
+            info = run.read_info()
+            info["until"] = target
+            run.write_json(run.info, info)
+    if flag["signum"]:
+        raise Interrupted(flag["signum"])
     rec = learner.metrics()
     return {
         "run_dir": str(run.root),
@@ -290,6 +313,71 @@ def synthesize(
         "best_source": load_checkpoint(run.best).get("source", ""),
         "until": target,
     }
+
+
+def _kept(run: RunDir, saved_at: int | None) -> str:
+    """What a diverged run leaves behind, truthfully."""
+    if saved_at is None:
+        return "no checkpoint was saved yet (the run diverged before its first); nothing to resume"
+    return f"the last good checkpoint, {run.last} (iteration {saved_at}), is kept"
+
+
+def _check_format(run: RunDir, info: dict[str, Any]) -> None:
+    """CheckpointError for a run folder of an older, pickled format."""
+    if info.get("format") != FORMAT:
+        raise CheckpointError(
+            f"{run.root}: made by an older ltlsynth (its checkpoints are pickles, which are not "
+            "loaded: they could run code); retrain"
+        )
+
+
+def _resumable(
+    run: RunDir,
+    spec_text: str,
+    ldba: LDBA,
+    lmap: LabelledMap,
+    config: DDPGConfig | None,
+    env_config: EnvConfig | None,
+) -> tuple[dict[str, Any], DDPGConfig, EnvConfig]:
+    """The last checkpoint and the run's configs, once the spec, map and any given config are
+    checked against the run's; CheckpointError with one line naming what differs."""
+    info = run.read_info()
+    _check_format(run, info)
+    state = load_checkpoint(run.last)
+    stored = info.get("digests", {})
+    if stored.get("spec") != sha256(spec_text.encode("utf-8")):
+        raise CheckpointError(
+            f"--resume: the spec differs from the one {run.root} was trained on ({run.spec}); "
+            "resume with that spec or start a new run"
+        )
+    for key, what in (("map_legend", "legend"), ("map_image", "image")):
+        if stored.get(key) != map_digests(lmap)[key]:
+            raise CheckpointError(
+                f"--resume: the map {what} differs from the one {run.root} was trained on "
+                f"({info.get('map')}); resume with that map or start a new run"
+            )
+    if state.get("ldba") != to_hoa(ldba):
+        raise CheckpointError(
+            f"--resume: the spec translates to another automaton than {run.hoa} (another "
+            "ltlsynth version or --max-states?); start a new run"
+        )
+    try:
+        own = config_from_dict(state["config"])
+        own_env = EnvConfig(**info.get("env_config", {}))
+    except (LtlsynthError, TypeError) as exc:
+        raise CheckpointError(f"{run.last}: corrupt checkpoint ({exc})") from None
+    if config is not None:
+        given = dataclasses.asdict(resolve_for(config, lmap, own_env))
+        changes = config_changes(dataclasses.asdict(own), given)
+        if changes:
+            raise CheckpointError(f"--resume: the config differs from the run's: {changes}")
+    if env_config is not None:
+        changes = config_changes(dataclasses.asdict(own_env), dataclasses.asdict(env_config))
+        if changes:
+            raise CheckpointError(
+                f"--resume: the environment settings differ from the run's: {changes}"
+            )
+    return state, own, own_env
 
 
 def _columns_from_file(run: RunDir) -> list[str] | None:
@@ -384,13 +472,17 @@ class LoadedRun:
     def __init__(self, root: str | Path, which: str = "last", device: str = "auto") -> None:
         self.run = run = RunDir(root)
         self.info = run.read_info()
+        _check_format(run, self.info)
         path = run.last if which == "last" else run.best
         state = load_checkpoint(path)
         try:
             self.config = config_from_dict(state["config"])
-            self.ldba: LDBA = pickle.loads(state["ldba"])
-        except Exception as exc:
+            ldba = from_hoa(state["ldba"], str(path))
+        except (LtlsynthError, KeyError, TypeError) as exc:
             raise CheckpointError(f"{path}: corrupt checkpoint ({exc})") from None
+        if not isinstance(ldba, LDBA):
+            raise CheckpointError(f"{path}: corrupt checkpoint (its automaton is not an LDBA)")
+        self.ldba = ldba
         self.device = resolve_device(device)
         self.layout = ModuleLayout.from_ldba(
             self.ldba, self.config.algo, self.config.fourier_features
@@ -417,6 +509,18 @@ class LoadedRun:
         )
         self.env_config = EnvConfig(**self.info.get("env_config", {}))
         self.map_path = Path(self.info["map"])
+
+    def load_map(self) -> LabelledMap:
+        """The run's map, refused (CheckpointError) when its files changed since training."""
+        lmap = load_map(self.map_path)
+        stored = self.info.get("digests", {})
+        for key, what in (("map_legend", "legend"), ("map_image", "image")):
+            if stored.get(key) != map_digests(lmap)[key]:
+                raise CheckpointError(
+                    f"{self.map_path}: the map {what} changed since {self.run.root} was trained; "
+                    "its policy does not belong to this map"
+                )
+        return lmap
 
 
 def load_policy(root: str | Path, which: str = "last", device: str = "auto") -> LoadedRun:
