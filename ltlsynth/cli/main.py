@@ -35,6 +35,7 @@ COMMANDS: tuple[str, ...] = (
     "evaluate",
     "render",
     "plot",
+    "export",
 )
 """Subcommand modules of ``ltlsynth.cli``, in the order ``--help`` lists them."""
 
