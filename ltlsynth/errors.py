@@ -6,6 +6,8 @@ traceback); anything else is an internal error (exit 3).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 __all__ = [
     "LtlsynthError",
     "SpecError",
@@ -57,8 +59,13 @@ class WriteError(LtlsynthError):
 
 
 class Interrupted(KeyboardInterrupt):
-    """SIGINT or SIGTERM stopped the command after it saved what it had (exit 128 + signum)."""
+    """SIGINT or SIGTERM stopped the command after it saved what it had (exit 128 + signum).
 
-    def __init__(self, signum: int) -> None:
+    ``restore`` (when set) puts back the signal handlers the stopped code replaced: until it is
+    called, further signals are only noted, so an exiting program stays quiet.
+    """
+
+    def __init__(self, signum: int, restore: Callable[[], None] | None = None) -> None:
         super().__init__(signum)
         self.signum = signum
+        self.restore = restore or (lambda: None)

@@ -89,8 +89,9 @@ def interrupted_then_resumed(legend, out, monkeypatch, config=TINY) -> dict:
             os.kill(os.getpid(), signal.SIGINT)
 
     monkeypatch.setattr(ModularDDPG, "iterate", interrupt_at_37)
-    with pytest.raises(KeyboardInterrupt):
+    with pytest.raises(KeyboardInterrupt) as stopped:
         train_reach_avoid(legend, out, 640, config=config)
+    stopped.value.restore()  # the previous Ctrl-C handler again
     monkeypatch.setattr(ModularDDPG, "iterate", original)
     return train_reach_avoid(legend, out, 640, config=config, resume=True)
 

@@ -2,8 +2,9 @@
 
 ``synthesize`` is what ``ltlsynth synthesize`` and ``bench/synthesis.py`` call. SIGINT (Ctrl-C)
 and SIGTERM set a flag that the loop checks between iterations, so the saved state is always
-consistent; the run then saves its last checkpoint once (further signals meanwhile are only
-noted) and raises ``Interrupted`` (the CLI exits 130 for SIGINT, 143 for SIGTERM).
+consistent; the run then saves its last checkpoint once and raises ``Interrupted`` (the CLI exits
+130 for SIGINT, 143 for SIGTERM). Further signals are only noted until the caller calls
+``Interrupted.restore()``, so a repeated Ctrl-C cannot cut the save or the exit.
 
 Checkpoints are data (``ltlsynth.learn.checkpoint``): the LDBA travels as HOA, the environment
 is rebuilt from the spec and the map and given back its rovers' state, and ``--resume`` first
@@ -51,10 +52,12 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 @contextmanager
-def _stop_flag() -> Iterator[dict[str, int]]:
+def _stop_flag() -> Iterator[dict[str, Any]]:
     """Turn SIGINT and SIGTERM into a flag checked between iterations (main thread only);
-    the first signal's number is kept in ``flag["signum"]``, later ones are only noted."""
-    flag = {"signum": 0}
+    the first signal's number is kept in ``flag["signum"]``, later ones are only noted. After a
+    signal the handler stays (a repeated Ctrl-C cannot interrupt the exit) and
+    ``flag["restore"]`` puts the previous handlers back."""
+    flag: dict[str, Any] = {"signum": 0, "restore": lambda: None}
 
     def handler(signum: int, frame: Any) -> None:
         flag["signum"] = flag["signum"] or signum
@@ -64,11 +67,17 @@ def _stop_flag() -> Iterator[dict[str, int]]:
     except ValueError:  # not the main thread: leave the signals alone
         yield flag
         return
+
+    def restore() -> None:
+        for s, h in old.items():
+            signal.signal(s, h)
+
+    flag["restore"] = restore
     try:
         yield flag
     finally:
-        for s, h in old.items():
-            signal.signal(s, h)
+        if not flag["signum"]:
+            restore()
 
 
 def _write_static_files(
@@ -296,7 +305,7 @@ def synthesize(
             info["until"] = target
             run.write_json(run.info, info)
     if flag["signum"]:
-        raise Interrupted(flag["signum"])
+        raise Interrupted(flag["signum"], flag["restore"])
     rec = learner.metrics()
     return {
         "run_dir": str(run.root),
