@@ -132,7 +132,8 @@ def load_checkpoint(path: Path, device: torch.device | str = "cpu") -> dict[str,
 
 def _scan(path: Path) -> tuple[list[str], list[str]]:
     """The strings and the Python objects (module.name) a checkpoint's pickle names, read by
-    ``pickletools``, which parses the opcodes and executes nothing; ([], []) if unparseable."""
+    ``pickletools``, which parses the opcodes and executes nothing; objects outside torch's own
+    tensor rebuilding come first (the one to name in a refusal)."""
     try:
         with zipfile.ZipFile(path) as zf:
             name = next(n for n in zf.namelist() if n.endswith("data.pkl"))
@@ -152,7 +153,8 @@ def _scan(path: Path) -> tuple[list[str], list[str]]:
                 objects.append(".".join(strings[-2:]))
     except Exception:  # not a pickle at all: nothing it names is known
         return strings, objects
-    return strings, [o for o in objects if not o.startswith(("torch.", "collections."))]
+    ordinary = ("torch.", "collections.OrderedDict")
+    return strings, sorted(objects, key=lambda o: o.startswith(ordinary))
 
 
 class RunDir:
