@@ -352,3 +352,20 @@ def test_three_quick_ctrl_c_in_a_real_process_exit_130_quietly(legend, tmp_path,
     assert proc.returncode == 130, text
     assert text.strip() == "ltlsynth: interrupted"  # no 'Exception ignored in atexit callback'
     assert load_checkpoint(RunDir(out).last)["format"] == "ltlsynth-ddpg-2"
+
+
+def test_diverged_weights_never_overwrite_the_last_good_checkpoint(legend, tmp_path, monkeypatch):
+    original = ModularDDPG.iterate
+
+    def poison_at_40(self):  # an update that left NaN weights, not yet seen by a loss
+        original(self)
+        if self.iterations == 40:
+            self.model.critic[0][0].fill_(float("nan"))
+
+    monkeypatch.setattr(ModularDDPG, "iterate", poison_at_40)
+    out = tmp_path / "run"
+    with pytest.raises(TrainingError, match=r"module q0 are no longer finite.*\(iteration 20\)"):
+        train_reach_avoid(legend, out, 640)  # the checkpoint at iteration 40 is not written
+    state = load_checkpoint(RunDir(out).last)
+    assert state["learner"]["counters"][0] == 20
+    assert all(bool(torch.isfinite(p).all()) for p in state["learner"]["model"]["critic"])

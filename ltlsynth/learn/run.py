@@ -187,6 +187,12 @@ def synthesize(
 
     def save_last() -> None:
         nonlocal saved_at
+        bad = _non_finite(learner)
+        if bad:  # never overwrite the last good checkpoint with diverged weights
+            raise _Diverged(
+                f"the weights of module {bad} are no longer finite at gradient step "
+                f"{learner.grad_steps}; {_kept(run, saved_at)}"
+            )
         save_checkpoint(
             run.last,
             {
@@ -287,6 +293,8 @@ def synthesize(
                     save_last()
                 if reached is not None or flag["signum"]:
                     break
+        except _Diverged:
+            raise
         except TrainingError as exc:
             raise TrainingError(f"{exc}; {_kept(run, saved_at)}") from None
         finally:
@@ -322,6 +330,20 @@ def synthesize(
         "best_source": load_checkpoint(run.best).get("source", ""),
         "until": target,
     }
+
+
+class _Diverged(TrainingError):
+    """Diverged weights found at a checkpoint; the message already says what is kept."""
+
+
+def _non_finite(learner: ModularDDPG) -> str:
+    """The name of the first module whose live or averaged weights hold a NaN or an inf."""
+    model = learner.model
+    ok = torch.ones(model.num_modules, dtype=torch.bool, device=model.device)
+    for p in model.actor + model.critic + model.swa_actor + model.swa_critic:
+        ok &= torch.isfinite(p).flatten(1).all(dim=1)
+    bad = (~ok).nonzero()
+    return learner.layout.module_names()[int(bad[0, 0])] if bad.numel() else ""
 
 
 def _kept(run: RunDir, saved_at: int | None) -> str:
