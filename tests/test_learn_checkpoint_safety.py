@@ -87,6 +87,27 @@ def test_a_crafted_checkpoint_is_refused_and_runs_nothing(run, legend, tmp_path,
     assert not marker.exists()
 
 
+def test_numpy_data_round_trips_with_its_types(tmp_path):
+    rng = np.random.default_rng(5)
+    rng.random(3)
+    payload = {
+        "rng": rng.bit_generator.state,  # 128-bit ints
+        "f32": np.float32(2.5),
+        "i64": np.arange(6, dtype=np.int64).reshape(2, 3)[:, ::2],  # not contiguous
+        "mask": np.array([True, False]),
+        "nested": [(1, 2.0, "x"), {"7": None}],
+        "focus": {3: np.zeros(2, np.int64)},
+    }
+    save_checkpoint(tmp_path / "c.pt", payload)
+    back = load_checkpoint(tmp_path / "c.pt")
+    assert type(back["f32"]) is np.float32 and back["f32"] == 2.5
+    assert back["i64"].tolist() == [[0, 2], [3, 5]] and back["mask"].dtype == bool
+    assert back["nested"] == [(1, 2.0, "x"), {"7": None}] and 3 in back["focus"]
+    again = np.random.default_rng()
+    again.bit_generator.state = back["rng"]
+    assert again.random() == rng.random()
+
+
 def test_saving_refuses_objects_and_writes_nothing(tmp_path):
     with pytest.raises(TypeError, match="data only"):
         save_checkpoint(tmp_path / "c.pt", {"x": Payload(tmp_path / "m")})

@@ -65,8 +65,10 @@ def encode(value: Any) -> Any:
     if isinstance(value, torch.Tensor):
         return value.detach()
     if isinstance(value, np.ndarray | np.generic):
-        arr = np.asarray(value)
-        return {_NUMPY: torch.from_numpy(arr.copy()), "scalar": isinstance(value, np.generic)}
+        arr = np.asarray(value)  # shared, not copied: torch.save writes it at once
+        if not (arr.flags.c_contiguous and arr.flags.writeable):
+            arr = arr.copy()
+        return {_NUMPY: torch.from_numpy(arr), "scalar": isinstance(value, np.generic)}
     if isinstance(value, dict):
         if not all(isinstance(k, str | int) for k in value):
             raise TypeError("checkpoint dict keys must be str or int")

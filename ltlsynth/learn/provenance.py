@@ -13,9 +13,10 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
-from ltlsynth.errors import CheckpointError
 from ltlsynth.learn.config import DDPGConfig
 
 __all__ = ["config_changes", "digests", "map_digests", "resolve_for", "sha256"]
@@ -26,19 +27,23 @@ def sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-def _file(path: Path, what: str) -> str:
-    try:
-        return sha256(Path(path).read_bytes())
-    except OSError as exc:
-        raise CheckpointError(f"cannot read the {what} {path}: {exc.strerror or exc}") from None
-
-
 def map_digests(lmap: LabelledMap) -> dict[str, str]:
-    """Digests of the map's legend and image bytes, as run.json stores them."""
-    return {
-        "map_legend": _file(lmap.legend_path, "map legend"),
-        "map_image": _file(lmap.image_path, "map image"),
-    }
+    """Digests of the map's legend and image bytes, as run.json stores them (for a map built in
+    memory, without files: of its geometry and of its label grid)."""
+    try:
+        legend = sha256(Path(lmap.legend_path).read_bytes())
+    except OSError:
+        legend = sha256(
+            repr(
+                (lmap.width_m, lmap.height_m, lmap.step_length_m, lmap.max_steps, lmap.unit)
+            ).encode()
+            + repr((lmap.start, lmap.propositions)).encode()
+        )
+    try:
+        image = sha256(Path(lmap.image_path).read_bytes())
+    except OSError:
+        image = sha256(np.ascontiguousarray(lmap.labels).tobytes())
+    return {"map_legend": legend, "map_image": image}
 
 
 def _plain(config: Any) -> str:
