@@ -6,6 +6,8 @@ traceback); anything else is an internal error (exit 3).
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 __all__ = [
     "LtlsynthError",
     "SpecError",
@@ -15,6 +17,8 @@ __all__ = [
     "ConfigError",
     "CheckpointError",
     "TrainingError",
+    "WriteError",
+    "Interrupted",
 ]
 
 
@@ -47,4 +51,21 @@ class CheckpointError(LtlsynthError):
 
 
 class TrainingError(LtlsynthError):
-    """Training cannot go on (e.g. a diverged module); the last good checkpoint is kept."""
+    """Training cannot go on (e.g. a diverged module); the message says what was kept."""
+
+
+class WriteError(LtlsynthError):
+    """An output file that cannot be written (full disk, no permission); the old one stays."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped the command after it saved what it had (exit 128 + signum).
+
+    ``restore`` (when set) puts back the signal handlers the stopped code replaced: until it is
+    called, further signals are only noted, so an exiting program stays quiet.
+    """
+
+    def __init__(self, signum: int, restore: Callable[[], None] | None = None) -> None:
+        super().__init__(signum)
+        self.signum = signum
+        self.restore = restore or (lambda: None)

@@ -53,7 +53,6 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from ltlsynth.cli.numbers import check_count, check_seed
-    from ltlsynth.env.maps import load_map
     from ltlsynth.learn.evaluate import MAX_TRIALS, evaluate
     from ltlsynth.learn.run import load_policy
     from ltlsynth.learn.run_info import check_run_info
@@ -64,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     check_run_info(args.run_dir)
     torch.set_num_threads(1)
     loaded = load_policy(args.run_dir, args.checkpoint, args.device)
-    lmap = load_map(loaded.map_path)
+    lmap = loaded.load_map()
     result = evaluate(
         loaded.policy,
         loaded.ldba,

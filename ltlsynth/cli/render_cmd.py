@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ltlsynth.cli.numbers import check_seed
     from ltlsynth.cli.outputs import IMAGE_FORMATS, VIDEO_FORMATS, output_file, writing
-    from ltlsynth.env.maps import UNITS, load_map
+    from ltlsynth.env.maps import UNITS
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.evaluate import parse_point, rollout, start_positions
     from ltlsynth.learn.render import draw_paths, legend, map_canvas, write_image, write_video
@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
     check_run_info(args.run_dir)
     torch.set_num_threads(1)
     loaded = load_policy(args.run_dir, args.checkpoint, "cpu")
-    lmap = load_map(loaded.map_path)
+    lmap = loaded.load_map()
     import numpy as np
 
     if args.start:
