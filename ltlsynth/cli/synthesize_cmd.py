@@ -73,8 +73,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument(
         "--hidden",
         metavar="W,W",
-        help="hidden layer widths of actors and critics (default 400,400 as the paper; 64,64 "
-        "trains about 7× more gradient steps per second on one CPU core)",
+        help="hidden layer widths of actors and critics (default 64,64; the paper's 400,400 "
+        "is --preset paper and trains about 7× fewer gradient steps per second on one CPU core)",
     )
     p.add_argument(
         "--max-states",
