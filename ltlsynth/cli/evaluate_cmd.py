@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+from typing import Any
 
 __all__ = ["add_parser", "run"]
 
@@ -40,6 +42,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         help="at most about N grid starts (default 4000: seconds; 20000 ≈ every pixel of "
         "Melas, the paper's 18,202-landing-point protocol)",
     )
+    p.add_argument(
+        "--ceiling",
+        action="store_true",
+        help="also compute the ceiling (ltlsynth bound's DP: seconds to minutes) and print "
+        "success / ceiling; cached in RUN_DIR/bound.npz, which is used without this flag too",
+    )
     p.add_argument("--checkpoint", choices=("last", "best"), default="last")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--device", choices=("auto", "cpu", "cuda"), default="auto")
@@ -75,6 +83,10 @@ def run(args: argparse.Namespace) -> int:
         max_grid=args.grid_size,
     )
     result["checkpoint"] = args.checkpoint
+    ceiling = _ceiling(args, loaded, lmap)
+    if ceiling is not None:
+        result["ceiling"] = ceiling
+        result["ratio"] = result["success_rate"] / ceiling if ceiling > 0 else None
     loaded.run.write_json(loaded.run.eval, result)
     if args.json:
         print(json.dumps(result, indent=2, sort_keys=True))
@@ -84,6 +96,32 @@ def run(args: argparse.Namespace) -> int:
             f"fail {result['fail_rate']:.1%}, time-out {result['timeout_rate']:.1%} "
             f"in {result['wall_s']:.1f} s; wrote {loaded.run.eval}"
         )
+        if ceiling is not None:
+            ratio = "—" if result["ratio"] is None else f"{result['ratio']:.1%}"
+            print(f"ceiling {ceiling:.1%} (ltlsynth bound): success / ceiling = {ratio}")
         made = ", ".join(f"{c} by {n} paths" for c, n in result["cycles"].items())
         print(f"full accepting cycles made: {made}")
     return 0
+
+
+def _ceiling(args: argparse.Namespace, loaded: Any, lmap: Any) -> float | None:
+    """The mean ceiling over this evaluation's starts: from RUN_DIR/bound.npz when it matches the
+    run's map and settings, else computed (and cached) with --ceiling, else None."""
+    from ltlsynth.env.bound import start_values
+    from ltlsynth.learn.ceiling import cached_values, compute, protocol_ceilings, save_values
+    from ltlsynth.learn.evaluate import start_positions
+
+    table = cached_values(loaded.run, loaded.map_path, loaded.env_config)
+    if table is None and not args.ceiling:
+        return None
+    if table is None:
+        print("computing the ceiling (ltlsynth bound's DP) ...", file=sys.stderr, flush=True)
+        c = compute(loaded.ldba, lmap, loaded.env_config)
+        table = (c.bound.value, c.grid.factor)
+        info = c.settings(loaded.map_path, loaded.env_config)
+        info["ceilings"] = protocol_ceilings(*table, loaded.ldba, lmap, grid_size=args.grid_size)
+        save_values(loaded.run, *table, info)
+    pts = start_positions(
+        args.starts, loaded.ldba, lmap, runs=args.runs, seed=args.seed, max_grid=args.grid_size
+    )
+    return float(start_values(*table, loaded.ldba, lmap, pts).mean())

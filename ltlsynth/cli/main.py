@@ -23,7 +23,16 @@ from ltlsynth.errors import LtlsynthError
 
 __all__ = ["main", "build_parser", "COMMANDS"]
 
-COMMANDS: tuple[str, ...] = ("parse", "compile", "map", "synthesize", "evaluate", "render", "plot")
+COMMANDS: tuple[str, ...] = (
+    "parse",
+    "compile",
+    "map",
+    "synthesize",
+    "bound",
+    "evaluate",
+    "render",
+    "plot",
+)
 """Subcommand modules of ``ltlsynth.cli``, in the order ``--help`` lists them."""
 
 EXIT_OK, EXIT_USER, EXIT_USAGE, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130

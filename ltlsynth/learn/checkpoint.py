@@ -12,6 +12,10 @@ Layout of a run folder::
       checkpoints/last.pt   full training state (resume bit-for-bit)
       checkpoints/best.pt   deployed policy with the best rolling success rate
       eval.json          written by ``ltlsynth evaluate``
+      bound.npz, .json   the ceiling's value table and numbers (``ltlsynth bound``,
+                         ``evaluate --ceiling``; see ltlsynth.learn.ceiling), bound.png
+      policy.npz         instead of checkpoints, in a folder of ``ltlsynth bound``: the DP's
+                         table policy (run.json ``"policy": "table"``)
 
 Every file that is replaced is written to a temporary file in the same folder and moved into
 place with ``os.replace`` (atomic on POSIX), so a crash or a full disk never leaves a half
@@ -104,6 +108,10 @@ class RunDir:
     last = property(lambda self: self.root / "checkpoints" / "last.pt")
     best = property(lambda self: self.root / "checkpoints" / "best.pt")
     eval = property(lambda self: self.root / "eval.json")
+    table = property(lambda self: self.root / "policy.npz")
+    bound_values = property(lambda self: self.root / "bound.npz")
+    bound_info = property(lambda self: self.root / "bound.json")
+    bound_picture = property(lambda self: self.root / "bound.png")
 
     def write_text(self, path: Path, text: str) -> None:
         """Atomically write a text file of the run."""

@@ -23,6 +23,7 @@ from ltlsynth.automata.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import UNITS, LabelledMap
 from ltlsynth.env.product import ProductEnv
+from ltlsynth.env.table_policy import TablePolicy
 from ltlsynth.errors import ConfigError, MapError
 from ltlsynth.learn.policy import GreedyPolicy
 
@@ -118,7 +119,7 @@ def start_positions(
 
 @torch.inference_mode()
 def rollout(
-    policy: GreedyPolicy,
+    policy: GreedyPolicy | TablePolicy,
     ldba: LDBA,
     lmap: LabelledMap,
     starts: np.ndarray,
@@ -188,7 +189,7 @@ def cycle_counts(cycles: np.ndarray) -> dict[str, int]:
 
 
 def evaluate(
-    policy: GreedyPolicy,
+    policy: GreedyPolicy | TablePolicy,
     ldba: LDBA,
     lmap: LabelledMap,
     *,

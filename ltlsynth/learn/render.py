@@ -14,7 +14,7 @@ from ltlsynth.env.maps import LabelledMap, read_rgb
 from ltlsynth.errors import CheckpointError, LtlsynthError
 from ltlsynth.learn.checkpoint import atomic_write
 
-__all__ = ["draw_paths", "map_canvas", "plot_curves", "write_image", "write_video"]
+__all__ = ["draw_paths", "draw_values", "map_canvas", "plot_curves", "write_image", "write_video"]
 
 # BGR colours per automaton state (tab10-like without red), sinks drawn black.
 PALETTE = [  # no red: maps usually draw the unsafe area red
@@ -229,3 +229,35 @@ def plot_curves(metrics_csv: str | Path, out: str | Path) -> Path:
         "rover-steps",
     )
     return write_image(out, np.vstack([top, bottom]))
+
+
+def draw_values(lmap: LabelledMap, start_value: np.ndarray, min_width: int = 800) -> np.ndarray:
+    """The probability [H, W] (NaN where no start is possible) as a colour map over the map
+    (viridis: dark 0, yellow 1; grey where NaN), labelled areas outlined, with a scale bar."""
+    shown = np.nan_to_num(start_value, nan=0.0)
+    img = cv2.applyColorMap(np.round(shown * 255).astype(np.uint8), cv2.COLORMAP_VIRIDIS)
+    img[np.isnan(start_value)] = (128, 128, 128)
+    img = cv2.resize(
+        img, (lmap.labels.shape[1], lmap.labels.shape[0]), interpolation=cv2.INTER_NEAREST
+    )
+    scale = max(1, int(np.ceil(min_width / img.shape[1])))
+    big = cv2.resize(
+        img, (img.shape[1] * scale, img.shape[0] * scale), interpolation=cv2.INTER_NEAREST
+    )
+    labels = cv2.resize(
+        lmap.labels.astype(np.uint8), (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST
+    )
+    for k in range(1, len(lmap.propositions) + 1):
+        contours, _ = cv2.findContours(
+            (labels == k).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE
+        )
+        cv2.drawContours(big, contours, -1, (255, 255, 255), 1)
+    bar = cv2.applyColorMap(
+        np.tile(np.linspace(0, 255, big.shape[1]).astype(np.uint8), (24, 1)), cv2.COLORMAP_VIRIDIS
+    )
+    for frac in (0.0, 0.5, 1.0):
+        x = min(int(frac * (big.shape[1] - 1)), big.shape[1] - 40)
+        cv2.putText(
+            bar, f"{frac:g}", (x + 2, 17), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1
+        )
+    return np.concatenate([big, bar], axis=0)

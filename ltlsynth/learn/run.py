@@ -20,11 +20,13 @@ from typing import Any
 
 import torch
 
+from ltlsynth.automata.hoa import from_hoa
 from ltlsynth.automata.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.product import ProductEnv
-from ltlsynth.errors import CheckpointError, ConfigError
+from ltlsynth.env.table_policy import TablePolicy
+from ltlsynth.errors import CheckpointError, ConfigError, LtlsynthError
 from ltlsynth.learn.checkpoint import MetricsLog, RunDir, load_checkpoint, save_checkpoint
 from ltlsynth.learn.checks import Candidate, GreedyCheck, deployed
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml
@@ -32,7 +34,7 @@ from ltlsynth.learn.modular_ddpg import RECENT, Budget, ModularDDPG, resolve_dev
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
 from ltlsynth.learn.tensorboard import ScalarLog
 
-__all__ = ["TIME_COLUMNS", "LoadedRun", "load_policy", "synthesize"]
+__all__ = ["TIME_COLUMNS", "LoadedRun", "TableRun", "load_policy", "synthesize"]
 
 TIME_COLUMNS = ("wall_s", "steps_per_s", "updates_per_s")
 """metrics.csv columns that depend on the machine's speed (everything else is reproducible)."""
@@ -419,6 +421,32 @@ class LoadedRun:
         self.map_path = Path(self.info["map"])
 
 
-def load_policy(root: str | Path, which: str = "last", device: str = "auto") -> LoadedRun:
-    """The deployed policy of a run folder ('last' or 'best' checkpoint)."""
+class TableRun:
+    """A run folder of ``ltlsynth bound``: the DP's table policy (policy.npz, plain arrays) and
+    the LDBA from ldba.hoa, with the same attributes rollouts use as ``LoadedRun``."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.run = run = RunDir(root)
+        self.info = run.read_info()
+        try:
+            ldba = from_hoa(run.hoa.read_text(encoding="utf-8"), str(run.hoa))
+        except (OSError, LtlsynthError) as exc:
+            raise CheckpointError(f"{run.hoa}: cannot read the automaton ({exc})") from None
+        if not isinstance(ldba, LDBA):
+            raise CheckpointError(f"{run.hoa}: not a limit-deterministic automaton")
+        self.ldba = ldba
+        self.layout = ModuleLayout.from_ldba(ldba, "modular")
+        self.policy = TablePolicy.load(run.table)
+        self.env_config = EnvConfig(**self.info.get("env_config", {}))
+        self.map_path = Path(self.info["map"])
+
+
+def load_policy(
+    root: str | Path, which: str = "last", device: str = "auto"
+) -> LoadedRun | TableRun:
+    """The deployed policy of a run folder: its 'last' or 'best' checkpoint, or the table of a
+    folder written by ``ltlsynth bound`` (run.json ``"policy": "table"``; ``which`` and
+    ``device`` do not apply)."""
+    if RunDir(root).read_info().get("policy") == "table":
+        return TableRun(root)
     return LoadedRun(root, which, device)
