@@ -37,11 +37,11 @@ def reach_avoid(labels: np.ndarray, *, step: float, start: StartSpec | None = No
 def test_the_kernel_integrates_the_step_length_over_the_cell() -> None:
     # due east with D = 2 cells from a uniform point of the cell: x + d lands 0, 1, 2 cells on
     # with probabilities 1/4, 1/2, 1/4
-    k = rover_kernel(1.0, 1.0, 2.0, headings=4, sub=64, per_cell=64)
+    k = rover_kernel(1.0, 1.0, 2.0, headings=4)
     east = {o: w for o, w in zip(zip(k.dr[0], k.dc[0], strict=True), k.w[0], strict=True) if w}
     assert east.keys() == {(0, 0), (0, 1), (0, 2)}
-    assert east[0, 0] == pytest.approx(0.25, abs=0.01)
-    assert east[0, 1] == pytest.approx(0.5, abs=0.01)
+    assert east[0, 0] == pytest.approx(0.25)
+    assert east[0, 1] == pytest.approx(0.5)
     assert np.allclose(k.w.sum(axis=1), 1.0)
 
 
@@ -62,10 +62,10 @@ def test_with_many_headings_the_rover_creeps_up_and_never_overshoots() -> None:
 
 
 def walled_labels() -> np.ndarray:
-    """A 24 × 24 m field, the goal (3 × 3) inside a closed u ring 3 m thick."""
+    """A 24 × 24 m field, the goal (5 × 5 m) inside a closed u ring 3 m thick."""
     labels = np.zeros((24, 24), np.int64)
-    labels[12:21, 12:21] = 2
-    labels[15:18, 15:18] = 1
+    labels[11:22, 11:22] = 2
+    labels[14:19, 14:19] = 1
     return labels
 
 
@@ -75,8 +75,8 @@ def test_a_target_behind_a_wall_has_ceiling_zero_and_a_start_on_a_sink_label_too
     outside = start_values(b.value, 1, ldba, lmap, np.array([[3.5, 3.5], [20.0, 4.0]]))
     assert outside.tolist() == [0.0, 0.0]
     assert start_values(b.value, 1, ldba, lmap, np.array([[16.5, 16.5]]))[0] == 1.0  # on g
-    assert start_values(b.value, 1, ldba, lmap, np.array([[13.5, 13.5]]))[0] == 0.0  # on u
-    assert np.isnan(start_map(b.value, 1, ldba, lmap)[13, 13])
+    assert start_values(b.value, 1, ldba, lmap, np.array([[12.5, 12.5]]))[0] == 0.0  # on u
+    assert np.isnan(start_map(b.value, 1, ldba, lmap)[12, 12])
 
 
 def open_labels() -> np.ndarray:
