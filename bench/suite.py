@@ -8,9 +8,12 @@ evaluated from the map's safe starts.
 
 Each run is a subprocess, ``ltlsynth synthesize SPEC --map MAP --out bench/results/suite/CELL-sSEED
 --seed SEED --until RATE --time CAP [--config CONFIG] --threads 1 --no-progress``, then
-``ltlsynth evaluate RUN --checkpoint best --json``; at most ``--jobs`` of them at once (one torch
+``ltlsynth evaluate RUN --checkpoint best --json``, and per mission and map ``ltlsynth bound``
+for the ceiling (the best success any policy can reach from the same grid starts, docs/bound.md;
+``--no-ceiling`` skips it); at most ``--jobs`` of them at once (one torch
 thread each: the shared machine has 2 cores). Prints one markdown table (per cell: success of
-the best checkpoint, median and worst over seeds; time, gradient steps and rover-steps until a
+the best checkpoint, median and worst over seeds; the ceiling and the median's share of it;
+time, gradient steps and rover-steps until a
 greedy check first reached ``--target`` (from metrics.csv's ``best_check``), medians — a seed
 that never reached it counts as infinite,
 shown as "—"; fail and time-out shares) and writes ``bench/results/suite.json`` with every run's
@@ -114,6 +117,35 @@ def evaluate_command(run_dir: Path, args: argparse.Namespace) -> list[str]:
     return [str(args.ltlsynth), "evaluate", rel(run_dir), "--checkpoint", "best", "--json"] + (
         ["--grid-size", str(args.grid_size)] if args.grid_size else []
     )
+
+
+def bound_command(cell: Cell, args: argparse.Namespace) -> list[str]:
+    """The ``ltlsynth bound`` command line of a cell's ceiling (one per mission and map)."""
+    cmd = [str(args.ltlsynth), "bound", cell.spec, "--map", cell.map]
+    cmd += ["--out", rel(bound_dir(cell, args)), "--json"]
+    return cmd + (["--grid-size", str(args.grid_size)] if args.grid_size else [])
+
+
+def bound_dir(cell: Cell, args: argparse.Namespace) -> Path:
+    """The run folder of a cell's ceiling, shared by cells with the same mission and map."""
+    return args.out / f"bound-{Path(cell.spec).stem}-{Path(cell.map).stem}"
+
+
+def cell_ceiling(cell: Cell, args: argparse.Namespace) -> dict[str, Any]:
+    """The cell's ceiling over evaluate's grid starts (``ltlsynth bound``; cached in its run
+    folder unless ``--fresh``): {"ceiling", "wall_s"} or {"error"}; never raises."""
+    info = None if args.fresh else read_json(bound_dir(cell, args) / "bound.json")
+    if info is None:
+        log = args.out / f"bound-{Path(cell.spec).stem}-{Path(cell.map).stem}.log"
+        args.out.mkdir(parents=True, exist_ok=True)
+        rc, out, _ = call(bound_command(cell, args), log, args.timeout)
+        try:
+            info = json.loads(out) if rc == 0 else None
+        except ValueError:
+            info = None
+        if info is None:
+            return {"error": f"bound failed (exit {rc}): {last_error(log)}"}
+    return {"ceiling": info["ceilings"]["grid"]["ceiling"], "wall_s": info["wall_s"]}
 
 
 def rel(path: Path) -> str:
@@ -287,8 +319,15 @@ def fmt(value: float, kind: str) -> str:
     return f"{value:,.0f}"
 
 
-def table(cells: list[Cell], results: dict[str, list[dict[str, Any]]], rate: str) -> str:
-    """The markdown table of the suite, one row per cell."""
+def table(
+    cells: list[Cell],
+    results: dict[str, list[dict[str, Any]]],
+    rate: str,
+    ceilings: dict[str, dict[str, Any]] | None = None,
+) -> str:
+    """The markdown table of the suite, one row per cell; with ``ceilings`` (per cell, from
+    ``cell_ceiling``) also the ceiling and the median success as a share of it."""
+    ceilings = ceilings or {}
     head = [
         "cell",
         "mission",
@@ -296,6 +335,8 @@ def table(cells: list[Cell], results: dict[str, list[dict[str, Any]]], rate: str
         "seeds",
         "success (median)",
         "success (worst)",
+        "ceiling",
+        "median / ceiling",
         f"reached {rate}",
         "time to target (median)",
         "time to target (worst)",
@@ -314,6 +355,11 @@ def table(cells: list[Cell], results: dict[str, list[dict[str, Any]]], rate: str
             for r in runs
             if r["status"] == "failed"
         ]
+        c = ceilings.get(cell.name, {})
+        if "error" in c:
+            notes.append(f"ceiling: {c['error']}".replace("|", "/"))
+        ceiling = c.get("ceiling", math.nan)
+        share = s["success_median"] / ceiling if ceiling and ceiling > 0 else math.nan
         row = [
             cell.name,
             Path(cell.spec).stem,
@@ -321,6 +367,8 @@ def table(cells: list[Cell], results: dict[str, list[dict[str, Any]]], rate: str
             str(s["runs"]),
             fmt(s["success_median"], "%"),
             fmt(s["success_worst"], "%"),
+            fmt(ceiling, "%"),
+            fmt(share, "%"),
             f"{s['reached']}/{s['runs'] - s['failed']}",
             fmt(s["time_to_target_median_s"], "s"),
             fmt(s["time_to_target_worst_s"], "s"),
@@ -388,6 +436,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--fresh", action="store_true", help="train again even where evaluated")
     p.add_argument("--dry-run", action="store_true", help="print the commands, run nothing")
     p.add_argument(
+        "--no-ceiling",
+        action="store_true",
+        help="skip the ceiling column (ltlsynth bound per mission and map: up to minutes each)",
+    )
+    p.add_argument(
         "--pictures",
         type=Path,
         help="also draw each cell's first-seed paths (ltlsynth render, best checkpoint, four "
@@ -417,6 +470,9 @@ def main(argv: list[str] | None = None) -> int:
             run_dir = args.out / f"{c.name}-s{s}"
             print(" ".join(synthesize_command(c, s, run_dir, args)))
             print(" ".join(evaluate_command(run_dir, args)))
+        if not args.no_ceiling:
+            for c in cells:
+                print(" ".join(bound_command(c, args)))
         return 0
 
     results: dict[str, list[dict[str, Any]]] = {c.name: [] for c in cells}
@@ -470,7 +526,10 @@ def main(argv: list[str] | None = None) -> int:
         f"per training, until {args.until}, target {rate}, {args.jobs} at once, 1 torch thread "
         "each)\n"
     )
-    print(table(cells, results, rate))
+    ceilings = (
+        {} if args.no_ceiling or interrupted else {c.name: cell_ceiling(c, args) for c in cells}
+    )
+    print(table(cells, results, rate, ceilings))
     out = {
         "machine": {
             "python": platform.python_version(),
@@ -496,6 +555,7 @@ def main(argv: list[str] | None = None) -> int:
                 "map": c.map,
                 "config": c.config,
                 "summary": summarize(results[c.name]),
+                "ceiling": ceilings.get(c.name),
                 "runs": results[c.name],
             }
             for c in cells

@@ -52,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     """Translate, solve, write the run folder, print the ceilings."""
     from ltlsynth.automata.translate import translate
     from ltlsynth.env.config import EnvConfig
-    from ltlsynth.env.maps import load_map
+    from ltlsynth.env.maps import UNITS, load_map
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.ceiling import compute, protocol_ceilings, write_run
     from ltlsynth.logic.parser import parse_file
@@ -92,14 +92,15 @@ def run(args: argparse.Namespace) -> int:
         return 0
     g, b = ceiling.grid, ceiling.bound
     rows, cols = g.shape
-    side = lmap.width_m / lmap.shape[1] * g.factor
+    side = lmap.width_m / lmap.shape[1] * g.factor / UNITS[lmap.unit]
     how = "converged" if b.converged else "stopped at the horizon"
     print(
-        f"{rows} × {cols} cells of {g.factor} px ({side:g} m), {ldba.num_states} automaton "
-        f"states, {g.kernel.num_headings} headings: {b.iterations} iterations ({how}; horizon "
+        f"{rows} × {cols} cells of {g.factor} px ({side:.3g} {lmap.unit}), "
+        f"{ldba.num_states} automaton states, {g.kernel.num_headings} headings: "
+        f"{b.iterations} iterations ({how}; horizon "
         f"{g.horizon}) in {ceiling.wall_s:.1f} s, peak {ceiling.peak_mib:.0f} MiB"
     )
     for kind, c in ceilings.items():
-        print(f"ceiling ({kind}, {c['starts']} starts): {c['ceiling']:.1%}")
+        print(f"ceiling ({kind}, {c['starts']} starts): {c['ceiling']:.2%}")
     print(f"wrote {run_dir.root} (table policy, bound.json, {run_dir.bound_picture.name})")
     return 0

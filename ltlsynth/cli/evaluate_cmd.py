@@ -98,7 +98,7 @@ def run(args: argparse.Namespace) -> int:
         )
         if ceiling is not None:
             ratio = "—" if result["ratio"] is None else f"{result['ratio']:.1%}"
-            print(f"ceiling {ceiling:.1%} (ltlsynth bound): success / ceiling = {ratio}")
+            print(f"ceiling {ceiling:.2%} (ltlsynth bound): success / ceiling = {ratio}")
         made = ", ".join(f"{c} by {n} paths" for c, n in result["cycles"].items())
         print(f"full accepting cycles made: {made}")
     return 0
