@@ -56,7 +56,8 @@ def ltlsynth(*args: str) -> tuple[int, str, float, float, float]:
 
 
 def measure(pair: dict[str, str], evaluate: bool) -> dict[str, Any]:
-    """One pair's bound (and optionally the evaluation of its table policy)."""
+    """One pair's bound (and optionally the evaluation of its table policy); the cells are the
+    suite's names, so the run folders are too."""
     out = ROOT / "bench" / "results" / "bound" / pair["name"]
     rc, text, wall, cpu, rss = ltlsynth(
         "bound", pair["spec"], "--map", pair["map"], "--out", str(out), "--json"
@@ -118,14 +119,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--evaluate", action="store_true", help="also evaluate each DP policy")
     args = p.parse_args(argv)
     rows = []
+    path = ROOT / "bench" / "results" / "bound.json"
+    path.parent.mkdir(parents=True, exist_ok=True)
     for pair in pairs(args.cells.split(",") if args.cells else None):
         rows.append(measure(pair, args.evaluate))
         print(f"{pair['name']}: {rows[-1]['wall_s']:.1f} s", file=sys.stderr, flush=True)
+        result = {"machine": platform.platform(), "cpus": os.cpu_count(), "runs": rows}
+        path.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")  # after each
     print(table(rows))
-    result = {"machine": platform.platform(), "cpus": os.cpu_count(), "runs": rows}
-    path = ROOT / "bench" / "results" / "bound.json"
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
     print(f"wrote {path.relative_to(ROOT)}")
     return 0
 
