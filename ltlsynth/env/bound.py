@@ -46,6 +46,10 @@ __all__ = [
 
 MAX_CELLS = 160_000
 """``auto_factor`` coarsens a map with more pixels than this (Victoria: 2 × 2 px cells)."""
+PROGRESS = 1e-3
+"""The table keeps a cell's action until a new one raises its value by more than this: the action
+that first carried the value there, which makes progress. Where every value creeps up to 1 by tiny
+steps, the latest argmax (any move to an equally good neighbour) would let the rover circle."""
 _FAR = np.iinfo(np.int32).max
 
 
@@ -292,7 +296,7 @@ def solve(grid: BoundGrid, tol: float = 1e-6) -> Bound:
                 better = value[target] > best
                 best[better], jump[better] = value[target][better], e
             best = np.where(win[q], np.float32(1.0), best)
-            improved = ~win[q] & (best > value[q] + np.float32(1e-7))
+            improved = ~win[q] & (best > value[q] + np.float32(PROGRESS))
             heading[q][improved], epsilon[q][improved] = arg[improved], jump[improved]
             if float(np.abs(best - value[q]).max()) > tol:
                 moved.add(q)
