@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from learn_fixtures import reach_avoid_labels, write_map_files
+from learn_fixtures import reach_avoid_labels, train_reach_avoid, write_map_files
 
 from ltlsynth.cli.main import main
 
@@ -51,6 +51,21 @@ def test_evaluate_and_render_roll_the_table_out_beside_its_ceiling(bound_run, ca
     png = out / "paths.png"
     assert main(["render", str(out), "-o", str(png), "--start", "2,10"]) == 0
     assert png.is_file()
+
+
+def test_evaluate_ceiling_computes_and_caches_it_in_a_learnt_run(bound_run, tmp_path, capsys):
+    _, legend, bound = bound_run
+    run = tmp_path / "learnt"
+    train_reach_avoid(legend, run, 240)
+    assert main(["evaluate", str(run), "--json"]) == 0
+    assert "ceiling" not in json.loads(capsys.readouterr().out)  # not computed by default
+    assert main(["evaluate", str(run), "--ceiling", "--json"]) == 0
+    first = json.loads(capsys.readouterr().out)
+    ceiling = json.loads((bound / "bound.json").read_text())["ceilings"]["grid"]["ceiling"]
+    assert first["ceiling"] == pytest.approx(ceiling)  # same map, same starts, same DP
+    assert (run / "bound.npz").is_file()
+    assert main(["evaluate", str(run), "--json"]) == 0  # now from the cache, without the flag
+    assert json.loads(capsys.readouterr().out)["ceiling"] == first["ceiling"]
 
 
 def test_bound_on_a_missing_map_is_one_line_and_exit_1(bound_run, capsys) -> None:
