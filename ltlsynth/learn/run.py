@@ -30,6 +30,7 @@ from ltlsynth.automata.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap, load_map
 from ltlsynth.env.product import ProductEnv
+from ltlsynth.env.table_policy import TablePolicy
 from ltlsynth.errors import CheckpointError, ConfigError, Interrupted, LtlsynthError, TrainingError
 from ltlsynth.learn.checkpoint import FORMAT, MetricsLog, RunDir, load_checkpoint, save_checkpoint
 from ltlsynth.learn.checks import Candidate, GreedyCheck, deployed
@@ -39,7 +40,7 @@ from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
 from ltlsynth.learn.provenance import config_changes, digests, map_digests, resolve_for, sha256
 from ltlsynth.learn.tensorboard import ScalarLog
 
-__all__ = ["TIME_COLUMNS", "LoadedRun", "load_policy", "synthesize"]
+__all__ = ["TIME_COLUMNS", "LoadedRun", "TableRun", "load_policy", "synthesize"]
 
 TIME_COLUMNS = ("wall_s", "steps_per_s", "updates_per_s")
 """metrics.csv columns that depend on the machine's speed (everything else is reproducible)."""
@@ -543,17 +544,55 @@ class LoadedRun:
 
     def load_map(self) -> LabelledMap:
         """The run's map, refused (CheckpointError) when its files changed since training."""
-        lmap = load_map(self.map_path)
-        stored = self.info.get("digests", {})
-        for key, what in (("map_legend", "legend"), ("map_image", "image")):
-            if stored.get(key) != map_digests(lmap)[key]:
-                raise CheckpointError(
-                    f"{self.map_path}: the map {what} changed since {self.run.root} was trained; "
-                    "its policy does not belong to this map"
-                )
+        return _run_map(self.run, self.info, self.map_path)
+
+
+class TableRun:
+    """A run folder of ``ltlsynth bound``: the DP's table policy (policy.npz, plain arrays) and
+    the LDBA from ldba.hoa, with the same attributes rollouts use as ``LoadedRun``."""
+
+    def __init__(self, root: str | Path) -> None:
+        self.run = run = RunDir(root)
+        self.info = run.read_info()
+        try:
+            ldba = from_hoa(run.hoa.read_text(encoding="utf-8"), str(run.hoa))
+        except (OSError, LtlsynthError) as exc:
+            raise CheckpointError(f"{run.hoa}: cannot read the automaton ({exc})") from None
+        if not isinstance(ldba, LDBA):
+            raise CheckpointError(f"{run.hoa}: not a limit-deterministic automaton")
+        self.ldba = ldba
+        self.layout = ModuleLayout.from_ldba(ldba, "modular")
+        self.policy = TablePolicy.load(run.table)
+        self.env_config = EnvConfig(**self.info.get("env_config", {}))
+        self.map_path = Path(self.info["map"])
+
+    def load_map(self) -> LabelledMap:
+        """The run's map, refused (CheckpointError) when its files changed since the DP."""
+        return _run_map(self.run, self.info, self.map_path)
+
+
+def _run_map(run: RunDir, info: dict[str, Any], map_path: Path) -> LabelledMap:
+    """The map a run folder was made on, checked against the digests its run.json records
+    (a folder without them, written by ``ltlsynth bound``, is taken as it is)."""
+    lmap = load_map(map_path)
+    stored = info.get("digests")
+    if not stored:
         return lmap
+    for key, what in (("map_legend", "legend"), ("map_image", "image")):
+        if stored.get(key) != map_digests(lmap)[key]:
+            raise CheckpointError(
+                f"{map_path}: the map {what} changed since {run.root} was made; "
+                "its policy does not belong to this map"
+            )
+    return lmap
 
 
-def load_policy(root: str | Path, which: str = "last", device: str = "auto") -> LoadedRun:
-    """The deployed policy of a run folder ('last' or 'best' checkpoint)."""
+def load_policy(
+    root: str | Path, which: str = "last", device: str = "auto"
+) -> LoadedRun | TableRun:
+    """The deployed policy of a run folder: its 'last' or 'best' checkpoint, or the table of a
+    folder written by ``ltlsynth bound`` (run.json ``"policy": "table"``; ``which`` and
+    ``device`` do not apply)."""
+    if RunDir(root).read_info().get("policy") == "table":
+        return TableRun(root)
     return LoadedRun(root, which, device)
