@@ -3,17 +3,20 @@
 Every node is built through its class constructor, which returns the one shared
 instance for that structure, so ``==`` is identity and hashing is O(1). Binary
 operators stay binary (``a & b & c`` is ``And(And(a, b), c)``) so that printing and
-re-parsing give back exactly the same tree.
+re-parsing give back exactly the same tree. Nothing here recurses: :func:`postorder`
+is the one traversal (children before parents, explicit stack), so formulas of any
+depth can be built, compared, printed with ``repr``, pickled and inspected.
 """
 
 from __future__ import annotations
 
 import weakref
-from collections.abc import Iterator
+from collections.abc import Callable, Iterable, Iterator
 from typing import ClassVar
 
 __all__ = [
     "Formula",
+    "postorder",
     "is_propositional",
     "Const",
     "Atom",
@@ -40,9 +43,10 @@ __all__ = [
 class Formula:
     """Base class of all formula nodes; never instantiated directly."""
 
-    __slots__ = ("_hash", "_size", "_atoms", "__weakref__")
+    __slots__ = ("_hash", "_size", "_atoms", "_propositional", "__weakref__")
     _table: ClassVar[weakref.WeakValueDictionary] = weakref.WeakValueDictionary()
     _fields: ClassVar[tuple[str, ...]] = ()
+    _connective: ClassVar[bool] = False  # a node a propositional formula may hold (! & |)
 
     def _key(self) -> tuple:
         return (type(self), *(getattr(self, f) for f in self._fields))
@@ -57,8 +61,11 @@ class Formula:
         for field, value in zip(cls._fields, values, strict=True):
             object.__setattr__(node, field, value)
         object.__setattr__(node, "_hash", hash(key))
-        object.__setattr__(node, "_size", 1 + sum(c.size for c in node.children))
+        children = node.children
+        object.__setattr__(node, "_size", 1 + sum(c._size for c in children))
         object.__setattr__(node, "_atoms", None)
+        propositional = cls._connective and all(c._propositional for c in children)
+        object.__setattr__(node, "_propositional", propositional)
         Formula._table[key] = node
         return node
 
@@ -75,7 +82,14 @@ class Formula:
         return self is other
 
     def __reduce__(self) -> tuple:
-        return (type(self), tuple(getattr(self, f) for f in self._fields))
+        # one flat post-order table, so pickling does not recurse into the children
+        index: dict[Formula, int] = {}
+        rows: list[tuple] = []
+        for node in postorder(self):
+            index[node] = len(rows)
+            values = (getattr(node, f) for f in node._fields)
+            rows.append((type(node), *(index[v] if isinstance(v, Formula) else v for v in values)))
+        return (_unpickle, (tuple(rows),))
 
     def __copy__(self) -> Formula:
         return self
@@ -84,8 +98,22 @@ class Formula:
         return self
 
     def __repr__(self) -> str:
-        args = ", ".join(repr(getattr(self, f)) for f in self._fields)
-        return f"{type(self).__name__}({args})"
+        # pre-order with an explicit stack: text pieces (str) and nodes still to write
+        pieces: list[str] = []
+        stack: list[Formula | str] = [self]
+        while stack:
+            item = stack.pop()
+            if isinstance(item, str):
+                pieces.append(item)
+                continue
+            pieces.append(type(item).__name__ + "(")
+            stack.append(")")
+            for i, field in enumerate(reversed(item._fields)):
+                value = getattr(item, field)
+                stack.append(value if isinstance(value, Formula) else repr(value))
+                if i < len(item._fields) - 1:
+                    stack.append(", ")
+        return "".join(pieces)
 
     @property
     def children(self) -> tuple[Formula, ...]:
@@ -101,30 +129,20 @@ class Formula:
     def atoms(self) -> frozenset[str]:
         """The atomic propositions that occur in the formula."""
         if self._atoms is None:
-            # Post-order fills every child before its parent: no recursion, any depth.
-            for sub in self.subformulas():
-                if sub._atoms is None:
-                    found = sub._own_atoms().union(*(c._atoms for c in sub.children))
-                    object.__setattr__(sub, "_atoms", found)
+            # cached on this node only (a cache on every node of a chain of n distinct
+            # atoms would hold n²/2 names); subtrees already asked for are reused
+            found: set[str] = set()
+            for node in postorder(self, _uncached_children):
+                if node._atoms is not None:
+                    found |= node._atoms
+                elif isinstance(node, Atom):
+                    found.add(node.name)
+            object.__setattr__(self, "_atoms", frozenset(found))
         return self._atoms
-
-    def _own_atoms(self) -> frozenset[str]:
-        return frozenset()
 
     def subformulas(self) -> Iterator[Formula]:
         """Each distinct subformula once, children before parents (post-order)."""
-        seen: set[Formula] = set()
-        stack: list[tuple[Formula, bool]] = [(self, False)]
-        while stack:
-            node, expanded = stack.pop()
-            if node in seen:
-                continue
-            if expanded:
-                seen.add(node)
-                yield node
-            else:
-                stack.append((node, True))
-                stack.extend((c, False) for c in reversed(node.children) if c not in seen)
+        return postorder(self)
 
 
 class Const(Formula):
@@ -132,6 +150,7 @@ class Const(Formula):
 
     __slots__ = ("value",)
     _fields = ("value",)
+    _connective = True
     __match_args__ = ("value",)
     value: bool
 
@@ -144,6 +163,7 @@ class Atom(Formula):
 
     __slots__ = ("name",)
     _fields = ("name",)
+    _connective = True
     __match_args__ = ("name",)
     name: str
 
@@ -151,9 +171,6 @@ class Atom(Formula):
         if not isinstance(name, str) or not name:
             raise ValueError("an atomic proposition needs a non-empty name")
         return cls._intern(name)  # type: ignore[return-value]
-
-    def _own_atoms(self) -> frozenset[str]:
-        return frozenset((self.name,))
 
 
 class Unary(Formula):
@@ -201,6 +218,7 @@ class Not(Unary):
     """Negation ``! a``."""
 
     __slots__ = ()
+    _connective = True
 
 
 class Next(Unary):
@@ -225,12 +243,14 @@ class And(Binary):
     """Conjunction ``a & b``."""
 
     __slots__ = ()
+    _connective = True
 
 
 class Or(Binary):
     """Disjunction ``a | b``."""
 
     __slots__ = ()
+    _connective = True
 
 
 class Xor(Binary):
@@ -281,12 +301,41 @@ FALSE: Const = Const(False)
 
 def is_propositional(f: Formula) -> bool:
     """Whether f is a Boolean combination (!, &, |) of propositions and constants: a condition
-    on one letter, no temporal operator."""
-    match f:
-        case Const() | Atom():
-            return True
-        case Not(arg=a):
-            return is_propositional(a)
-        case And(left=a, right=b) | Or(left=a, right=b):
-            return is_propositional(a) and is_propositional(b)
-    return False
+    on one letter, no temporal operator (a flag set when the node is built: O(1))."""
+    return f._propositional
+
+
+def postorder(
+    root: Formula, children: Callable[[Formula], Iterable[Formula]] | None = None
+) -> Iterator[Formula]:
+    """Each distinct node reachable from ``root`` once, children before parents, left to right.
+
+    ``children`` (default: the syntactic children) picks which nodes to descend into, e.g.
+    none below a node already computed. An explicit stack: any depth, linear time.
+    """
+    seen: set[Formula] = set()
+    stack: list[tuple[Formula, bool]] = [(root, False)]
+    while stack:
+        node, expanded = stack.pop()
+        if node in seen:
+            continue
+        if expanded:
+            seen.add(node)
+            yield node
+        else:
+            stack.append((node, True))
+            below = node.children if children is None else tuple(children(node))
+            stack.extend((c, False) for c in reversed(below) if c not in seen)
+
+
+def _uncached_children(node: Formula) -> tuple[Formula, ...]:
+    return () if node._atoms is not None else node.children
+
+
+def _unpickle(rows: tuple[tuple, ...]) -> Formula:
+    """The formula of a ``__reduce__`` table: each row a class and its fields, children by row."""
+    built: list[Formula] = []
+    for cls, *values in rows:
+        operands = values if cls in (Const, Atom) else [built[i] for i in values]
+        built.append(cls(*operands))
+    return built[-1]

@@ -5,7 +5,8 @@ associative) < ``|`` < ``xor`` < ``&`` (left associative) < ``U R W M`` (right
 associative) < prefix operators. A child is parenthesised only where the parser would
 otherwise group it differently, e.g. ``And(a, And(b, c))`` prints ``a & (b & c)``.
 Propositions that are not plain identifiers (or spell a keyword) are double-quoted.
-Printing walks the formula bottom-up without recursion, so any depth prints.
+Printing walks the formula with an explicit stack, in time linear in the text: any depth
+prints.
 """
 
 from __future__ import annotations
@@ -104,30 +105,43 @@ def _level(node: Formula) -> int:
 def to_string(formula: Formula, unicode: bool = False) -> str:
     """Spot syntax for ``formula`` (``parse(to_string(f)) is f``); ``unicode`` for docs only."""
     symbols = _UNICODE if unicode else _ASCII
-    text: dict[Formula, str] = {}
-    for node in formula.subformulas():
+    # pre-order with an explicit stack of text pieces (str) and nodes still to write:
+    # linear in the output, any depth
+    pieces: list[str] = []
+    stack: list[Formula | str] = [formula]
+    while stack:
+        node = stack.pop()
+        if isinstance(node, str):
+            pieces.append(node)
+            continue
         match node:
             case Const(value):
-                text[node] = ("⊤" if value else "⊥") if unicode else ("true" if value else "false")
+                pieces.append(
+                    ("⊤" if value else "⊥") if unicode else ("true" if value else "false")
+                )
             case Atom(name):
-                text[node] = quote_atom(name)
+                pieces.append(quote_atom(name))
             case Unary(arg):
-                inner = text[arg]
+                pieces.append(symbols[type(node)])
                 if _level(arg) < _LEVEL_UNARY:
-                    inner = f"({inner})"
+                    stack += [")", arg, "("]
                 elif unicode and type(node) is not Not:
-                    inner = " " + inner
-                text[node] = symbols[type(node)] + inner
+                    stack += [arg, " "]
+                else:
+                    stack.append(arg)
             case Binary(left, right):
                 level = _BINARY_LEVEL[type(node)]
                 right_assoc = level in _RIGHT_ASSOCIATIVE
-                left_text, right_text = text[left], text[right]
                 left_level, right_level = _level(left), _level(right)
-                if left_level < level or (right_assoc and left_level == level):
-                    left_text = f"({left_text})"
                 if right_level < level or (not right_assoc and right_level == level):
-                    right_text = f"({right_text})"
-                text[node] = left_text + symbols[type(node)] + right_text
+                    stack += [")", right, "("]
+                else:
+                    stack.append(right)
+                stack.append(symbols[type(node)])
+                if left_level < level or (right_assoc and left_level == level):
+                    stack += [")", left, "("]
+                else:
+                    stack.append(left)
             case _:
                 raise TypeError(f"not a formula node: {node!r}")
-    return text[formula]
+    return "".join(pieces)

@@ -41,8 +41,10 @@ from ltlsynth.logic.formula import (
     Until,
     WeakUntil,
     Xor,
+    postorder,
 )
 from ltlsynth.logic.nnf import to_nnf
+from ltlsynth.logic.stackless import Step, run
 
 __all__ = ["ALTERNATIVE", "RULES", "Rule", "implies", "normalize", "simplify"]
 
@@ -66,6 +68,15 @@ def _rule(*types: type) -> Callable[[Rule], Rule]:
 
 def simplify(formula: Formula) -> Formula:
     """An equivalent formula rewritten with every rule of :data:`RULES` to a fixpoint."""
+    token = _MASKS.set(_AtomMasks())  # shared by every implies() of this simplification
+    try:
+        return _simplify(formula)
+    finally:
+        _MASKS.reset(token)
+
+
+def _simplify(formula: Formula) -> Formula:
+    """Each node bottom-up, rewritten once its children are (the work of ``simplify``)."""
     nodes = list(formula.subformulas())
     interior = _chain_interior(formula, nodes)
     done: dict[Formula, Formula] = {}
@@ -172,15 +183,36 @@ _IMPLY_DEPTH = 12  # how deep implies() looks; beyond it answers "not known" (Fa
 _IMPLY_CHAIN = 48  # longest & / | chain whose parts are compared pairwise with implies()
 
 
-def _atoms_of(f: Formula) -> frozenset[str]:
-    """``f.atoms``, safe at any depth: on a formula too deep for the recursive property,
-    fill the per-node cache bottom-up first."""
-    try:
-        return f.atoms
-    except RecursionError:
-        for node in f.subformulas():
-            node.atoms  # noqa: B018 - computes and caches, children first
-        return f.atoms
+class _AtomMasks:
+    """The atoms below each node as a bit mask (bit i: the i-th proposition met), cached.
+
+    Masks of a chain of n distinct atoms take n²/16 bytes, where frozensets on every node
+    would take some 40 n² bytes; ``implies`` only asks whether two of them intersect.
+    """
+
+    def __init__(self) -> None:
+        self.bits: dict[str, int] = {}
+        self.masks: dict[Formula, int] = {}
+
+    def __call__(self, f: Formula) -> int:
+        """The mask of the atoms of ``f`` (0: none)."""
+        masks = self.masks
+        mask = masks.get(f)
+        if mask is not None:
+            return mask
+        for node in postorder(f, lambda n: () if n in masks else n.children):
+            if node in masks:
+                continue
+            mask = 0
+            if isinstance(node, Atom):
+                mask = 1 << self.bits.setdefault(node.name, len(self.bits))
+            for child in node.children:
+                mask |= masks[child]
+            masks[node] = mask
+        return masks[f]
+
+
+_MASKS: ContextVar[_AtomMasks | None] = ContextVar("atom_masks", default=None)
 
 
 def _is_literal(f: Formula) -> bool:
@@ -195,15 +227,16 @@ def implies(x: Formula, y: Formula) -> bool:
     structural on & | and monotone through X F G U R W M, plus ``G a ⇒ a``, ``a ⇒ F a``,
     ``a U b ⇒ a | b``, ``a R b ⇒ b``, ``a & b ⇒ a R b``, ``G b ⇒ a R b``.
     """
-    return _implies(x, y, 0, {})
+    return _implies(x, y, 0, {}, _MASKS.get() or _AtomMasks())
 
 
-def _implies(x: Formula, y: Formula, depth: int, memo: dict) -> bool:
+def _implies(x: Formula, y: Formula, depth: int, memo: dict, atoms: _AtomMasks) -> bool:
+    # recursion at most _IMPLY_DEPTH deep, whatever the depth of x and y
     if x is y or y is TRUE or x is FALSE:
         return True
     if depth >= _IMPLY_DEPTH or (_is_literal(x) and _is_literal(y)):
         return False
-    ax, ay = _atoms_of(x), _atoms_of(y)
+    ax, ay = atoms(x), atoms(y)
     if ax and ay and not (ax & ay):  # no shared atom: only inner constants could help
         return False
     key = (x, y)
@@ -212,7 +245,7 @@ def _implies(x: Formula, y: Formula, depth: int, memo: dict) -> bool:
     memo[key] = False  # while computing: never assume what is being shown
 
     def imp(p: Formula, q: Formula) -> bool:
-        return _implies(p, q, depth + 1, memo)
+        return _implies(p, q, depth + 1, memo, atoms)
 
     tx, ty = type(x), type(y)
     result = (
@@ -409,6 +442,11 @@ def _split_recurring(f: Formula, cls: type, inner: type) -> tuple[Formula | None
     """Split ``f`` into a rest and the goals ``b`` of its ``X…X inner b`` parts, looking through
     ``X`` and chains of ``cls`` (``&`` with ``F`` inside ``G``, dually ``|`` with ``G`` inside
     ``F``): under ``G``, ``X…X (c & F b)`` contributes ``X…X c`` and ``G F b``."""
+    return run(_split_step(f, cls, inner))
+
+
+def _split_step(f: Formula, cls: type, inner: type) -> Step[tuple[Formula | None, list[Formula]]]:
+    """``_split_recurring`` as a stackless step: parts nested at any depth."""
     k = 0
     while isinstance(f, Next):
         f, k = f.arg, k + 1
@@ -419,7 +457,7 @@ def _split_recurring(f: Formula, cls: type, inner: type) -> tuple[Formula | None
     elif type(f) is cls:
         kept = []
         for part in _flatten(cls, f):
-            r, gs = _split_recurring(part, cls, inner)
+            r, gs = yield _split_step(part, cls, inner)
             goals += gs
             if r is not None:
                 kept.append(r)
