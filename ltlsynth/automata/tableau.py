@@ -60,8 +60,11 @@ from ltlsynth.logic.formula import (
     StrongRelease,
     Until,
     WeakUntil,
+    postorder,
 )
+from ltlsynth.logic.order import ReprKey
 from ltlsynth.logic.printer import to_string
+from ltlsynth.logic.stackless import Step, run
 
 __all__ = ["EVENTUALITIES", "Expander", "Implication", "tableau", "to_nnf"]
 
@@ -168,6 +171,7 @@ def to_nnf(formula: Formula) -> Formula:
 
 _TEMPORAL = (Next, Finally, Globally, Until, Release, WeakUntil, StrongRelease)
 EVENTUALITIES = (Until, Finally, StrongRelease)
+_COMBINED = (And, Or, Finally, Globally, Until, WeakUntil, Release, StrongRelease)  # expand
 
 
 class Implication:
@@ -181,92 +185,113 @@ class Implication:
 
     def guard(self, f: Formula) -> Guard | None:
         """The letters satisfying a propositional NNF formula, or None if f is temporal."""
-        if f in self._guards:
-            return self._guards[f]
-        g: Guard | None
-        match f:
-            case Const(value):
-                g = self.alphabet.true if value else 0
-            case Atom(name):
-                g = self.alphabet.ap(name)
-            case Not(Atom(name)):
-                g = self.alphabet.negate(self.alphabet.ap(name))
-            case And(a, b) | Or(a, b):
-                ga, gb = self.guard(a), self.guard(b)
-                both = ga is not None and gb is not None
-                g = (ga & gb if isinstance(f, And) else ga | gb) if both else None
-            case _:
-                g = None
-        self._guards[f] = g
-        return g
+        guards = self._guards
+        if f in guards:
+            return guards[f]
+        for node in postorder(f, self._guard_children):
+            if node in guards:
+                continue
+            g: Guard | None
+            match node:
+                case Const(value):
+                    g = self.alphabet.true if value else 0
+                case Atom(name):
+                    g = self.alphabet.ap(name)
+                case Not(Atom(name)):
+                    g = self.alphabet.negate(self.alphabet.ap(name))
+                case And(a, b) | Or(a, b):
+                    ga, gb = guards[a], guards[b]
+                    both = ga is not None and gb is not None
+                    g = (ga & gb if isinstance(node, And) else ga | gb) if both else None
+                case _:
+                    g = None
+            guards[node] = g
+        return guards[f]
+
+    def _guard_children(self, f: Formula) -> tuple[Formula, ...]:
+        """The operands ``guard`` combines: those of an & or | not yet known."""
+        return f.children if isinstance(f, And | Or) and f not in self._guards else ()
 
     def __call__(self, f: Formula, g: Formula) -> bool:
         """Is f ⇒ g provable by the syntactic rules?"""
+        return run(self._call(f, g))
+
+    def _call(self, f: Formula, g: Formula) -> Step[bool]:
+        """``self(f, g)`` as a stackless step (``logic.stackless``): formulas of any depth."""
         if f is g or g is TRUE or f is FALSE:
             return True
         key = (f, g)
         hit = self._memo.get(key)
         if hit is None:
-            hit = self._implies(f, g)
+            hit = yield self._implies(f, g)
             self._memo[key] = hit
         return hit
 
-    def _implies(self, f: Formula, g: Formula) -> bool:
+    def _implies(self, f: Formula, g: Formula) -> Step[bool]:
+        """The rules; each ``yield imp(x, y)`` is a sub-question, answered by ``run``."""
         gf, gg = self.guard(f), self.guard(g)
         if gf is not None and gg is not None:
             return gf & ~gg == 0
-        imp = self
+        imp = self._call
         if isinstance(g, And):
-            return imp(f, g.left) and imp(f, g.right)
+            return (yield imp(f, g.left)) and (yield imp(f, g.right))
         if isinstance(f, Or):
-            return imp(f.left, g) and imp(f.right, g)
-        if isinstance(f, And) and (imp(f.left, g) or imp(f.right, g)):
+            return (yield imp(f.left, g)) and (yield imp(f.right, g))
+        if isinstance(f, And) and ((yield imp(f.left, g)) or (yield imp(f.right, g))):
             return True
-        if isinstance(g, Or) and (imp(f, g.left) or imp(f, g.right)):
+        if isinstance(g, Or) and ((yield imp(f, g.left)) or (yield imp(f, g.right))):
             return True
-        if isinstance(f, Next) and isinstance(g, Next) and imp(f.arg, g.arg):
+        if isinstance(f, Next) and isinstance(g, Next) and (yield imp(f.arg, g.arg)):
             return True
         match g:
             case Finally(b):
-                if imp(f, b):
+                if (yield imp(f, b)):
                     return True
-                if self.next_eventual and isinstance(f, Next) and imp(f.arg, g):
+                if self.next_eventual and isinstance(f, Next) and (yield imp(f.arg, g)):
                     return True
                 match f:
                     case Finally(a) | Until(_, a) | StrongRelease(_, a):
-                        if imp(a, g):
+                        if (yield imp(a, g)):
                             return True
                     case Globally(a):
-                        if imp(a, g):
+                        if (yield imp(a, g)):
                             return True
             case Globally(b):
-                if isinstance(f, Globally) and imp(f, b):
+                if isinstance(f, Globally) and (yield imp(f, b)):
                     return True
-                if isinstance(f, Release) and f.left is FALSE and imp(f.right, b):
+                if isinstance(f, Release) and f.left is FALSE and (yield imp(f.right, b)):
                     return True
             case Until(a, b) | WeakUntil(a, b):
-                if imp(f, b):
+                if (yield imp(f, b)):
                     return True
-                same = isinstance(f, Until | WeakUntil) and imp(f.left, a) and imp(f.right, b)
+                same = (
+                    isinstance(f, Until | WeakUntil)
+                    and (yield imp(f.left, a))
+                    and (yield imp(f.right, b))
+                )
                 if same and (isinstance(g, WeakUntil) or isinstance(f, Until)):
                     return True
-                if isinstance(g, WeakUntil) and isinstance(f, Globally) and imp(f.arg, a):
+                if isinstance(g, WeakUntil) and isinstance(f, Globally) and (yield imp(f.arg, a)):
                     return True
             case Release(a, b) | StrongRelease(a, b):
-                if imp(f, a) and imp(f, b):
+                if (yield imp(f, a)) and (yield imp(f, b)):
                     return True
-                same = isinstance(f, Release | StrongRelease) and imp(f.left, a) and imp(f.right, b)
+                same = (
+                    isinstance(f, Release | StrongRelease)
+                    and (yield imp(f.left, a))
+                    and (yield imp(f.right, b))
+                )
                 if same and (isinstance(g, Release) or isinstance(f, StrongRelease)):
                     return True
-                if isinstance(g, Release) and isinstance(f, Globally) and imp(f.arg, b):
+                if isinstance(g, Release) and isinstance(f, Globally) and (yield imp(f.arg, b)):
                     return True
         match f:
             case Globally(a):
-                return imp(a, g)
+                return (yield imp(a, g))
             case Until(a, b) | WeakUntil(a, b):
-                return imp(a, g) and imp(b, g)
+                return (yield imp(a, g)) and (yield imp(b, g))
             case Release(_, b) | StrongRelease(_, b):
-                return imp(b, g)
+                return (yield imp(b, g))
         return False
 
 
@@ -280,17 +305,17 @@ class Expander:
         # next obligations of two covers, it never drops an obligation from a state
         self.covering = Implication(alphabet, next_eventual=True)
         self._memo: dict[Formula, list[Cover]] = {}
-        self._order: dict[Formula, tuple[int, str]] = {}
+        self._order: dict[Formula, tuple[int, ReprKey]] = {}
         self._simple: dict[frozenset[Formula], frozenset[Formula]] = {}
         self._eventual: dict[Formula, bool] = {}
         self._covers: dict[frozenset[Formula], list[Cover]] = {}
         self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
 
-    def order(self, f: Formula) -> tuple[int, str]:
-        """A total, deterministic order on formulas (size, then structure)."""
+    def order(self, f: Formula) -> tuple[int, ReprKey]:
+        """A total, deterministic order on formulas (size, then ``repr`` order)."""
         key = self._order.get(f)
         if key is None:
-            key = (f.size, repr(f))
+            key = (f.size, ReprKey(f))
             self._order[f] = key
         return key
 
@@ -299,6 +324,20 @@ class Expander:
         hit = self._memo.get(f)
         if hit is not None:
             return hit
+        # the operands first, children before parents: no recursion, any depth
+        for node in postorder(f, self._unexpanded_operands):
+            if node not in self._memo:
+                self._memo[node] = self._expand_node(node)
+        return self._memo[f]
+
+    def _unexpanded_operands(self, f: Formula) -> tuple[Formula, ...]:
+        """The operands whose covers ``_expand_node`` combines (none for a guard)."""
+        if f in self._memo or not isinstance(f, _COMBINED) or self.implies.guard(f) is not None:
+            return ()
+        return f.children
+
+    def _expand_node(self, f: Formula) -> list[Cover]:
+        """Covers of ``f`` from the covers of its operands (already in the memo)."""
         full = self.alphabet.true
         none: frozenset[Formula] = frozenset()
         g = self.implies.guard(f)
@@ -308,30 +347,28 @@ class Expander:
         else:
             match f:
                 case And(a, b):
-                    covers = self.product(self.expand(a), self.expand(b))
+                    covers = self.product(self._memo[a], self._memo[b])
                 case Or(a, b):
-                    covers = self.merge(self.expand(a) + self.expand(b))
+                    covers = self.merge(self._memo[a] + self._memo[b])
                 case Next(a):
                     covers = [(full, frozenset((a,)), none)]
                 case Finally(b):
-                    covers = self.merge([*self.expand(b), (full, frozenset((f,)), frozenset((f,)))])
+                    covers = self.merge([*self._memo[b], (full, frozenset((f,)), frozenset((f,)))])
                 case Globally(b):
-                    covers = self.later(self.expand(b), f, False)
+                    covers = self.later(self._memo[b], f, False)
                 case Until(a, b):
-                    covers = self.merge(self.expand(b) + self.later(self.expand(a), f, True))
+                    covers = self.merge(self._memo[b] + self.later(self._memo[a], f, True))
                 case WeakUntil(a, b):
-                    covers = self.merge(self.expand(b) + self.later(self.expand(a), f, False))
+                    covers = self.merge(self._memo[b] + self.later(self._memo[a], f, False))
                 case Release(a, b):
-                    eb = self.expand(b)
-                    covers = self.merge(self.product(eb, self.expand(a)) + self.later(eb, f, False))
+                    eb = self._memo[b]
+                    covers = self.merge(self.product(eb, self._memo[a]) + self.later(eb, f, False))
                 case StrongRelease(a, b):
-                    eb = self.expand(b)
-                    covers = self.merge(self.product(eb, self.expand(a)) + self.later(eb, f, True))
+                    eb = self._memo[b]
+                    covers = self.merge(self.product(eb, self._memo[a]) + self.later(eb, f, True))
                 case _:
                     raise AutomatonError(f"formula not in negation normal form: {f!r}")
-        covers = self.subsume(covers)
-        self._memo[f] = covers
-        return covers
+        return self.subsume(covers)
 
     @staticmethod
     def later(covers: list[Cover], f: Formula, postpone: bool) -> list[Cover]:
@@ -398,10 +435,15 @@ class Expander:
     def has_eventuality(self, f: Formula) -> bool:
         """Does f contain a U, F or M subformula? Such formulas are never dropped from a state:
         their acceptance marks must come from their own expansion."""
-        hit = self._eventual.get(f)
+        eventual = self._eventual
+        hit = eventual.get(f)
         if hit is None:
-            hit = isinstance(f, EVENTUALITIES) or any(map(self.has_eventuality, f.children))
-            self._eventual[f] = hit
+            for node in postorder(f, lambda n: () if n in eventual else n.children):
+                if node not in eventual:
+                    eventual[node] = isinstance(node, EVENTUALITIES) or any(
+                        eventual[c] for c in node.children
+                    )
+            hit = eventual[f]
         return hit
 
     def set_implies(self, stronger: frozenset[Formula], weaker: frozenset[Formula]) -> bool:

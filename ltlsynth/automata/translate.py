@@ -123,9 +123,15 @@ def translate(
             bound = fragment.num_states + 2
         lap("ldba")
     candidates: list[tuple[Formula, Automaton]] = []
+    too_big: TooManyStatesError | None = None  # raised only if no form gives a candidate
     for form in forms:
         expander = Expander(alphabet)  # the covers, shared by the tableaux of one form
-        raw = tableau(form, alphabet, max_states=max_states, expander=expander)
+        try:
+            raw = tableau(form, alphabet, max_states=max_states, expander=expander)
+        except TooManyStatesError as exc:
+            too_big = too_big or exc
+            lap("tableau")
+            continue
         lap("tableau")
         if hopeless(raw):
             if not candidates:  # the GBA to report: without the costly simulation
@@ -137,31 +143,27 @@ def translate(
         if len(raw.acceptance) > 1:
             # the counter-degeneralized tableau (one Büchi set) is often far smaller for
             # GF a & GF b & GF c ...; `_choose` keeps the several-set LDBA on ties
-            raw = tableau(
-                form, alphabet, max_states=max_states, degeneralize=True, expander=expander
-            )
+            raw = _optional_tableau(form, alphabet, max_states, expander, cyclic=False)
             lap("tableau")
-            if hopeless(raw):
+            if raw is None or hopeless(raw):
                 continue
             counter = reduce(raw, simulation=simplify)
             candidates.append((form, counter))
             lap("reduce")
             # the cyclic counter (k levels, k sets) may save its wrap-around level; not
-            # reduced when its tableau is far larger (nested F chains: 531 states for 91)
-            cyclic = tableau(
-                form,
-                alphabet,
-                max_states=max_states,
-                degeneralize=True,
-                cyclic=True,
-                expander=expander,
-            )
+            # built past twice the counter's states (nested F chains: 531 states for 91,
+            # k² for k checkpoints), where it would not be reduced anyway
+            cap = min(max_states, 2 * raw.num_states)
+            cyclic = _optional_tableau(form, alphabet, cap, expander, cyclic=True)
             lap("tableau")
-            if not hopeless(cyclic) and cyclic.num_states <= 2 * raw.num_states:
+            if cyclic is not None and not hopeless(cyclic):
                 cyclic = reduce(cyclic, simulation=simplify)
                 lap("reduce")
                 if cyclic.num_states <= counter.num_states:
                     candidates.append((form, cyclic))
+    if not candidates:
+        assert too_big is not None
+        raise too_big
     if not all(c.is_deterministic for _, c in candidates):
         complement()
     smallest = min(c.num_states for _, c in candidates)
@@ -191,6 +193,24 @@ def translate(
         sinks=ldba.sinks,
         timings=MappingProxyType(timings),
     )
+
+
+def _optional_tableau(
+    form: Formula, alphabet: Alphabet, max_states: int, expander: Expander, *, cyclic: bool
+) -> Automaton | None:
+    """The counter-degeneralized tableau (``cyclic``: k levels), or None above ``max_states``:
+    an extra candidate, never a reason to fail."""
+    try:
+        return tableau(
+            form,
+            alphabet,
+            max_states=max_states,
+            degeneralize=True,
+            cyclic=cyclic,
+            expander=expander,
+        )
+    except TooManyStatesError:
+        return None
 
 
 def _choose(
