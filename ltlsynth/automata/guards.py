@@ -30,6 +30,7 @@ from ltlsynth.logic.formula import (
     Not,
     Or,
     Xor,
+    postorder,
 )
 
 __all__ = [
@@ -479,33 +480,33 @@ def parse_hoa_label(
 def guard_of_formula(formula: Formula, alphabet: Alphabet) -> Guard:
     """The letters of ``alphabet`` that satisfy a propositional formula (no temporal operator)."""
     memo: dict[Formula, Guard] = {}
-
-    def go(f: Formula) -> Guard:
-        if f in memo:
-            return memo[f]
+    # children before parents (no recursion); only Boolean connectives are looked into
+    for f in postorder(formula, _connective_operands):
         match f:
             case Const(value=v):
                 g = alphabet.true if v else 0
             case Atom(name=n):
                 g = alphabet.ap(n) if n in alphabet.aps else _unknown(n)
             case Not(arg=a):
-                g = alphabet.negate(go(a))
+                g = alphabet.negate(memo[a])
             case And(left=a, right=b):
-                g = go(a) & go(b)
+                g = memo[a] & memo[b]
             case Or(left=a, right=b):
-                g = go(a) | go(b)
+                g = memo[a] | memo[b]
             case Xor(left=a, right=b):
-                g = go(a) ^ go(b)
+                g = memo[a] ^ memo[b]
             case Implies(left=a, right=b):
-                g = alphabet.negate(go(a)) | go(b)
+                g = alphabet.negate(memo[a]) | memo[b]
             case Equiv(left=a, right=b):
-                g = alphabet.negate(go(a) ^ go(b))
+                g = alphabet.negate(memo[a] ^ memo[b])
             case _:
                 raise AutomatonError(f"{f!r} is not a propositional formula")
         memo[f] = g
-        return g
+    return memo[formula]
 
-    return go(formula)
+
+def _connective_operands(f: Formula) -> tuple[Formula, ...]:
+    return f.children if isinstance(f, Not | And | Or | Xor | Implies | Equiv) else ()
 
 
 def _unknown(name: str) -> Guard:

@@ -24,7 +24,16 @@ from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.guards import format_guard, guard_of_formula
 from ltlsynth.automata.ldba import LDBA
 from ltlsynth.automata.to_ldba import finish_ldba
-from ltlsynth.logic.formula import And, Const, Finally, Formula, Globally, Or, is_propositional
+from ltlsynth.logic.formula import (
+    And,
+    Const,
+    Finally,
+    Formula,
+    Globally,
+    Or,
+    is_propositional,
+    postorder,
+)
 from ltlsynth.logic.printer import to_string
 
 __all__ = ["TERM_LIMIT", "persistence_ldba", "persistence_terms"]
@@ -69,6 +78,17 @@ def _absorb(terms: set[_Term]) -> set[_Term]:
 
 def _dnf(f: Formula, alphabet: Alphabet) -> set[_Term] | None:
     """The terms of f, or None when f is outside the fragment."""
+    terms: dict[Formula, set[_Term] | None] = {}
+    # & and | bottom-up, left operand first (no recursion); anything else is a leaf
+    for node in postorder(f, lambda n: n.children if isinstance(n, And | Or) else ()):
+        terms[node] = _node_terms(node, terms, alphabet)
+    return terms[f]
+
+
+def _node_terms(
+    f: Formula, terms: dict[Formula, set[_Term] | None], alphabet: Alphabet
+) -> set[_Term] | None:
+    """The terms of one node, given those of its & / | operands."""
     true = alphabet.true
     match f:
         case Const(value=v):
@@ -78,12 +98,12 @@ def _dnf(f: Formula, alphabet: Alphabet) -> set[_Term] | None:
         case Finally(arg=Globally(arg=p)) if is_propositional(p):
             return {(guard_of_formula(p, alphabet), frozenset())}
         case Or(left=x, right=y):
-            left, right = _dnf(x, alphabet), _dnf(y, alphabet)
+            left, right = terms[x], terms[y]
             if left is None or right is None:
                 return None
             return _absorb(left | right)
         case And(left=x, right=y):
-            left, right = _dnf(x, alphabet), _dnf(y, alphabet)
+            left, right = terms[x], terms[y]
             if left is None or right is None:
                 return None
             if len(left) * len(right) > TERM_LIMIT * TERM_LIMIT:

@@ -40,6 +40,7 @@ from ltlsynth.logic.formula import (
     Until,
     WeakUntil,
     is_propositional,
+    postorder,
 )
 
 __all__ = ["deterministic_form"]
@@ -47,22 +48,42 @@ __all__ = ["deterministic_form"]
 
 def _closed(f: Formula) -> bool:
     """Is f F-closed: does f at position j imply f at every i ≤ j?"""
-    match f:
-        case Const():
-            return True
-        case Finally():
-            return True
-        case Globally(arg=Finally()):
-            return True
-        case And(left=a, right=b) | Or(left=a, right=b):
-            return _closed(a) and _closed(b)
-    return False
+    todo = [f]
+    while todo:
+        match todo.pop():
+            case Const() | Finally() | Globally(arg=Finally()):
+                pass
+            case And(left=a, right=b) | Or(left=a, right=b):
+                todo += [b, a]
+            case _:
+                return False
+    return True
 
 
 def _parts(cls: type, f: Formula) -> list[Formula]:
-    if isinstance(f, cls):
-        return _parts(cls, f.left) + _parts(cls, f.right)
-    return [f]
+    """The operands of a chain of ``cls`` nodes (any nesting), left to right."""
+    out: list[Formula] = []
+    todo = [f]
+    while todo:
+        node = todo.pop()
+        if isinstance(node, cls):
+            todo += [node.right, node.left]
+        else:
+            out.append(node)
+    return out
+
+
+def _operands(f: Formula) -> list[Formula] | tuple[Formula, ...]:
+    """The formulas ``_Rewriter.step`` rewrites first: a disjunction's whole chain of
+    operands, the children of any other temporal or & node."""
+    if isinstance(f, Or):
+        return _parts(Or, f)
+    if isinstance(f, _REWRITTEN):
+        return f.children
+    return ()
+
+
+_REWRITTEN = (Next, Globally, Finally, Until, And, WeakUntil, Release, StrongRelease)
 
 
 def _join(cls: type, parts: list[Formula], empty: Formula) -> Formula:
@@ -91,21 +112,28 @@ class _Rewriter:
         return False
 
     def go(self, f: Formula) -> Formula:
-        done = self.memo.get(f)
+        """``f`` rewritten, its operands first (children before parents, no recursion)."""
+        memo = self.memo
+        done = memo.get(f)
         if done is None:
-            done = self.memo[f] = self.step(f)
+            for node in postorder(f, lambda n: () if n in memo else _operands(n)):
+                if node not in memo:
+                    memo[node] = self.step(node)
+            done = memo[f]
         return done
 
     def step(self, f: Formula) -> Formula:
+        """One node, its ``_operands`` already rewritten (in ``memo``)."""
+        go = self.memo.__getitem__
         match f:
             case Const() | Atom() | Not():
                 return f
             case Next(arg=a):
-                return Next(self.go(a))
+                return Next(go(a))
             case Globally(arg=a):
-                return Globally(self.go(a))
+                return Globally(go(a))
             case Finally(arg=a):
-                a = self.go(a)
+                a = go(a)
                 conj = _parts(And, a)
                 props = [c for c in conj if is_propositional(c)]
                 rest = [c for c in conj if not is_propositional(c)]
@@ -113,23 +141,23 @@ class _Rewriter:
                     return Until(to_nnf(Not(_join(And, props, TRUE))), a)
                 return Finally(a)
             case Until(left=a, right=b):
-                a, b = self.go(a), self.go(b)
+                a, b = go(a), go(b)
                 disj = _parts(Or, b)
                 for i, d in enumerate(disj):
                     if isinstance(d, Globally) and self.same(d.arg, a):
                         return WeakUntil(a, _join(Or, disj[:i] + disj[i + 1 :], FALSE))
                 return Until(a, b)
             case Or(left=a, right=b):
-                disj = [self.go(d) for d in _parts(Or, f)]
+                disj = [go(d) for d in _parts(Or, f)]
                 return _join(Or, self.merge_weak(disj), FALSE)
             case And(left=a, right=b):
-                return And(self.go(a), self.go(b))
+                return And(go(a), go(b))
             case WeakUntil(left=a, right=b):
-                return WeakUntil(self.go(a), self.go(b))
+                return WeakUntil(go(a), go(b))
             case Release(left=a, right=b):
-                return Release(self.go(a), self.go(b))
+                return Release(go(a), go(b))
             case StrongRelease(left=a, right=b):
-                return StrongRelease(self.go(a), self.go(b))
+                return StrongRelease(go(a), go(b))
         return f
 
     def merge_weak(self, disj: list[Formula]) -> list[Formula]:

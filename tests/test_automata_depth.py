@@ -1,0 +1,131 @@
+"""Long missions and deep formulas through the whole translation and the CLI: no
+RecursionError, a clean ``--max-states`` error, exit codes 0 or 1 (issues 14 and 16)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from ltlsynth.automata.alphabet import Alphabet
+from ltlsynth.automata.guards import guard_of_formula
+from ltlsynth.automata.tableau import Expander, Implication, to_nnf
+from ltlsynth.automata.translate import translate
+from ltlsynth.cli.main import main
+from ltlsynth.errors import TooManyStatesError
+from ltlsynth.logic.formula import Formula
+from ltlsynth.logic.order import ReprKey
+from ltlsynth.logic.parser import parse
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def sequence(n: int) -> str:
+    """``F(t1 & F(t2 & … F tn))``: visit n checkpoints in order (Victoria-style)."""
+    return "".join(f"F(t{i} & " for i in range(1, n)) + f"F t{n}" + ")" * (n - 1)
+
+
+DEEP_AND_OR = "(a & (b | " * 5000 + "c" + "))" * 5000
+DEEP_EXCLUSIVE_CHAIN = "".join(f"F(t{i % 50} & " for i in range(10_000)) + "z" + ")" * 10_000
+
+
+@pytest.mark.parametrize("tail", ["G !u", "G (t100 -> G t100) & G (u -> G u)"])
+def test_hundred_checkpoints_compile_at_the_default_bound(tail: str) -> None:
+    start = time.process_time()
+    tr = translate(parse(f"{sequence(100)} & {tail}"), exclusive="all")
+    assert tr.ldba.num_states == 102 and tr.gba.num_states == 101  # about 1.5 s
+    assert time.process_time() - start < 15
+
+
+def test_sixty_checkpoints_need_no_raised_bound() -> None:
+    text = f"{sequence(60)} & G (t60 -> G t60) & G (u -> G u)"
+    assert translate(parse(text), exclusive="all").ldba.num_states == 62
+
+
+def test_deep_propositional_nesting_compiles() -> None:
+    tr = translate(parse(DEEP_AND_OR))
+    assert tr.ldba.num_states <= 3
+    assert translate(parse(DEEP_AND_OR), simplify=False).ldba.num_states <= 3
+
+
+def test_too_many_states_is_a_clean_error() -> None:
+    with pytest.raises(TooManyStatesError, match="more than 500 states"):
+        translate(parse(DEEP_EXCLUSIVE_CHAIN), exclusive="all", max_states=500)
+
+
+def test_deep_implication_guard_and_covers() -> None:
+    f = to_nnf(parse("G(a & X(b | " * 3000 + "F c" + "))" * 3000))
+    alphabet = Alphabet.of(f.atoms)
+    imp = Implication(alphabet)
+    assert imp(f, f.arg) and not imp(f.arg, f)
+    assert Expander(alphabet).expand(f)
+    deep = parse(DEEP_AND_OR)
+    assert guard_of_formula(deep, Alphabet.of(deep.atoms)) == imp.guard(to_nnf(deep))
+
+
+def test_expander_order_is_size_then_repr() -> None:
+    fs: list[Formula] = [parse(t) for t in ("b", "a", "F a", "X b", "a & b", "a U b", "G a")]
+    ex = Expander(Alphabet.of(["a", "b"]))
+    assert sorted(fs, key=ex.order) == sorted(fs, key=lambda f: (f.size, repr(f)))
+    assert sorted(fs, key=ReprKey) == sorted(fs, key=repr)
+
+
+def cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["compile", "-e", "X " * 200 + "a"],
+        ["compile", "-e", "X(a & " * 150 + "b" + ")" * 150],
+        ["compile", "-e", " U ".join(f"p{i}" for i in range(300))],
+        ["compile", "-e", DEEP_EXCLUSIVE_CHAIN, "--exclusive", "all", "--max-states", "500"],
+        ["compile", "-e", DEEP_AND_OR],
+        ["compile", "-e", f"{sequence(100)} & G !u", "--exclusive", "all"],
+        ["parse", "-e", DEEP_EXCLUSIVE_CHAIN, "--simplify"],
+        ["parse", "-e", DEEP_EXCLUSIVE_CHAIN, "--json"],
+    ],
+    ids=["X200", "Xand150", "U300", "chain10000", "andor10000", "seq100", "simplify", "json"],
+)
+def test_cli_exits_0_or_1_on_deep_input(capsys, argv: list[str]) -> None:
+    code, out, err = cli(capsys, *argv)
+    assert code in (0, 1), err
+    if code == 1:
+        assert out == "" and err.count("\n") == 1 and err.startswith("ltlsynth: error: ")
+    else:
+        assert out and err == ""
+
+
+_LOW_STACK = """
+import sys
+sys.setrecursionlimit(200)
+from ltlsynth.logic.parser import parse
+from ltlsynth.automata.translate import translate
+from ltlsynth.automata.dot import to_dot
+from ltlsynth.automata.hoa import to_hoa
+tr = translate(parse({sequence!r}), exclusive="all")
+assert tr.ldba.num_states == 102
+assert to_hoa(tr.ldba) and to_dot(tr.ldba)
+assert translate(parse({deep!r})).ldba.num_states <= 3
+print("ok")
+"""
+
+
+def test_translation_independent_of_the_recursion_limit() -> None:
+    code = _LOW_STACK.format(sequence=f"{sequence(100)} & G !u", deep=DEEP_AND_OR)
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={"PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1"},
+        timeout=180,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "ok"
