@@ -1,0 +1,132 @@
+"""Benchmark: parse, print, simplify and compile time of deep and long formulas (issue 16).
+
+One command (``python bench/depth.py [--quick] [--out FILE]``) prints a table and writes
+bench/results/depth.json. Times are CPU seconds of this process (``time.process_time``),
+so a loaded machine slows them less than wall clock; a failure is recorded by its
+exception name (``RecursionError``, ``TooManyStatesError``) instead of a time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from ltlsynth.automata.translate import translate  # noqa: E402
+from ltlsynth.logic.parser import parse  # noqa: E402
+from ltlsynth.logic.printer import to_string  # noqa: E402
+from ltlsynth.logic.simplify import simplify  # noqa: E402
+
+
+def conjunction(n: int) -> str:
+    """``a0 & a1 & … a(n-1)``: a long left-nested chain (40,000 atoms: 350 kB)."""
+    return " & ".join(f"a{i}" for i in range(n))
+
+
+def until_chain(n: int) -> str:
+    """``p0 U p1 U …``: a right-nested chain of distinct atoms."""
+    return " U ".join(f"p{i}" for i in range(n))
+
+
+def and_or(n: int) -> str:
+    """``(a & (b | (a & …))))``: propositional nesting n deep."""
+    return "(a & (b | " * (n // 2) + "c" + "))" * (n // 2)
+
+
+def next_chain(n: int) -> str:
+    """``X X … X a``."""
+    return "X " * n + "a"
+
+
+def sequence(n: int) -> str:
+    """The exclusive checkpoint sequence ``F(t1 & F(t2 & … F tn)) & G !u``."""
+    return "".join(f"F(t{i} & " for i in range(1, n)) + f"F t{n}" + ")" * (n - 1) + " & G !u"
+
+
+FULL = [
+    ("conjunction", conjunction, (10_000, 40_000, 120_000), ("parse", "print")),
+    ("until_chain", until_chain, (1_000, 3_000, 10_000), ("parse", "print", "simplify")),
+    ("and_or", and_or, (200, 1_000, 10_000), ("parse", "print", "simplify", "compile")),
+    ("next_chain", next_chain, (200, 1_000, 10_000), ("parse", "print", "simplify")),
+    ("sequence", sequence, (20, 60, 100), ("compile",)),
+]
+QUICK = [
+    ("conjunction", conjunction, (10_000, 40_000), ("parse", "print")),
+    ("until_chain", until_chain, (1_000, 3_000), ("parse", "print", "simplify")),
+    ("and_or", and_or, (200, 1_000, 10_000), ("parse", "print", "simplify", "compile")),
+    ("next_chain", next_chain, (200, 1_000), ("parse", "print", "simplify")),
+    ("sequence", sequence, (20, 60, 100), ("compile",)),
+]
+
+
+def timed(fn: Callable[[], object]) -> float | str:
+    """CPU seconds of ``fn()``, or the name of the exception it raised."""
+    start = time.process_time()
+    try:
+        fn()
+    except Exception as exc:
+        return type(exc).__name__
+    return time.process_time() - start
+
+
+def measure(plan: list) -> list[dict]:
+    """One row per family and size: the seconds of each operation."""
+    rows = []
+    for name, make, sizes, ops in plan:
+        for n in sizes:
+            text = make(n)
+            row: dict = {"family": name, "n": n, "chars": len(text)}
+            row["parse"] = timed(lambda t=text: parse(t))
+            f = parse(text) if isinstance(row["parse"], float) else None
+            for op in ops:
+                if op == "parse":
+                    continue
+                if f is None:
+                    row[op] = "-"
+                elif op == "print":
+                    row[op] = timed(lambda f=f: to_string(f))
+                elif op == "simplify":
+                    row[op] = timed(lambda f=f: simplify(f))
+                elif op == "compile":
+                    row[op] = timed(lambda f=f: translate(f, exclusive="all"))
+            rows.append(row)
+            print(_line(row), flush=True)
+    return rows
+
+
+def _cell(value: object) -> str:
+    return f"{value:9.3f}" if isinstance(value, float) else f"{value or '':>9}"
+
+
+def _line(row: dict) -> str:
+    cells = "".join(_cell(row.get(op)) for op in ("parse", "print", "simplify", "compile"))
+    return f"{row['family']:12} {row['n']:>7} {row['chars']:>9} {cells}"
+
+
+def main() -> None:
+    """Run the plan, print the table, write the JSON."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="smaller sizes (for old code)")
+    ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "depth.json"))
+    args = ap.parse_args()
+    print(
+        f"{'family':12} {'n':>7} {'chars':>9} {'parse':>9}{'print':>9}{'simplify':>9}"
+        f"{'compile':>9}   (CPU s)"
+    )
+    rows = measure(QUICK if args.quick else FULL)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    doc = {"python": platform.python_version(), "machine": platform.machine(), "rows": rows}
+    out.write_text(json.dumps(doc, indent=2) + "\n")
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
