@@ -109,18 +109,20 @@ from ltlsynth.logic.parser import parse
 from ltlsynth.automata.translate import translate
 from ltlsynth.automata.dot import to_dot
 from ltlsynth.automata.hoa import to_hoa
-tr = translate(parse({sequence!r}), exclusive="all")
+n = 100
+sequence = "".join(f"F(t{{i}} & " for i in range(1, n)) + f"F t{{n}}" + ")" * (n - 1)
+tr = translate(parse(sequence + " & G !u"), exclusive="all")
 assert tr.ldba.num_states == 102
 assert to_hoa(tr.ldba) and to_dot(tr.ldba)
-assert translate(parse({deep!r})).ldba.num_states <= 3
+deep = "(a & (b | " * 5000 + "c" + "))" * 5000
+assert translate(parse(deep)).ldba.num_states <= 3
 print("ok")
 """
 
 
 def test_translation_independent_of_the_recursion_limit() -> None:
-    code = _LOW_STACK.format(sequence=f"{sequence(100)} & G !u", deep=DEEP_AND_OR)
     done = subprocess.run(
-        [sys.executable, "-c", code],
+        [sys.executable, "-c", _LOW_STACK.replace("{{", "{").replace("}}", "}")],
         capture_output=True,
         text=True,
         cwd=ROOT,

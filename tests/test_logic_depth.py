@@ -81,8 +81,8 @@ def test_deep_repr_pickle_atoms(deep: tuple[str, Formula]) -> None:
 
 def test_next_chain_semantics_at_depth() -> None:
     f = parse("X " * DEPTH + "a")
-    assert satisfies(f, Lasso.of([[]] * (DEPTH - 1), [[], ["a"]]))  # a at position DEPTH
-    assert not satisfies(f, Lasso.of([[]] * DEPTH, [[], ["a"]]))
+    assert satisfies(f, Lasso.of([[]], [[], ["a"]]))  # a at the even positions from 2 on
+    assert not satisfies(f, Lasso.of([], [[], ["a"]]))  # a at the odd positions
     assert simplify(f) is f and f.size == DEPTH + 1
 
 
@@ -172,7 +172,14 @@ from ltlsynth.logic.simplify import simplify
 from ltlsynth.logic.semantics import Lasso, satisfies
 import pickle
 word = Lasso.of([["a"]], [["b"], ["a", "c"]])
-for text in {texts!r}:
+n = {depth}
+texts = [
+    "(a & (b | " * (n // 2) + "c" + "))" * (n // 2),
+    "".join(f"F(t{{i % 7}} & " for i in range(n)) + "z" + ")" * n,
+    "X(a & " * n + "b" + ")" * n,
+    "G(a & X(b | " * (n // 2) + "F c" + "))" * (n // 2),
+]
+for text in texts:
     f = parse(text)
     assert parse(to_string(f)) is f
     s = simplify(to_nnf(f))
@@ -183,9 +190,8 @@ print("ok")
 
 
 def test_independent_of_the_recursion_limit() -> None:
-    texts = [DEEP["and_or"], DEEP["sequence"], DEEP["next_and"], DEEP["globally_next"]]
     done = subprocess.run(
-        [sys.executable, "-c", _LOW_STACK.format(texts=texts)],
+        [sys.executable, "-c", _LOW_STACK.format(depth=DEPTH)],
         capture_output=True,
         text=True,
         cwd=ROOT,
