@@ -28,10 +28,11 @@ def _without_times(text: str) -> str:
 # -- usage errors (no translation needed) ----------------------------------------------
 
 
-def test_unknown_output_extension_is_a_usage_error(capsys, tmp_path: Path) -> None:
+def test_unknown_output_extension_is_refused_in_one_line(capsys, tmp_path: Path) -> None:
     code, out, err = run(capsys, "-e", "F a", "-o", str(tmp_path / "x.gif"))
-    assert code == 2 and out == ""
-    assert "unknown output format (.gif)" in err and ".svg, .png, .pdf, .dot, .hoa, .json" in err
+    assert code == 1 and out == "" and len(err.strip().splitlines()) == 1
+    assert "unsupported output format (extension '.gif')" in err
+    assert ".svg, .png, .pdf, .dot, .hoa, .json" in err
     assert not list(tmp_path.iterdir())
 
 

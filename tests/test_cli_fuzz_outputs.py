@@ -61,17 +61,12 @@ def test_bad_output_paths(tmp_path, capsys, trained: Path, command: str, kind: s
     (tmp_path / "file.txt").write_text("keep me\n")
     text, needle = BAD_PATHS[kind]
     out = text.format(tmp=tmp_path)
-    if command == "compile" and out and ("x" not in Path(out).name or out.endswith((".txt", "/x"))):
-        pytest.skip("compile checks the extension while parsing its arguments (exit 2)")
     if command == "compile" and out.endswith(".png"):
         out = out[:-4] + ".hoa"
         needle = needle.replace(".png", ".hoa")
     before, run_before = snapshot(tmp_path), snapshot(trained)
     code, _, err = run(capsys, *_commands(trained, out)[command])
-    if code == 2:
-        assert command == "compile" and "unknown output format" in err
-    else:
-        assert_refused(code, err, needle)
+    assert_refused(code, err, needle)
     assert_unchanged(before, tmp_path)
     assert_unchanged(run_before, trained)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file.txt"]

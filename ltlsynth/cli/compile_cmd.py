@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from ltlsynth.automata.alphabet import natural_key
 
@@ -17,18 +16,6 @@ __all__ = ["OUTPUT_FORMATS", "add_parser", "run"]
 
 OUTPUT_FORMATS = ("svg", "png", "pdf", "dot", "hoa", "json")
 """File extensions ``-o`` accepts."""
-
-
-def _output_path(text: str) -> Path:
-    path = Path(text)
-    ext = path.suffix.lower().lstrip(".")
-    if ext not in OUTPUT_FORMATS:
-        shown = path.suffix or "no extension"
-        raise argparse.ArgumentTypeError(
-            f"{text!r}: unknown output format ({shown}); the extension must be one of "
-            + ", ".join("." + x for x in OUTPUT_FORMATS)
-        )
-    return path
 
 
 def _max_states(text: str) -> int:
@@ -66,7 +53,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "--output",
         action="append",
         default=[],
-        type=_output_path,
         metavar="FILE",
         help="write FILE; the extension picks the format: "
         + ", ".join("." + x for x in OUTPUT_FORMATS)
@@ -118,8 +104,7 @@ def run(args: argparse.Namespace) -> int:
     from ltlsynth.logic.parser import parse
     from ltlsynth.logic.printer import to_string
 
-    for path in args.output:
-        output_file(path, OUTPUT_FORMATS, "-o")
+    args.output = [output_file(path, OUTPUT_FORMATS, "-o") for path in args.output]
     formula = parse(args.formula, "<-e>") if args.formula is not None else read_spec(args.spec)
     exclusive = _exclusive(args.exclusive, formula.atoms)
     translation = translate(
