@@ -10,11 +10,12 @@ from __future__ import annotations
 import contextlib
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 from ltlsynth.errors import WriteError
 
-__all__ = ["TEMP_GLOB", "temp_file", "write_atomic"]
+__all__ = ["TEMP_GLOB", "replacing", "temp_file", "write_atomic"]
 
 TEMP_GLOB = ".*.tmp"
 """The pattern of the temporary files ``write_atomic`` creates (for stale-file clean-up)."""
@@ -34,14 +35,15 @@ def temp_file(path: Path, suffix: str = ".tmp") -> Path:
     return Path(tmp)
 
 
-def write_atomic(path: str | os.PathLike[str], data: bytes) -> None:
-    """Write ``data`` to ``path`` all or nothing; WriteError naming the path on failure."""
+@contextlib.contextmanager
+def replacing(path: str | os.PathLike[str], suffix: str = ".tmp") -> Iterator[Path]:
+    """A temporary file beside ``path`` to write into; when the block ends normally it is
+    synced and renamed onto ``path``, otherwise removed. WriteError naming ``path`` on failure."""
     path = Path(path)
-    tmp: Path | None = temp_file(path)
+    tmp: Path | None = temp_file(path, suffix)
     try:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-            fh.flush()
+        yield tmp
+        with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
         tmp = None
@@ -51,3 +53,9 @@ def write_atomic(path: str | os.PathLike[str], data: bytes) -> None:
         if tmp is not None:  # also on KeyboardInterrupt: no temp file stays behind
             with contextlib.suppress(OSError):
                 tmp.unlink()
+
+
+def write_atomic(path: str | os.PathLike[str], data: bytes) -> None:
+    """Write ``data`` to ``path`` all or nothing; WriteError naming the path on failure."""
+    with replacing(path) as tmp, open(tmp, "wb") as fh:
+        fh.write(data)

@@ -3,11 +3,9 @@ Figs. 5–6), an mp4 animation of them, and learning curves from metrics.csv."""
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import math
-import os
 import warnings
 from collections.abc import Sequence
 from pathlib import Path
@@ -15,7 +13,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from ltlsynth.automata.files import temp_file, write_atomic
+from ltlsynth.automata.files import replacing, write_atomic
 from ltlsynth.env.maps import LabelledMap, read_rgb
 from ltlsynth.errors import CheckpointError, LtlsynthError, WriteError
 
@@ -141,8 +139,7 @@ def write_video(
     t_total = positions.shape[0]
     stride = max(1, int(np.ceil(t_total / max_frames)))
     frames = [*range(1, t_total + 1, stride), t_total]
-    tmp: Path | None = temp_file(path, suffix=path.suffix or ".mp4")
-    try:
+    with replacing(path, suffix=path.suffix or ".mp4") as tmp:
         writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w2, h2))
         if not writer.isOpened():
             raise WriteError(f"cannot write {path}: opencv cannot open an mp4 writer there")
@@ -158,16 +155,6 @@ def write_video(
                 f"cannot write {path}: the video holds {written} of {len(frames)} frames "
                 "(disk full?)"
             )
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-        tmp = None
-    except OSError as exc:
-        raise WriteError(f"cannot write {path}: {exc.strerror or exc}") from None
-    finally:
-        if tmp is not None:
-            with contextlib.suppress(OSError):
-                tmp.unlink()
     return path
 
 
