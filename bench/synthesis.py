@@ -32,11 +32,13 @@ from ltlsynth.automata.alphabet import Alphabet  # noqa: E402
 from ltlsynth.automata.automaton import Automaton  # noqa: E402
 from ltlsynth.automata.ldba import LDBA  # noqa: E402
 from ltlsynth.automata.translate import translate  # noqa: E402
+from ltlsynth.env.bound import start_values  # noqa: E402
 from ltlsynth.env.config import EnvConfig  # noqa: E402
 from ltlsynth.env.maps import UNITS, load_map  # noqa: E402
 from ltlsynth.env.product import ProductEnv  # noqa: E402
+from ltlsynth.learn.ceiling import compute  # noqa: E402
 from ltlsynth.learn.config import DDPGConfig, load_config, preset  # noqa: E402
-from ltlsynth.learn.evaluate import evaluate  # noqa: E402
+from ltlsynth.learn.evaluate import evaluate, start_positions  # noqa: E402
 from ltlsynth.learn.modular_ddpg import Budget, ModularDDPG  # noqa: E402
 from ltlsynth.learn.replay import FAILURE, SUCCESS  # noqa: E402
 from ltlsynth.learn.run import load_policy, synthesize  # noqa: E402
@@ -256,8 +258,10 @@ def train_and_eval(
     out: Path,
     config: Path | None = None,
     preset_name: str | None = None,
+    ceilings: dict[str, float] | None = None,
 ) -> dict[str, object]:
-    """Train with a wall-time budget, then evaluate the deployed policy."""
+    """Train with a wall-time budget, then evaluate the deployed policy; with ``ceilings`` (a
+    cache per mission) also the ceiling over the same starts (``ltlsynth bound``'s DP)."""
     spec = ROOT / "specs" / f"{name}.ltl"
     legend = ROOT / "specs" / "maps" / f"{name}.toml"
     f = parse_file(spec)
@@ -284,6 +288,15 @@ def train_and_eval(
         loaded = load_policy(run, which, "cpu")
         res[which] = evaluate(loaded.policy, ldba, lmap, starts=starts, runs=200, max_grid=grid)
     last, res = res["last"], res["best"]
+    ceiling = None
+    if ceilings is not None:
+        if name not in ceilings:
+            c = compute(ldba, lmap)
+            pts = start_positions(starts, ldba, lmap, runs=200, max_grid=grid)
+            ceilings[name] = float(
+                start_values(c.bound.value, c.grid.factor, ldba, lmap, pts).mean()
+            )
+        ceiling = ceilings[name]
     return {
         "mission": name,
         "algo": algo,
@@ -298,10 +311,17 @@ def train_and_eval(
         "fail_rate": res["fail_rate"],
         "timeout_rate": res["timeout_rate"],
         "last_checkpoint_success_rate": last["success_rate"],
+        "ceiling": ceiling,
+        "success_per_ceiling": res["success_rate"] / ceiling if ceiling else None,
         "eval_trials": res["trials"],
         "eval_wall_s": res["wall_s"],
         "run_dir": str(run),
     }
+
+
+def _share(value: object) -> str:
+    """A rate as a percentage, "—" where it was not computed."""
+    return "—" if value is None else f"{float(value):.1%}"  # type: ignore[arg-type]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -339,7 +359,13 @@ def main(argv: list[str] | None = None) -> int:
         help="skip a part",
     )
     p.add_argument("--out", type=Path, help="run folders (default: a temp folder)")
+    p.add_argument(
+        "--no-ceiling",
+        action="store_true",
+        help="skip the ceiling beside each success (ltlsynth bound's DP, about 1-2 min a map)",
+    )
     args = p.parse_args(argv)
+    ceilings: dict[str, float] | None = None if args.no_ceiling else {}
     torch.set_num_threads(1)
     out = args.out or Path(tempfile.mkdtemp(prefix="ltlsynth-bench-"))
     result: dict[str, object] = {
@@ -380,7 +406,16 @@ def main(argv: list[str] | None = None) -> int:
         sec = parse_budget(args.budget)
         rows = [
             train_and_eval(
-                "melas", algo, sec, "grid", args.grid, args.seed, out, args.config, args.preset
+                "melas",
+                algo,
+                sec,
+                "grid",
+                args.grid,
+                args.seed,
+                out,
+                args.config,
+                args.preset,
+                ceilings,
             )
             for algo in ("modular", "standard")
         ]
@@ -388,7 +423,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\nMelas (budget {args.budget} each; paper: modular 98.8 %, standard 21.4 %)")
         print(
             f"{'algo':>9} {'success':>8} {'(last)':>7} {'fail':>6} {'timeout':>8} {'episodes':>9} "
-            f"{'wall s':>7} {'steps/s':>8} {'grad/s':>7} {'starts':>7}"
+            f"{'wall s':>7} {'steps/s':>8} {'grad/s':>7} {'starts':>7} {'ceiling':>8} {'/ceil':>6}"
         )
         for r in rows:
             print(
@@ -396,7 +431,8 @@ def main(argv: list[str] | None = None) -> int:
                 f"{r['last_checkpoint_success_rate']:>7.1%} {r['fail_rate']:>6.1%} "
                 f"{r['timeout_rate']:>8.1%} {r['episodes']:>9} {r['train_wall_s']:>7.0f} "
                 f"{r['env_steps_per_s']:>8.0f} {r['grad_steps_per_s']:>7.1f} "
-                f"{r['eval_trials']:>7}"
+                f"{r['eval_trials']:>7} {_share(r['ceiling']):>8} "
+                f"{_share(r['success_per_ceiling']):>6}"
             )
     if "victoria" not in args.skip:
         sec = parse_budget(args.victoria_budget)
@@ -414,6 +450,7 @@ def main(argv: list[str] | None = None) -> int:
             out,
             args.victoria_config or args.config,
             args.preset,
+            ceilings,
         )
         result["victoria"] = r
         print(f"\nVictoria (budget {args.victoria_budget}; paper: 100 % over 200 runs from t1)")
@@ -421,7 +458,8 @@ def main(argv: list[str] | None = None) -> int:
             f"  success {r['success_rate']:.1%} (last checkpoint "
             f"{r['last_checkpoint_success_rate']:.1%}), fail {r['fail_rate']:.1%}, time-out "
             f"{r['timeout_rate']:.1%}; {r['episodes']} episodes, {r['env_steps']:,} steps, "
-            f"{r['grad_steps_per_s']:.1f} grad steps/s"
+            f"{r['grad_steps_per_s']:.1f} grad steps/s; ceiling {_share(r['ceiling'])}, "
+            f"success / ceiling {_share(r['success_per_ceiling'])}"
         )
     dest = args.json
     dest.parent.mkdir(parents=True, exist_ok=True)
