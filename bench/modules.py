@@ -19,7 +19,6 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from ltlsynth.env.maps import load_map
 from ltlsynth.env.product import ProductEnv
 from ltlsynth.learn.run import load_policy
 
@@ -28,7 +27,7 @@ from ltlsynth.learn.run import load_policy
 def module_rows(run_dir: Path, which: str, runs: int, steps: int, seed: int) -> list[dict]:
     """Per live automaton state: progress, sink and time-out shares and mean steps to progress."""
     run = load_policy(run_dir, which, "cpu")
-    env = ProductEnv(run.ldba, load_map(run.map_path), num_envs=runs, seed=seed)
+    env = ProductEnv(run.ldba, run.load_map(), num_envs=runs, seed=seed)
     env.reset(seed=seed)
     rows = []
     for q in env.exploring_states.tolist():
