@@ -3,12 +3,10 @@ RecursionError, a clean ``--max-states`` error, exit codes 0 or 1 (issues 14 and
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import time
-from pathlib import Path
 
 import pytest
+from low_stack import run_snippet
 
 from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.guards import guard_of_formula
@@ -19,8 +17,6 @@ from ltlsynth.errors import TooManyStatesError
 from ltlsynth.logic.formula import Formula
 from ltlsynth.logic.order import ReprKey
 from ltlsynth.logic.parser import parse
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def sequence(n: int) -> str:
@@ -121,13 +117,4 @@ print("ok")
 
 
 def test_translation_independent_of_the_recursion_limit() -> None:
-    done = subprocess.run(
-        [sys.executable, "-c", _LOW_STACK.replace("{{", "{").replace("}}", "}")],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        env={"PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1"},
-        timeout=180,
-    )
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert done.stdout.strip() == "ok"
+    assert run_snippet(_LOW_STACK.replace("{{", "{").replace("}}", "}"), timeout=180) == "ok"

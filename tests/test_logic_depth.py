@@ -4,12 +4,10 @@ depth 10,000 without Python recursion, in time linear in the formula (issues 14 
 from __future__ import annotations
 
 import pickle
-import subprocess
-import sys
 import time
-from pathlib import Path
 
 import pytest
+from low_stack import run_snippet
 
 from ltlsynth.logic.formula import And, Atom, Finally, Formula, Next, is_propositional
 from ltlsynth.logic.nnf import is_nnf, to_nnf
@@ -20,7 +18,6 @@ from ltlsynth.logic.semantics import Lasso, evaluate, satisfies
 from ltlsynth.logic.simplify import simplify
 from ltlsynth.logic.stackless import run
 
-ROOT = Path(__file__).resolve().parents[1]
 DEPTH = 10_000
 
 
@@ -190,13 +187,4 @@ print("ok")
 
 
 def test_independent_of_the_recursion_limit() -> None:
-    done = subprocess.run(
-        [sys.executable, "-c", _LOW_STACK.format(depth=DEPTH)],
-        capture_output=True,
-        text=True,
-        cwd=ROOT,
-        env={"PYTHONPATH": str(ROOT), "OMP_NUM_THREADS": "1"},
-        timeout=120,
-    )
-    assert done.returncode == 0, done.stderr[-2000:]
-    assert done.stdout.strip() == "ok"
+    assert run_snippet(_LOW_STACK.format(depth=DEPTH), timeout=120) == "ok"

@@ -19,7 +19,7 @@ from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.learn.config import DDPGConfig
 
-__all__ = ["config_changes", "digests", "map_digests", "resolve_for", "sha256"]
+__all__ = ["changed_map_part", "config_changes", "digests", "map_digests", "resolve_for", "sha256"]
 
 
 def sha256(data: bytes) -> str:
@@ -48,6 +48,16 @@ def map_digests(lmap: LabelledMap) -> dict[str, str]:
 
 def _plain(config: Any) -> str:
     return sha256(json.dumps(dataclasses.asdict(config), sort_keys=True).encode())
+
+
+def changed_map_part(stored: dict[str, Any], lmap: LabelledMap) -> str | None:
+    """ "legend" or "image" where ``lmap``'s files differ from the ``stored`` digests (run.json's),
+    else None; the map is hashed once."""
+    now = map_digests(lmap)
+    for key, what in (("map_legend", "legend"), ("map_image", "image")):
+        if stored.get(key) != now[key]:
+            return what
+    return None
 
 
 def digests(

@@ -37,7 +37,13 @@ from ltlsynth.learn.checks import Candidate, GreedyCheck, deployed
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml
 from ltlsynth.learn.modular_ddpg import RECENT, Budget, ModularDDPG, resolve_device
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout
-from ltlsynth.learn.provenance import config_changes, digests, map_digests, resolve_for, sha256
+from ltlsynth.learn.provenance import (
+    changed_map_part,
+    config_changes,
+    digests,
+    resolve_for,
+    sha256,
+)
 from ltlsynth.learn.tensorboard import ScalarLog
 
 __all__ = ["TIME_COLUMNS", "LoadedRun", "TableRun", "load_policy", "synthesize"]
@@ -382,12 +388,12 @@ def _resumable(
             f"--resume: the spec differs from the one {run.root} was trained on ({run.spec}); "
             "resume with that spec or start a new run"
         )
-    for key, what in (("map_legend", "legend"), ("map_image", "image")):
-        if stored.get(key) != map_digests(lmap)[key]:
-            raise CheckpointError(
-                f"--resume: the map {what} differs from the one {run.root} was trained on "
-                f"({info.get('map')}); resume with that map or start a new run"
-            )
+    what = changed_map_part(stored, lmap)
+    if what is not None:
+        raise CheckpointError(
+            f"--resume: the map {what} differs from the one {run.root} was trained on "
+            f"({info.get('map')}); resume with that map or start a new run"
+        )
     if state.get("ldba") != to_hoa(ldba):
         raise CheckpointError(
             f"--resume: the spec translates to another automaton than {run.hoa} (another "
@@ -578,12 +584,12 @@ def _run_map(run: RunDir, info: dict[str, Any], map_path: Path) -> LabelledMap:
     stored = info.get("digests")
     if not stored:
         return lmap
-    for key, what in (("map_legend", "legend"), ("map_image", "image")):
-        if stored.get(key) != map_digests(lmap)[key]:
-            raise CheckpointError(
-                f"{map_path}: the map {what} changed since {run.root} was made; "
-                "its policy does not belong to this map"
-            )
+    what = changed_map_part(stored, lmap)
+    if what is not None:
+        raise CheckpointError(
+            f"{map_path}: the map {what} changed since {run.root} was made; "
+            "its policy does not belong to this map"
+        )
     return lmap
 
 
