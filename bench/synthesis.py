@@ -37,7 +37,7 @@ from ltlsynth.env.config import EnvConfig  # noqa: E402
 from ltlsynth.env.maps import UNITS, load_map  # noqa: E402
 from ltlsynth.env.product import ProductEnv  # noqa: E402
 from ltlsynth.learn.ceiling import compute  # noqa: E402
-from ltlsynth.learn.config import DDPGConfig, load_config, preset  # noqa: E402
+from ltlsynth.learn.config import DDPGConfig, load_settings, preset  # noqa: E402
 from ltlsynth.learn.evaluate import evaluate, start_positions  # noqa: E402
 from ltlsynth.learn.modular_ddpg import Budget, ModularDDPG  # noqa: E402
 from ltlsynth.learn.replay import FAILURE, SUCCESS  # noqa: E402
@@ -87,7 +87,7 @@ class _StubEnv:
     """Just enough env for timing gradient steps alone (no stepping)."""
 
     action_dim = 2
-    config = EnvConfig()
+    reward_range = (EnvConfig().r_neg, EnvConfig().r_pos)
 
     def __init__(self, num_envs: int, obs_dim: int = 2) -> None:
         self.num_envs, self.obs_dim = num_envs, obs_dim
@@ -269,8 +269,9 @@ def train_and_eval(
     ldba = translate(f, exclusive=tuple(n for n in lmap.propositions if n in f.atoms)).ldba
     base = preset(preset_name) if preset_name else DDPGConfig()
     cfg = base.replace(algo=algo, seed=seed, threads=1)
+    env_config = None
     if config is not None:
-        cfg = load_config(config, cfg)
+        cfg, env_config = load_settings(config, cfg)
     run = out / f"{name}-{algo}"
     t0 = time.monotonic()
     summary = synthesize(
@@ -280,6 +281,7 @@ def train_and_eval(
         map_path=legend,
         out=run,
         config=cfg,
+        env_config=env_config,
         budget=Budget(seconds=seconds),
     )
     wall = time.monotonic() - t0

@@ -180,9 +180,9 @@ def test_hand_edited_run_json(capsys, trained: Path, edit: Any) -> None:
         (b"{}", "missing key 'map'"),
         (b'{"map": 3}', "'map' must be a path"),
         (b'{"map": "m.toml", "env_config": []}', "'env_config' must be an object"),
-        (b'{"map": "m.toml", "env_config": {"r_pos": "1"}}', "env_config.r_pos must be a number"),
+        (b'{"map": "m.toml", "env_config": {"r_pos": "1"}}', "'env_config.r_pos': expected float"),
         (b'{"map": "m.toml", "env_config": {"r_neg": 1.0}}', "r_neg must be negative"),
-        (b'{"map": "m.toml", "env_config": {"speed": 1}}', "unknown key 'speed'"),
+        (b'{"map": "m.toml", "env_config": {"speed": 1}}', "unknown config key 'env_config.speed'"),
     ],
 )
 @pytest.mark.parametrize("command", ["evaluate", "render"])

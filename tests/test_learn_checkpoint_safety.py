@@ -390,3 +390,27 @@ def test_diverged_weights_never_overwrite_the_last_good_checkpoint(legend, tmp_p
     state = load_checkpoint(RunDir(out).last)
     assert state["learner"]["counters"][0] == 20
     assert all(bool(torch.isfinite(p).all()) for p in state["learner"]["model"]["critic"])
+
+
+def test_env_settings_reach_the_run_from_the_file_and_flags_and_resume_checks_them(
+    legend, tmp_path, capsys
+):
+    spec = tmp_path / "reach.ltl"
+    spec.write_text(SPEC)
+    settings = tmp_path / "settings.toml"
+    settings.write_text(
+        "[ddpg]\nnum_envs = 4\nhidden = [8]\nbatch_size = 16\nlearning_starts = 32\n"
+        "eval_every = 0\nseed = 3\n[env]\nsuccess_dwell = 4\n"
+    )
+    out = tmp_path / "run"
+    args = ["synthesize", str(spec), "--map", str(legend), "--out", str(out), "--no-progress"]
+    assert main([*args, "--config", str(settings), "--disturbance", "0.2", "--steps", "40"]) == 0
+    env = json.loads(RunDir(out).info.read_text())["env_config"]
+    assert env["disturbance"] == 0.2 and env["success_dwell"] == 4
+    assert "[env]" in RunDir(out).config.read_text()  # the run's settings file holds both tables
+    capsys.readouterr()
+    rc = main([*args, "--resume", "--disturbance", "0.3", "--steps", "80"])
+    err = capsys.readouterr().err
+    assert rc == 1 and "environment settings differ" in err and "disturbance" in err
+    assert main([*args, "--resume", "--steps", "80"]) == 0  # the run's own settings
+    assert main([*args, "--resume", "--config", str(RunDir(out).config), "--steps", "120"]) == 0

@@ -18,7 +18,7 @@ from ltlsynth.env.maps import StartSpec, load_map
 from ltlsynth.env.product import ProductEnv
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.checks import GreedyCheck
-from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml, load_config
+from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml, load_settings
 from ltlsynth.learn.ensemble import (
     ActorCriticEnsemble,
     BatchedAdam,
@@ -481,18 +481,51 @@ def test_unknown_config_key_names_it_and_lists_valid_keys(tmp_path):
     p = tmp_path / "c.toml"
     p.write_text("gama = 0.9\n")
     with pytest.raises(ConfigError, match=r"unknown config key 'gama'.*gamma"):
-        load_config(p)
+        load_settings(p)
     with pytest.raises(ConfigError, match="batch_size"):
         config_from_dict({"batch_size": "big"})
     with pytest.raises(ConfigError):
         DDPGConfig(algo="ppo")
 
 
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[env]\ndisturbance = -1\n", "disturbance"),
+        ("[env]\nmax_steps = 2.5\n", r"'env.max_steps': expected int or none"),
+        ("[env]\nr_pos = 'big'\n", r"'env.r_pos': expected float"),
+        ("[env]\nspeed = 1\n", r"unknown config key 'env.speed'.*disturbance"),
+        ("[rover]\nspeed = 1\n", r"unknown table \[rover\]"),
+        ("gamma = 0.9\n[ddpg]\ntau = 0.01\n", "both at the top and under"),
+    ],
+)
+def test_bad_env_table_is_one_error_naming_the_key(tmp_path, text, message):
+    p = tmp_path / "c.toml"
+    p.write_text(text)
+    with pytest.raises(ConfigError, match=message):
+        load_settings(p)
+
+
+def test_settings_file_sets_learner_and_environment(tmp_path):
+    p = tmp_path / "c.toml"
+    p.write_text("[ddpg]\ngamma = 0.95\n[env]\ndisturbance = 0.1\nsuccess_cycles = 2\n")
+    cfg, env = load_settings(p)
+    assert cfg == DDPGConfig(gamma=0.95)
+    assert env == EnvConfig(disturbance=0.1, success_cycles=2)
+    p.write_text("gamma = 0.9\n")  # flat keys are the learner's, the env keeps its defaults
+    assert load_settings(p) == (DDPGConfig(gamma=0.9), EnvConfig())
+
+
 def test_config_round_trips_through_toml(tmp_path):
     cfg = DDPGConfig(hidden=(32, 16), gamma=0.95, noise="gaussian", swa=False)
     p = tmp_path / "c.toml"
     p.write_text(config_to_toml(cfg))
-    assert load_config(p) == cfg
+    assert load_settings(p) == (cfg, EnvConfig())
+    env = EnvConfig(disturbance=0.25, max_steps=700, success_dwell=5)
+    p.write_text(config_to_toml(cfg, env))
+    assert load_settings(p) == (cfg, env)
+    p.write_text(config_to_toml(cfg, EnvConfig()))  # max_steps None: left out, read back None
+    assert load_settings(p).env == EnvConfig()
     assert DDPGConfig().learning_starts_for(13) == 16384
     assert DDPGConfig().learning_starts_for(3) == 4096
 

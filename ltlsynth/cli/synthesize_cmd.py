@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import re
 import sys
@@ -58,7 +59,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "reproducing its Table 1 (default: the recipe in ltlsynth.learn.config)",
     )
     p.add_argument("--algo", choices=("modular", "standard"), help="default: modular")
-    p.add_argument("--config", metavar="FILE.toml", help="DDPG hyperparameters (DDPGConfig keys)")
+    p.add_argument(
+        "--config",
+        metavar="FILE.toml",
+        help="settings: DDPGConfig keys (flat or under [ddpg]) and EnvConfig keys under [env] "
+        "(r_pos, r_neg, max_steps, disturbance, success_cycles, success_dwell)",
+    )
     p.add_argument("--seed", type=int, help="seed of every random generator (default 0)")
     p.add_argument(
         "--resume",
@@ -66,6 +72,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         help="continue RUN_DIR bit-for-bit from its last checkpoint (its own config; SPEC, --map "
         "and any config option given must equal the run's; the budget given here counts "
         "episodes/steps in total, time for this call)",
+    )
+    p.add_argument(
+        "--max-steps", type=int, metavar="N", help="episode limit (default: the map's max_steps)"
+    )
+    p.add_argument(
+        "--disturbance",
+        type=float,
+        metavar="X",
+        help="extra displacement per step, uniform in a disc of radius X·D (default 0)",
     )
     p.add_argument("--threads", type=int, help="torch threads (default 1: fastest on 2 cores)")
     p.add_argument("--device", choices=("auto", "cpu", "cuda"), help="default auto")
@@ -107,14 +122,15 @@ def run(args: argparse.Namespace) -> int:
     from ltlsynth.automata.translate import translate
     from ltlsynth.cli.outputs import output_dir, writing
     from ltlsynth.cli.specs import read_spec, universal_newlines
+    from ltlsynth.env.config import EnvConfig
     from ltlsynth.env.maps import load_map
     from ltlsynth.errors import ConfigError
-    from ltlsynth.learn.config import DDPGConfig, load_config, preset
+    from ltlsynth.learn.config import DDPGConfig, load_settings, preset
     from ltlsynth.learn.memory import check_memory
     from ltlsynth.learn.modular_ddpg import Budget
     from ltlsynth.learn.run import synthesize
 
-    for name in ("episodes", "steps", "max_states"):
+    for name in ("episodes", "steps", "max_states", "max_steps"):
         v = getattr(args, name)
         if v is not None and v < 1:
             raise ConfigError(f"--{name.replace('_', '-')} must be at least 1, got {v}")
@@ -129,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
     exclusive = tuple(name for name in lmap.propositions if name in atoms)
     ldba = translate(formula, exclusive=exclusive, max_states=args.max_states).ldba
     base = preset(args.preset) if args.preset else DDPGConfig()
-    cfg = load_config(args.config, base) if args.config else base
+    cfg, env_cfg = load_settings(args.config, base) if args.config else (base, EnvConfig())
     hidden = None
     if args.hidden is not None:
         try:
@@ -148,7 +164,14 @@ def run(args: argparse.Namespace) -> int:
     }
     given = {k: v for k, v in overrides.items() if v is not None}
     cfg = cfg.replace(**given)
+    env_given = {
+        k: v
+        for k, v in {"max_steps": args.max_steps, "disturbance": args.disturbance}.items()
+        if v is not None
+    }
+    env_cfg = dataclasses.replace(env_cfg, **env_given)
     own_config = args.resume and not (given or args.config or args.preset)
+    own_env = args.resume and not (env_given or args.config)
     if args.episodes is None and args.steps is None and seconds is None:
         seconds = DEFAULT_TIME
     if until is None and args.until is None and cfg.eval_every and not args.resume:
@@ -165,6 +188,7 @@ def run(args: argparse.Namespace) -> int:
                 map_path=args.map,
                 out=out,
                 config=None if own_config else cfg,  # None: the run's own, else checked
+                env_config=None if own_env else env_cfg,
                 budget=budget,
                 resume=args.resume,
                 progress="off" if args.no_progress else "bar" if sys.stderr.isatty() else "lines",

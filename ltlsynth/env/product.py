@@ -299,6 +299,11 @@ class ProductEnv:
         return self.observe(), self.q
 
     @property
+    def reward_range(self) -> tuple[float, float]:
+        """(r_n, r_p) of eq. 6: every reward a step gives lies in this range."""
+        return (self.config.r_neg, self.config.r_pos)
+
+    @property
     def exploring_states(self) -> np.ndarray:
         """Live automaton states an exploring start can use (some map pixel keeps them alive)."""
         return np.array(sorted(self._exploring_pixels()), dtype=np.int64)

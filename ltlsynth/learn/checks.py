@@ -16,8 +16,8 @@ module's record holds only for the entry points its predecessor delivered at the
 
 With ``explore_failures`` a check also lists, per automaton state whose module progressed in
 at least ``explore_failures_after`` of the live rollout's segments there, where the live
-policy's failed segments began (``failures``); the run then sends that share of the state's
-exploring starts there (``ProductEnv.focus_exploring``), within half the side of the area a
+policy's failed segments began (``failures``); the learner then sends that share of the state's
+exploring starts there (``ModularDDPG.focus_explorers``), within half the side of the area a
 check start stands for (``cell_m``).
 """
 

@@ -4,8 +4,8 @@ Fields are grouped (networks, targets, optimisation, replay, exploration, SWA, c
 docstring says what the setting does and cites its source: the paper (Yuan et al., Sec. 3–4 and
 the appendix), the literature, or "ours" (measured in docs/results.md). The defaults are the
 recipe; ``PRESETS`` holds named alternatives (``--preset paper``: the paper's settings, for
-reproducing Table 1). ``load_config`` reads a TOML file whose keys are field names; an unknown
-key is a ``ConfigError`` that lists the valid ones.
+reproducing Table 1). ``load_settings`` reads a TOML file of field names (``[ddpg]``, and the
+environment's ``[env]``); an unknown key is a ``ConfigError`` that lists the valid ones.
 """
 
 from __future__ import annotations
@@ -13,21 +13,24 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, get_type_hints
+from typing import Any, NamedTuple
 
+from ltlsynth.env.config import EnvConfig
 from ltlsynth.errors import ConfigError
 from ltlsynth.learn.config_ranges import DDPG_RANGES, MAX_HIDDEN_LAYERS, MAX_WIDTH
 from ltlsynth.ranges import check_fields
+from ltlsynth.settings import replace_from_mapping, to_toml_lines
 
 __all__ = [
     "PRESETS",
     "DDPGConfig",
+    "Settings",
     "config_from_dict",
     "config_to_toml",
     "fourier_octaves",
-    "load_config",
+    "load_settings",
     "preset",
 ]
 
@@ -275,32 +278,6 @@ def fourier_octaves(extent_m: float, step_m: float) -> int:
     return int(min(10, max(1, math.floor(math.log2(ratio)))))
 
 
-def _coerce(name: str, typ: Any, value: Any) -> Any:
-    """Check a TOML value against the field's type; ints are accepted for floats."""
-    if typ is bool:
-        ok = isinstance(value, bool)
-    elif typ is int:
-        ok = isinstance(value, int) and not isinstance(value, bool)
-    elif typ is float:
-        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-        try:
-            value = float(value) if ok else value
-        except OverflowError:
-            raise ConfigError(f"config key {name!r}: {value} is too large for a float") from None
-    elif typ is str:
-        ok = isinstance(value, str)
-    else:  # tuple[int, ...]
-        ok = isinstance(value, (list, tuple)) and all(
-            isinstance(v, int) and not isinstance(v, bool) for v in value
-        )
-        value = tuple(value) if ok else value
-    if not ok:
-        raise ConfigError(
-            f"config key {name!r}: expected {getattr(typ, '__name__', typ)}, got {value!r}"
-        )
-    return value
-
-
 RETIRED: dict[str, Any] = {
     "counterfactual": False,
     "twin_critics": False,
@@ -314,26 +291,28 @@ off still loads; docs/results.md says why each went."""
 def config_from_dict(data: dict[str, Any], base: DDPGConfig | None = None) -> DDPGConfig:
     """A config from a flat mapping of field names; unknown keys are a ConfigError (retired
     keys at their "off" value are ignored)."""
-    base = base or DDPGConfig()
-    hints = get_type_hints(DDPGConfig)
-    valid = [f.name for f in fields(DDPGConfig)]
-    changes = {}
     for key, value in data.items():
-        if key in RETIRED and key not in hints:
-            if value != RETIRED[key]:
-                raise ConfigError(
-                    f"config key {key!r} = {value!r}: this version no longer has that setting "
-                    "(docs/results.md says why)"
-                )
-            continue
-        if key not in hints:
-            raise ConfigError(f"unknown config key {key!r}; valid keys: {', '.join(valid)}")
-        changes[key] = _coerce(key, hints[key], value)
-    return dataclasses.replace(base, **changes)
+        if key in RETIRED and value != RETIRED[key]:
+            raise ConfigError(
+                f"config key {key!r} = {value!r}: this version no longer has that setting "
+                "(docs/results.md says why)"
+            )
+    return replace_from_mapping(base or DDPGConfig(), data, skip=frozenset(RETIRED))
 
 
-def load_config(path: str | Path, base: DDPGConfig | None = None) -> DDPGConfig:
-    """Read a TOML file of config keys (flat, or under a [ddpg] table) over ``base``."""
+class Settings(NamedTuple):
+    """What a settings file sets: the learner's config and the environment's."""
+
+    ddpg: DDPGConfig
+    env: EnvConfig
+
+
+def load_settings(
+    path: str | Path, base: DDPGConfig | None = None, env_base: EnvConfig | None = None
+) -> Settings:
+    """Read a TOML settings file over ``base`` and ``env_base``: DDPGConfig keys flat or under
+    a ``[ddpg]`` table, EnvConfig keys under an ``[env]`` table (reward constants, episode
+    limit, disturbance, success rule). Any other table is a ConfigError naming it."""
     path = Path(path)
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
@@ -343,26 +322,25 @@ def load_config(path: str | Path, base: DDPGConfig | None = None) -> DDPGConfig:
         raise ConfigError(f"{path}: cannot read config: {exc}") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: invalid TOML: {exc}") from None
-    if set(data) == {"ddpg"} and isinstance(data["ddpg"], dict):
-        data = data["ddpg"]
+    tables = {k: v for k, v in data.items() if isinstance(v, dict)}
+    flat = {k: v for k, v in data.items() if k not in tables}
+    for name in tables:
+        if name not in ("ddpg", "env"):
+            raise ConfigError(f"{path}: unknown table [{name}]; tables: [ddpg], [env]")
+    if flat and "ddpg" in tables:
+        raise ConfigError(f"{path}: DDPG keys both at the top and under [ddpg]; use one")
     try:
-        return config_from_dict(data, base)
+        ddpg = config_from_dict(tables.get("ddpg", flat), base)
+        env = replace_from_mapping(env_base or EnvConfig(), tables.get("env", {}), where="env.")
     except ConfigError as exc:
         raise ConfigError(f"{path}: {exc}") from None
+    return Settings(ddpg, env)
 
 
-def config_to_toml(config: DDPGConfig) -> str:
-    """The resolved config as TOML text, one key per line, loadable by ``load_config``."""
-    lines = ["# resolved ltlsynth DDPG config"]
-    for f in fields(config):
-        v = getattr(config, f.name)
-        if isinstance(v, bool):
-            text = "true" if v else "false"
-        elif isinstance(v, str):
-            text = f'"{v}"'
-        elif isinstance(v, tuple):
-            text = "[" + ", ".join(str(x) for x in v) + "]"
-        else:
-            text = repr(v)
-        lines.append(f"{f.name} = {text}")
+def config_to_toml(config: DDPGConfig, env: EnvConfig | None = None) -> str:
+    """The resolved settings as TOML, one key per line under [ddpg] (and [env]), loadable by
+    ``load_settings``."""
+    lines = ["# resolved ltlsynth settings", "[ddpg]", *to_toml_lines(config)]
+    if env is not None:
+        lines += ["", "[env]", *to_toml_lines(env)]
     return "\n".join(lines) + "\n"

@@ -57,6 +57,7 @@ from ltlsynth.env.guide import Guide
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.config import DDPGConfig
 from ltlsynth.learn.ensemble import ActorCriticEnsemble, Params, critic_value
+from ltlsynth.learn.env_interface import TrainingEnv
 from ltlsynth.learn.noise import make_noise
 from ltlsynth.learn.policy import GreedyPolicy, ModuleLayout, grouped_apply
 from ltlsynth.learn.replay import FAILURE, SUCCESS, Batch, ModuleReplay, SegmentStager
@@ -120,7 +121,7 @@ def critic_target(
 class ModularDDPG:
     """The learner: ensemble, buffers, noise, counters; ``iterate()`` is one batched env step."""
 
-    def __init__(self, env: Any, ldba: LDBA, config: DDPGConfig) -> None:
+    def __init__(self, env: TrainingEnv, ldba: LDBA, config: DDPGConfig) -> None:
         if min(config.fourier_features, config.gamma, config.reward_scale) < 0:  # automatic
             lm = env.map
             config = config.resolved(max(lm.width_m, lm.height_m), lm.step_length_m, env.max_steps)
@@ -187,10 +188,8 @@ class ModularDDPG:
         if config.clip_targets:  # |returns| of eq. 6 rewards are bounded by max|r| / (1 − γ)
             horizon = 1.0 / (1.0 - config.gamma) if config.gamma < 1 else math.inf
             scale = config.reward_scale
-            self.target_bounds = (
-                scale * env.config.r_neg * horizon,
-                scale * env.config.r_pos * horizon,
-            )
+            r_neg, r_pos = env.reward_range
+            self.target_bounds = (scale * r_neg * horizon, scale * r_pos * horizon)
         self.recent: deque[tuple[int, int, int, float, int]] = deque(maxlen=RECENT)
         self.loss_sum = torch.zeros(2, m, dtype=torch.float64, device=self.device)
         self.loss_count = torch.zeros(2, m, dtype=torch.float64, device=self.device)
@@ -335,6 +334,12 @@ class ModularDDPG:
             self.obs, self.q = st.obs, st.q
         for _ in range(cfg.gradient_steps):
             self.train_step()
+
+    def focus_explorers(self, failures: dict[int, np.ndarray], radius_m: float) -> None:
+        """After a greedy check: a share (``explore_failures``) of each state's exploring starts
+        goes where the check's live policy failed in that state (reverse curricula)."""
+        if self.cfg.explore_failures:
+            self.env.focus_exploring(failures, self.cfg.explore_failures, radius_m)
 
     def start_swa(self, m: int) -> None:
         """Begin module m's weight average (appendix B); with ``swa_restart`` also restart the

@@ -88,9 +88,14 @@ def _stop_flag() -> Iterator[dict[str, Any]]:
 
 
 def _write_static_files(
-    run: RunDir, spec_text: str, ldba: LDBA, cfg: DDPGConfig, info: dict[str, Any]
+    run: RunDir,
+    spec_text: str,
+    ldba: LDBA,
+    cfg: DDPGConfig,
+    env_config: EnvConfig,
+    info: dict[str, Any],
 ) -> None:
-    """spec, LDBA (HOA + SVG where those writers exist), resolved config and run.json."""
+    """spec, LDBA (HOA + SVG where those writers exist), resolved settings and run.json."""
     run.root.mkdir(parents=True, exist_ok=True)
     run.write_text(run.spec, spec_text)
     run.write_text(run.hoa, to_hoa(ldba))
@@ -102,7 +107,7 @@ def _write_static_files(
         pass
     except Exception:
         pass
-    run.write_text(run.config, config_to_toml(cfg))
+    run.write_text(run.config, config_to_toml(cfg, env_config))
     run.write_json(run.info, info)
 
 
@@ -110,6 +115,78 @@ def _columns(learner: ModularDDPG) -> list[str]:
     row = learner.metrics()
     learner.loss_sum.zero_()
     return [*row.keys(), "eval_success", "best_check", *TIME_COLUMNS]
+
+
+@dataclasses.dataclass
+class _Progress:
+    """What the run has achieved so far; saved in every 'last' checkpoint, restored on resume."""
+
+    best_score: float = -1.0
+    """The best greedy check (or rolling success without checks); -1 before the first."""
+    eval_success: float = math.nan
+    """The latest greedy check of the deployed policy."""
+    rows: int = 0
+    """metrics.csv rows written (a resumed run truncates the file to this)."""
+    saved_at: int | None = None
+    """Iteration of the last 'last' checkpoint; None before the first."""
+    reached: dict[str, float] | None = None
+    """When ``--until`` was reached: the check, wall time, rover and gradient steps."""
+
+
+@dataclasses.dataclass(frozen=True)
+class _Saver:
+    """Writes the two checkpoints of one run: 'last' (everything, for --resume) and 'best'
+    (the deployed weights of the best check)."""
+
+    run: RunDir
+    config: DDPGConfig
+    digests: dict[str, str]
+    hoa: str
+
+    def last(self, learner: ModularDDPG, done: _Progress, check: GreedyCheck | None) -> None:
+        """The full training state; never over a good one with diverged weights."""
+        bad = _non_finite(learner)
+        if bad:
+            raise _Diverged(
+                f"the weights of module {bad} are no longer finite at gradient step "
+                f"{learner.grad_steps}; {_kept(self.run, done.saved_at)}"
+            )
+        save_checkpoint(
+            self.run.last,
+            {
+                **self._header("last"),
+                "env": learner.env.state(),
+                "learner": learner.state(),
+                "best_score": done.best_score,
+                "check": None if check is None else check.state(),
+                "eval_success": done.eval_success,
+                "metrics_rows": done.rows,
+            },
+        )
+        done.saved_at = learner.iterations
+
+    def best(self, learner: ModularDDPG, best: Candidate) -> None:
+        """The deployed weights of the best check, with where they came from."""
+        save_checkpoint(
+            self.run.best,
+            {
+                **self._header("best"),
+                "actor": [p.cpu() for p in best.actor],
+                "critic": [p.cpu() for p in best.critic],
+                "score": best.score,
+                "source": best.source,
+                "episodes": learner.episodes,
+                "env_steps": learner.env_steps,
+            },
+        )
+
+    def _header(self, kind: str) -> dict[str, Any]:
+        return {
+            "kind": kind,
+            "config": dataclasses.asdict(self.config),
+            "digests": self.digests,
+            "ldba": self.hoa,
+        }
 
 
 def synthesize(
@@ -132,190 +209,112 @@ def synthesize(
     "off". With ``resume``, ``config`` and ``env_config`` may be None (the run's own); given,
     they must equal the run's, as the spec and the map must (CheckpointError naming which
     differs)."""
+    # 1. The run folder: a fresh one, or the last checkpoint of the one to continue.
     run = RunDir(out)
+    state = None
     if resume:
         state, config, env_config = _resumable(run, spec_text, ldba, lmap, config, env_config)
-    else:
-        state = None
-        config = config or DDPGConfig()
-        env_config = env_config or EnvConfig()
+    elif run.last.exists():
+        raise CheckpointError(
+            f"{run.root} already holds a training run; continue it with --resume or "
+            "choose another --out"
+        )
+    config, env_config = config or DDPGConfig(), env_config or EnvConfig()
     if until is not None and not config.eval_every:
         raise ConfigError("--until stops at a greedy check: it needs eval_every > 0")
-    if state is not None:
-        run.remove_stale_temps()
-        torch.set_num_threads(config.threads)
-        learner = ModularDDPG(_fresh_env(ldba, lmap, config, env_config), ldba, config)
-        try:
-            learner.env.load_state(state["env"])
-            learner.load(state["learner"])
-        except (KeyError, TypeError, ValueError, RuntimeError) as exc:
-            raise CheckpointError(f"{run.last}: incompatible checkpoint ({exc})") from None
-        best_score = float(state["best_score"])
-        check_state = state.get("check")
-        eval_success = float(state["eval_success"])
-        log = MetricsLog(run.metrics, _columns_from_file(run) or _columns(learner))
-        log.truncate(int(state["metrics_rows"]))
-        rows = int(state["metrics_rows"])
-        info = run.read_info()
-        if info.get("map") != str(Path(map_path).resolve()):  # moved, same bytes: follow it
-            info["map"] = str(Path(map_path).resolve())
-            run.write_json(run.info, info)
-        saved_at: int | None = learner.iterations
-    else:
-        if run.last.exists():
-            raise CheckpointError(
-                f"{run.root} already holds a training run; continue it with --resume or "
-                "choose another --out"
-            )
-        run.remove_stale_temps()
-        env = _fresh_env(ldba, lmap, config, env_config)
-        learner = ModularDDPG(env, ldba, config)
-        config = learner.cfg  # with the map's automatic settings worked out
-        info = {
-            "format": FORMAT,
-            "map": str(Path(map_path).resolve()),
-            "algo": config.algo,
-            "seed": config.seed,
-            "num_states": ldba.num_states,
-            "modules": learner.layout.module_names(),
-            "env_config": dataclasses.asdict(env_config),
-            "digests": digests(spec_text, lmap, config, env_config),
-        }
-        _write_static_files(run, spec_text, ldba, config, info)
-        if run.metrics.exists():
-            run.metrics.unlink()
+    run.remove_stale_temps()
+
+    # 2. The learner over a batched environment; a resumed one gets its saved state back.
+    env = ProductEnv(ldba, lmap, num_envs=config.num_envs, config=env_config, seed=config.seed)
+    learner = ModularDDPG(env, ldba, config)
+    config = learner.cfg  # with the map's automatic settings worked out
+    check = GreedyCheck(ldba, lmap, env_config, config) if config.eval_every else None
+    if state is None:
+        info = _new_info(spec_text, ldba, lmap, map_path, config, env_config, learner)
+        _write_static_files(run, spec_text, ldba, config, env_config, info)
+        run.metrics.unlink(missing_ok=True)
+        done = _Progress()
         log = MetricsLog(run.metrics, _columns(learner))
-        best_score, rows = -1.0, 0
-        check_state = None
-        eval_success = math.nan
-        saved_at = None
-    hoa = to_hoa(ldba)
-    run_digests = info["digests"]
+    else:
+        done = _restore(run, state, learner, check, map_path)
+        info = run.read_info()
+        log = MetricsLog(run.metrics, _columns_from_file(run) or _columns(learner))
+        log.truncate(done.rows)
+    save = _Saver(run, config, info["digests"], to_hoa(ldba))
 
-    def save_last() -> None:
-        nonlocal saved_at
-        bad = _non_finite(learner)
-        if bad:  # never overwrite the last good checkpoint with diverged weights
-            raise _Diverged(
-                f"the weights of module {bad} are no longer finite at gradient step "
-                f"{learner.grad_steps}; {_kept(run, saved_at)}"
-            )
-        save_checkpoint(
-            run.last,
-            {
-                "kind": "last",
-                "config": dataclasses.asdict(config),
-                "digests": run_digests,
-                "ldba": hoa,
-                "env": learner.env.state(),
-                "learner": learner.state(),
-                "best_score": best_score,
-                "check": None if check is None else check.state(),
-                "eval_success": eval_success,
-                "metrics_rows": rows,
-            },
-        )
-        saved_at = learner.iterations
-
-    def save_best(best: Candidate) -> None:
-        save_checkpoint(
-            run.best,
-            {
-                "kind": "best",
-                "config": dataclasses.asdict(config),
-                "digests": run_digests,
-                "ldba": hoa,
-                "actor": [p.cpu() for p in best.actor],
-                "critic": [p.cpu() for p in best.critic],
-                "score": best.score,
-                "source": best.source,
-                "episodes": learner.episodes,
-                "env_steps": learner.env_steps,
-            },
-        )
-
+    # 3. The loop: iterate (act, step, store, train), check, log, checkpoint.
     started = time.monotonic()
     last_t, last_steps, last_updates = started, learner.env_steps, learner.sample_updates
     bar = _progress_bar(budget, learner, progress == "bar")
     lines = _ProgressLines(started) if progress == "lines" else None
-    reached: dict[str, float] | None = None
-    check = GreedyCheck(ldba, lmap, env_config, config) if config.eval_every else None
-    if check is not None and check_state is not None:
-        check.load(check_state)
     # Events after the checkpoint (logged before a crash) are purged, as metrics.csv is truncated.
     scalars = ScalarLog(run.root / "tensorboard", purge_step=learner.env_steps + 1 if resume else 0)
     with _stop_flag() as flag:
         try:
             while not learner.done(budget, started):
-                before_eps, before_steps = learner.episodes, learner.env_steps
+                eps0, steps0 = learner.episodes, learner.env_steps
                 learner.iterate()
                 if bar is not None:
-                    _advance(bar, budget, learner, before_eps, before_steps, started, eval_success)
+                    _advance(bar, budget, learner, eps0, steps0, started, done.eval_success)
                 if check is not None and learner.iterations % config.eval_every == 0:
                     scored = check(learner)
-                    if config.explore_failures:
-                        learner.env.focus_exploring(
-                            check.failures, config.explore_failures, check.cell_m / 2
-                        )
-                    eval_success = scored[0].score
+                    learner.focus_explorers(check.failures, check.cell_m / 2)
+                    done.eval_success = scored[0].score
                     top = max(scored, key=lambda c: c.score)
-                    if top.score > best_score:
-                        best_score = top.score
-                        save_best(top)
-                    if until is not None and reached is None and best_score >= until:
-                        reached = {
+                    if top.score > done.best_score:
+                        done.best_score = top.score
+                        save.best(learner, top)
+                    if until is not None and done.reached is None and done.best_score >= until:
+                        done.reached = {
                             "rate": until,
-                            "check": best_score,
+                            "check": done.best_score,
                             "wall_s": time.monotonic() - started,
                             "env_steps": learner.env_steps,
                             "grad_steps": learner.grad_steps,
                         }
                 if lines is not None:
-                    lines(learner, eval_success, best_score)
-                if learner.iterations % config.log_every == 0 or reached is not None:
+                    lines(learner, done.eval_success, done.best_score)
+                if learner.iterations % config.log_every == 0 or done.reached is not None:
                     now = time.monotonic()
                     row = learner.metrics()
-                    row["eval_success"] = eval_success
-                    row["best_check"] = best_score if best_score >= 0 else math.nan
+                    row["eval_success"] = done.eval_success
+                    row["best_check"] = done.best_score if done.best_score >= 0 else math.nan
                     dt = max(now - last_t, 1e-9)
                     row["wall_s"] = now - started
                     row["steps_per_s"] = (learner.env_steps - last_steps) / dt
                     row["updates_per_s"] = (learner.sample_updates - last_updates) / dt
-                    last_t, last_steps, last_updates = (
-                        now,
-                        learner.env_steps,
-                        learner.sample_updates,
-                    )
+                    last_t, last_steps = now, learner.env_steps
+                    last_updates = learner.sample_updates
                     log.append(row)
                     scalars.append(row)
-                    rows += 1
+                    done.rows += 1
                     if (
                         check is None
                         and len(learner.recent) >= min(RECENT, 20)
-                        and row["success_rate"] > best_score
+                        and row["success_rate"] > done.best_score
                     ):
-                        best_score = float(row["success_rate"])
-                        save_best(deployed(learner, best_score))
+                        done.best_score = float(row["success_rate"])
+                        save.best(learner, deployed(learner, done.best_score))
                 if learner.iterations % config.checkpoint_every == 0:
-                    save_last()
-                if reached is not None or flag["signum"]:
+                    save.last(learner, done, check)
+                if done.reached is not None or flag["signum"]:
                     break
         except _Diverged:
             raise
         except TrainingError as exc:
-            raise TrainingError(f"{exc}; {_kept(run, saved_at)}") from None
+            raise TrainingError(f"{exc}; {_kept(run, done.saved_at)}") from None
         finally:
             scalars.close()
             if bar is not None:
                 bar.close()
-        # still inside the handler: a second Ctrl-C or a SIGTERM now cannot cut the final save
-        save_last()
+        # 4. The end (still inside the handler: a second Ctrl-C or a SIGTERM cannot cut it).
+        save.last(learner, done, check)
         if not run.best.exists():
-            save_best(deployed(learner, max(best_score, 0.0)))
+            save.best(learner, deployed(learner, max(done.best_score, 0.0)))
         target = None
         if until is not None:
-            target = reached or {"rate": until, "check": max(best_score, 0.0)}
-            target["reached"] = reached is not None
+            target = done.reached or {"rate": until, "check": max(done.best_score, 0.0)}
+            target["reached"] = done.reached is not None
             info = run.read_info()
             info["until"] = target
             run.write_json(run.info, info)
@@ -331,12 +330,63 @@ def synthesize(
         "wall_s": time.monotonic() - started,
         "success_rate_last_100": rec["success_rate"],
         "furthest_state": learner.furthest_state(),
-        "best_score": best_score,
+        "best_score": done.best_score,
         "greedy_checks": check is not None,
         "eval_starts": config.eval_starts if check is None else len(check.starts),
         "best_source": load_checkpoint(run.best).get("source", ""),
         "until": target,
     }
+
+
+def _new_info(
+    spec_text: str,
+    ldba: LDBA,
+    lmap: LabelledMap,
+    map_path: str | Path,
+    config: DDPGConfig,
+    env_config: EnvConfig,
+    learner: ModularDDPG,
+) -> dict[str, Any]:
+    """run.json of a fresh run: format, map, modules, settings and the digests --resume checks."""
+    return {
+        "format": FORMAT,
+        "map": str(Path(map_path).resolve()),
+        "algo": config.algo,
+        "seed": config.seed,
+        "num_states": ldba.num_states,
+        "modules": learner.layout.module_names(),
+        "env_config": dataclasses.asdict(env_config),
+        "digests": digests(spec_text, lmap, config, env_config),
+    }
+
+
+def _restore(
+    run: RunDir,
+    state: dict[str, Any],
+    learner: ModularDDPG,
+    check: GreedyCheck | None,
+    map_path: str | Path,
+) -> _Progress:
+    """Give the learner, its environment and the greedy check their saved state back; the
+    run's progress from the checkpoint. A map moved with the same bytes is followed."""
+    try:
+        learner.env.load_state(state["env"])
+        learner.load(state["learner"])
+        if check is not None and state.get("check") is not None:
+            check.load(state["check"])
+        done = _Progress(
+            best_score=float(state["best_score"]),
+            eval_success=float(state["eval_success"]),
+            rows=int(state["metrics_rows"]),
+            saved_at=learner.iterations,
+        )
+    except (KeyError, TypeError, ValueError, RuntimeError) as exc:
+        raise CheckpointError(f"{run.last}: incompatible checkpoint ({exc})") from None
+    info = run.read_info()
+    if info.get("map") != str(Path(map_path).resolve()):
+        info["map"] = str(Path(map_path).resolve())
+        run.write_json(run.info, info)
+    return done
 
 
 class _Diverged(TrainingError):
@@ -424,12 +474,6 @@ def _columns_from_file(run: RunDir) -> list[str] | None:
     with run.metrics.open(encoding="utf-8") as fh:
         header = fh.readline().strip()
     return header.split(",") if header else None
-
-
-def _fresh_env(
-    ldba: LDBA, lmap: LabelledMap, config: DDPGConfig, env_config: EnvConfig
-) -> ProductEnv:
-    return ProductEnv(ldba, lmap, num_envs=config.num_envs, config=env_config, seed=config.seed)
 
 
 def _progress_bar(budget: Budget, learner: ModularDDPG, enabled: bool) -> Any:

@@ -7,42 +7,24 @@ of the wrong type) becomes one ``CheckpointError`` naming the file and the probl
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
 from typing import Any
 
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.errors import CheckpointError, ConfigError
+from ltlsynth.settings import replace_from_mapping
 
 __all__ = ["check_run_info"]
-
-
-def _is_number(v: Any) -> bool:
-    return isinstance(v, int | float) and not isinstance(v, bool)
 
 
 def _check_env_config(path: Path, data: Any) -> None:
     if not isinstance(data, dict):
         raise CheckpointError(f"{path}: 'env_config' must be an object, got {type(data).__name__}")
-    names = {f.name: f for f in dataclasses.fields(EnvConfig)}
-    for key, value in data.items():
-        if key not in names:
-            known = ", ".join(names)
-            raise CheckpointError(f"{path}: env_config has unknown key {key!r} (known: {known})")
-        default = names[key].default
-        integral = default is None or (isinstance(default, int) and not isinstance(default, bool))
-        if value is None:
-            ok = default is None
-        else:
-            ok = _is_number(value) and (isinstance(value, int) or not integral)
-        if not ok:
-            kind = "an integer" if integral else "a number"
-            raise CheckpointError(f"{path}: env_config.{key} must be {kind}, got {value!r}")
     try:
-        EnvConfig(**data)
+        replace_from_mapping(EnvConfig(), data, where="env_config.")
     except ConfigError as exc:
-        raise CheckpointError(f"{path}: env_config: {exc}") from None
+        raise CheckpointError(f"{path}: {exc}") from None
 
 
 def check_run_info(root: str | Path) -> dict[str, Any]:
