@@ -40,42 +40,38 @@ class DDPGConfig:
     """Hyperparameters of modular (and standard) DDPG; the defaults are the recipe that learns
     a user's mission on a user's map in minutes, ``PRESETS["paper"]`` the paper's settings."""
 
-    # --- algorithm and networks -------------------------------------------------------------
+    # --- networks ----------------------------------------------------------------------------
     algo: str = "modular"
-    """"modular" = one actor/critic/targets/buffer per automaton state (Alg. 1); "standard" = one
-    network fed (s, one-hot q), the paper's Table 1 baseline."""
+    """"modular": one actor/critic/buffer per automaton state (Alg. 1); "standard": one network
+    fed (s, one-hot q), the paper's Table 1 baseline."""
     hidden: tuple[int, ...] = (64, 64)
-    """Hidden ReLU layer widths of every actor and critic. The paper's 2 × 400 trains about 7×
-    fewer gradient steps per second on one CPU core and learnt no faster (ours)."""
+    """Hidden ReLU widths of every actor and critic; 2 × 400 (paper) is ~7× slower per step on a
+    CPU core and learnt no faster (ours, docs/results.md)."""
     fourier_features: int = -1
-    """Octaves K of a sinusoidal position encoding in the network input: sin and cos of
-    2^k·π·(x, y), k < K, beside (x, y) (Tancik et al., 2020), so that a small MLP can resolve
-    targets a few steps wide. -1 = from the map: K = ⌊log2(map extent / D)⌋ (7 on Melas);
-    0 = raw (x, y), as the paper."""
+    """Octaves K of a sin/cos position encoding (Tancik et al., 2020) so small MLPs resolve small
+    targets; -1 = ⌊log2(map extent / D)⌋, 0 = raw (x, y) as the paper."""
 
     # --- critic targets ----------------------------------------------------------------------
     gamma: float = -1.0
-    """Discount factor γ (Alg. 1 line 13; the paper does not state it). -1 = from the episode
-    limit: γ = 1 − 2 / max_steps, a horizon 1/(1 − γ) of half the limit (0.998 on Melas, whose
-    paths take 500–900 of its 1000 steps), so the last reward of a full-length path still counts
-    e^−2 and values on a small map settle in a few hundred updates (ours)."""
+    """Discount γ (Alg. 1 line 13; unstated in the paper); -1 = 1 − 2 / max_steps, a horizon of
+    half the episode limit, so the reward of a full-length path still counts e^−2 (ours)."""
     n_step: int = 20
-    """n-step critic targets (Sutton & Barto, 2018, Sec. 7.1; Rainbow, D4PG): a sparse reward
-    travels n steps back per update instead of one. 1 = the paper's one-step target."""
+    """n-step critic targets (Sutton & Barto, 2018, Sec. 7.1): a sparse reward travels n steps
+    back per update; 1 = the paper's one-step target."""
     tau: float = 0.005
-    """Soft target update rate θ' ← τθ + (1−τ)θ' (Alg. 1 line 18); CleanRL's DDPG default."""
+    """Soft target update θ' ← τθ + (1−τ)θ' (Alg. 1 line 18); CleanRL's DDPG default."""
     clip_targets: bool = True
-    """Clip critic targets into [r_n, r_p]/(1 − γ) (times ``reward_scale``), the range of every
-    true value (ours): rare successes replayed at a fixed share made critics overestimate."""
+    """Clip critic targets into [r_n, r_p]/(1 − γ) × reward_scale, where every true value lies:
+    rare replayed successes otherwise made critics overestimate (ours)."""
     reward_scale: float = -1.0
-    """Stored rewards are multiplied by this positive factor, which changes no optimal policy.
-    -1 = 1 − γ, which keeps every value in [−1, 1], a fresh network's output scale (ours)."""
+    """Factor on stored rewards (no optimal policy changes); -1 = 1 − γ, which keeps values in
+    [−1, 1], a fresh network's output scale (ours)."""
 
     # --- optimisation ------------------------------------------------------------------------
     actor_lr: float = 1e-4
-    """Adam learning rate of the actors: a slow actor follows a critic that has settled."""
+    """Adam rate of the actors: slower than the critics', so an actor follows a settled critic."""
     critic_lr: float = 1e-3
-    """Adam learning rate of the critics (DDPG, Lillicrap et al., 2016)."""
+    """Adam rate of the critics (DDPG, Lillicrap et al., 2016)."""
     policy_frequency: int = 2
     """Actor and target updates every this many critic updates (TD3, Fujimoto et al., 2018)."""
     batch_size: int = 256
@@ -85,92 +81,82 @@ class DDPGConfig:
 
     # --- replay ------------------------------------------------------------------------------
     buffer_size: int = 100_000
-    """Capacity of each replay buffer (per module, per success/failure split), FIFO (Sec. 3.1)."""
+    """Capacity of each FIFO replay ring, per module and per success/failure split (Sec. 3.1)."""
     learning_starts: int = 4096
-    """A module trains once its buffers hold this many samples (appendix A: 4096)."""
+    """A module trains once its buffers hold this many samples (appendix A)."""
     learning_starts_long: int = 16384
-    """learning_starts for long chains (appendix C: 16384 = 2^14, for Victoria's 13 modules)."""
+    """learning_starts for long chains (appendix C: 2^14, for Victoria's 13 modules)."""
     long_chain_modules: int = 8
-    """A mission with at least this many modules counts as a long chain (our threshold)."""
+    """Modules from which a mission counts as a long chain (ours: between Melas and Victoria)."""
     split_buffers: bool = True
-    """Separate success / failure replay buffers per automaton state (appendix C)."""
+    """Separate success / failure replay per automaton state (appendix C)."""
     success_fraction: float = 0.5
-    """Share of each minibatch drawn from the success buffer (appendix C: "a fixed ratio")."""
+    """Share of each minibatch from the success ring (appendix C: "a fixed ratio")."""
     split_min: int = 1024
-    """The rings take their fixed shares only once the failure ring holds this many samples;
-    before, in proportion to their sizes, so a near-empty ring is not replayed at 50 % (ours)."""
+    """The fixed shares start once the failure ring holds this many samples; before, shares
+    follow the ring sizes, so a near-empty ring is not replayed at 50 % (ours)."""
 
     # --- exploration -------------------------------------------------------------------------
     num_envs: int = 256
     """Rovers stepped at once by the batched environment (ours, for throughput)."""
     exploring_starts: float = 0.5
-    """Share of the rovers that are explorers (exploring starts, Sutton & Barto, 2018, Sec. 5.3):
-    each restarts every episode in its own live automaton state, anywhere on the map its label
-    keeps alive, so every module gets data from the start; left out of the success rates."""
+    """Share of rovers that restart each episode in their own live automaton state anywhere its
+    label allows (exploring starts, Sutton & Barto, 2018, Sec. 5.3); not in the success rates."""
     guide_share: float = 0.5
-    """Share of the explorers that act by the map's planner (``ltlsynth.env.guide``): the
-    heading, and ε-choice, that most shortens the product distance to the next reward. DDPG is
-    off-policy, so their paths fill every module's success buffer from the first minute, as
-    demonstrations do (Nair et al., 2018); the deployed policy is still the learnt actor (ours)."""
+    """Share of the explorers that act by the map's planner (``ltlsynth.env.guide``): off-policy
+    demonstrations that fill every module's success ring from the start (Nair et al., 2018)."""
     noise: str = "heading"
-    """Exploration noise: "ou" (Ornstein–Uhlenbeck, Alg. 1 line 6), "gaussian", or "heading" (a
-    slowly drifting random heading of size noise_sigma: exploration that travels; ours)."""
+    """Exploration noise: "ou" (Alg. 1 line 6), "gaussian", or "heading", a slowly drifting
+    random heading: exploration that travels (ours)."""
     noise_sigma: float = 0.5
     """Noise scale on the (sin, cos) action before renormalisation."""
     explorer_noise_sigma: float = 1.0
-    """noise_sigma of the explorers that are not guided; 0 = noise_sigma. Explorers gather
-    data: wider noise finds rare targets while the other rovers follow the policy closely."""
+    """noise_sigma of the unguided explorers (0 = noise_sigma): wider noise finds rare targets
+    while the other rovers follow the policy closely (ours)."""
     ou_theta: float = 0.15
     """OU mean reversion θ (DDPG, Lillicrap et al., 2016)."""
     ou_dt: float = 1.0
     """OU time step (one environment step)."""
     heading_drift: float = 0.2
-    """"heading" noise: std (radians) of the heading's change per step (about 50 steps straight)."""
+    """"heading" noise: std of the heading's change per step, in radians (~50 steps straight)."""
     epsilon_explore: float = 0.1
-    """Probability per step of a random ε-edge choice (stay or jump) for the unguided explorers;
-    every other choice is critic-scored (``modular_ddpg``). Random jumps by every rover ended
-    nearly every long walk to the jump's place (the rooms tour: 0 % after 8 minutes; ours)."""
+    """Probability per step of a random ε-choice for the unguided explorers; random jumps by
+    every rover ended long walks at the jump's place (ours)."""
     epsilon_margin: float = 0.01
-    """An ε-edge is taken when its target's value comes within this margin of staying's (values
-    lie in [−1, 1] at the default ``reward_scale``). Jumping one step late costs one step's
-    reward, 1 − γ = 0.002, less than the critics' errors, so an exact comparison left the F G a
-    rover waiting at home for ever; a wrong jump loses the whole value, far more (ours)."""
+    """A jump is taken when its value comes within this margin of staying's: one step late costs
+    1 − γ, under the critics' errors; a wrong jump costs the whole value (ours)."""
     explore_failures: float = 0.5
-    """Share of a state's exploring starts placed where the latest greedy check's live policy
-    failed in that state, once its module has learnt (``explore_failures_after``): data where
-    the policy fails (reverse curricula, Florensa et al., 2017). Acts only with exploring starts
-    and greedy checks."""
+    """Share of a learnt state's exploring starts placed where the last greedy check failed in
+    it: data where the policy fails (reverse curricula, Florensa et al., 2017)."""
     explore_failures_after: float = 0.9
-    """Share of a module's segments in the latest check that must reach the next automaton state
-    before ``explore_failures`` focuses its explorers: before, failures are everywhere (ours)."""
+    """A module counts as learnt for ``explore_failures`` once this share of its check segments
+    reach the next state; before, failures are everywhere (ours)."""
 
     # --- stochastic weight averaging ---------------------------------------------------------
     swa: bool = True
     """Stochastic Weight Averaging of actor and critic; the deployed policy uses it (appendix B)."""
     swa_after: int = 8
-    """SWA starts once a module reached its next automaton state this many times in a row
-    (appendix B: 8), counted over the rovers that are not explorers."""
+    """SWA starts after this many consecutive successful segments of a module (appendix B)."""
     swa_every: int = 50
     """Gradient steps between two SWA weight collections (Nikishin et al., 2018)."""
     swa_restart: bool = True
-    """Restart a module's average when a module its critic targets read starts averaging: its
-    targets only mean something from then on (ours)."""
+    """Restart a module's average when a module its targets read starts averaging: its targets
+    mean something only from then on (ours)."""
 
     # --- greedy checks -----------------------------------------------------------------------
     eval_every: int = 1000
-    """Iterations between two greedy checks of the deployed policy (SB3's EvalCallback); the best
-    check is the 'best' checkpoint and ``--until`` stops at one. 0 = off."""
+    """Iterations between greedy checks of the deployed policy (SB3's EvalCallback): 'best' is
+    the best check, ``--until`` stops at one; 0 = off."""
     eval_starts: int = 1024
-    """Starts of each greedy check: about this many on a coarse stride of the safe-start grid
-    (``eval_grid``), or runs from a point start."""
+    """Starts per check: about this many on a stride of the safe-start grid, or runs from a
+    point start."""
     eval_grid: bool = True
-    """Take the check's starts from the evaluation grid (stratified) instead of random draws,
-    which can miss a pocket of failing starts by chance (ours)."""
+    """Check from the stratified grid, not random draws that can miss a failing pocket (ours)."""
     eval_modules: bool = True
-    """Also score the live weights at each check, module by module, and the assembly of each
-    module's best weights; 'best' is the best of all (``ltlsynth.learn.checks``; ours)."""
+    """Also score the live weights and the assembly of each module's best weights; 'best' is
+    the best of all (``ltlsynth.learn.checks``; ours)."""
 
-    # --- bookkeeping -------------------------------------------------------------------------
+    # --- the run: seed, logs, checkpoints, threads, device (only the seed changes results) ---
     log_every: int = 50
     """Iterations between two metrics.csv rows."""
     checkpoint_every: int = 2000

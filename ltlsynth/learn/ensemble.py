@@ -3,11 +3,9 @@
 Module m's layer i is the slice ``W_i[m]`` of a tensor shaped ``[M, in, out]`` (bias
 ``[M, 1, out]``); a forward pass over the modules ``idx`` is ``torch.baddbmm`` on the gathered
 slices, so every module with data is updated in one forward/backward pass — no Python loop over
-modules. Twin critics (TD3, Fujimoto et al., 2018) add a head axis: ``[M, 2, in, out]``, two
-independent MLPs per module, folded into the same ``baddbmm``. ``BatchedAdam`` keeps Adam's
-moments per element and its step count per module, so one update of the stacked tensors with
-the loss ``Σ_m mean-loss_m`` equals running torch's Adam on each module
-separately (tested in ``tests/test_learn_units.py``).
+modules. ``BatchedAdam`` keeps Adam's moments per element and its step count per module, so
+one update of the stacked tensors with the loss ``Σ_m mean-loss_m`` equals running torch's
+Adam on each module separately (tested in ``tests/test_learn_units.py``).
 """
 
 from __future__ import annotations
