@@ -18,7 +18,13 @@ from ltlsynth.env.maps import StartSpec, load_map
 from ltlsynth.env.product import ProductEnv
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.checks import GreedyCheck
-from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml, load_settings
+from ltlsynth.learn.config import (
+    MAX_HORIZON,
+    DDPGConfig,
+    config_from_dict,
+    config_to_toml,
+    load_settings,
+)
 from ltlsynth.learn.ensemble import (
     ActorCriticEnsemble,
     BatchedAdam,
@@ -619,8 +625,10 @@ def test_the_paper_preset_and_the_automatic_settings():
     with pytest.raises(ConfigError, match="unknown preset 'fast'; presets: paper"):
         preset("fast")
     melas = DDPGConfig().resolved(456_980.0, 2_000.0, 1000)  # Melas: extent, D, max_steps
-    assert melas.fourier_features == 7 and melas.gamma == pytest.approx(0.998)
-    assert melas.reward_scale == pytest.approx(0.002)
+    assert melas.fourier_features == 7 and melas.gamma == pytest.approx(0.997)  # horizon cap
+    assert melas.reward_scale == pytest.approx(0.003)
+    large = DDPGConfig().resolved(600_000.0, 3_000.0, 2400)  # a 2,400-step limit: capped too
+    assert large.gamma == pytest.approx(1 - 1 / MAX_HORIZON) == pytest.approx(0.997)
     tiny = DDPGConfig().resolved(20.0, 1.5, 60)
     assert tiny.fourier_features == 3 and tiny.gamma == pytest.approx(1 - 2 / 60)
     fixed = DDPGConfig(gamma=0.99, reward_scale=0.5, fourier_features=0)

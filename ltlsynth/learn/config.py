@@ -24,6 +24,7 @@ from ltlsynth.ranges import check_fields
 from ltlsynth.settings import replace_from_mapping, to_toml_lines
 
 __all__ = [
+    "MAX_HORIZON",
     "PRESETS",
     "DDPGConfig",
     "Settings",
@@ -33,6 +34,12 @@ __all__ = [
     "load_settings",
     "preset",
 ]
+
+
+MAX_HORIZON = 1.0 / (1.0 - 0.997)
+"""Longest automatic horizon 1/(1 − γ), about 333 steps. A step changes a value by about 1 − γ;
+at 1/2,400 that was under the critics' errors and the middle modules of an eight-target chain
+learnt nothing in 10 minutes, at 1/333 they learn it, and Melas learns faster (docs/results.md)."""
 
 
 @dataclass(frozen=True)
@@ -54,7 +61,7 @@ class DDPGConfig:
     # --- critic targets ----------------------------------------------------------------------
     gamma: float = -1.0
     """Discount γ (Alg. 1 line 13; unstated in the paper); -1 = 1 − 2 / max_steps, a horizon of
-    half the episode limit, so the reward of a full-length path still counts e^−2 (ours)."""
+    half the episode limit, at most ``MAX_HORIZON`` steps (ours, docs/results.md)."""
     n_step: int = 20
     """n-step critic targets (Sutton & Barto, 2018, Sec. 7.1): a sparse reward travels n steps
     back per update; 1 = the paper's one-step target."""
@@ -209,7 +216,8 @@ class DDPGConfig:
             changes["fourier_features"] = fourier_octaves(extent_m, step_m)
         gamma = self.gamma
         if gamma < 0:
-            gamma = changes["gamma"] = min(0.9995, max(0.9, 1.0 - 2.0 / max(max_steps, 1)))
+            horizon = min(max(max_steps, 1) / 2.0, MAX_HORIZON)
+            gamma = changes["gamma"] = max(0.9, 1.0 - 1.0 / horizon)
         if self.reward_scale < 0:
             changes["reward_scale"] = 1.0 - gamma if gamma < 1 else 1.0
         return self.replace(**changes) if changes else self
