@@ -24,7 +24,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from ltlsynth.automata.ldba import LDBA  # noqa: E402
+from ltlsynth.automata.model.ldba import LDBA  # noqa: E402
 from ltlsynth.automata.translate import translate  # noqa: E402
 from ltlsynth.env.maps import load_map  # noqa: E402
 from ltlsynth.env.product import ProductEnv  # noqa: E402

@@ -136,7 +136,7 @@ def compile_share() -> list[dict]:
 
 def _tableau_time(formula: Formula) -> float | None:
     try:
-        from ltlsynth.automata.alphabet import Alphabet
+        from ltlsynth.automata.model.alphabet import Alphabet
         from ltlsynth.automata.tableau import tableau
 
         alphabet = Alphabet.of(sorted(formula.atoms), exclusive=sorted(formula.atoms))

@@ -28,9 +28,9 @@ import torch
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from ltlsynth.automata.alphabet import Alphabet  # noqa: E402
-from ltlsynth.automata.automaton import Automaton  # noqa: E402
-from ltlsynth.automata.ldba import LDBA  # noqa: E402
+from ltlsynth.automata.model.alphabet import Alphabet  # noqa: E402
+from ltlsynth.automata.model.automaton import Automaton  # noqa: E402
+from ltlsynth.automata.model.ldba import LDBA  # noqa: E402
 from ltlsynth.automata.translate import translate  # noqa: E402
 from ltlsynth.env.bound import start_values  # noqa: E402
 from ltlsynth.env.config import EnvConfig  # noqa: E402

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ltlsynth.automata.alphabet import Alphabet
-from ltlsynth.automata.automaton import Automaton
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.ldba import LDBA
 
 
 def ref_initial(ldba: LDBA) -> frozenset[int]:

@@ -13,9 +13,9 @@ import cv2
 import env_automata  # noqa: F401  (registers a Def. 7 stand-in if automata.frontier is missing)
 import numpy as np
 
-from ltlsynth.automata.alphabet import Alphabet
-from ltlsynth.automata.automaton import Automaton
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.maps import LabelledMap, StartSpec, load_map
 from ltlsynth.learn.config import DDPGConfig
 from ltlsynth.learn.modular_ddpg import Budget

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.analysis import (
     accepting_sccs,
     accepts,
@@ -10,7 +9,8 @@ from ltlsynth.automata.analysis import (
     productive,
     sink_components,
 )
-from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.semantics import Lasso
 
 AL = Alphabet.of(["a", "b"])

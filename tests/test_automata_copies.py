@@ -8,10 +8,10 @@ import itertools
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.analysis import accepts, productive, reachable
-from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.dcopies import drop_copies
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.splits import split_unions
 from ltlsynth.automata.translate import translate
 from ltlsynth.automata.unions import join_jumps

@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ltlsynth.automata.alphabet import Alphabet
-from ltlsynth.automata.guards import (
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.guards import (
     excluded_label,
     format_guard,
     guard_of_formula,

@@ -10,11 +10,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import formulas, lassos
 
-from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.analysis import accepts
-from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.hoa import from_hoa, to_hoa
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.formula import And, Atom, Finally, Globally
 from ltlsynth.logic.semantics import satisfies

@@ -9,9 +9,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import formulas, lassos
 
-from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.analysis import accepts, is_limit_deterministic, sink_components
-from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.to_ldba import to_ldba
 from ltlsynth.automata.translate import _choose, translate
 from ltlsynth.errors import AutomatonError

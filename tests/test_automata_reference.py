@@ -22,8 +22,8 @@ import pytest
 from automata_handmade import random_lassos
 
 from ltlsynth.automata.analysis import accepts
-from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.hoa import from_hoa
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.semantics import Lasso, satisfies
 
 ROOT = Path(__file__).resolve().parents[1]

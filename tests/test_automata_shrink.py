@@ -8,10 +8,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import formulas, lassos
 
-from ltlsynth.automata.alphabet import Alphabet
 from ltlsynth.automata.analysis import accepts, is_limit_deterministic
-from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.dmerge import merge_equivalent
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.persistence import persistence_ldba, persistence_terms
 from ltlsynth.automata.reduce import reduce
 from ltlsynth.automata.rewrite import deterministic_form

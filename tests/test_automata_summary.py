@@ -6,9 +6,9 @@ import json
 
 from automata_handmade import fake_translation, fg_ldba, melas_ldba
 
-from ltlsynth.automata.alphabet import Alphabet
-from ltlsynth.automata.automaton import Automaton
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.automata.summary import EXCLUSIVE_NOTE, Exit, summarize
 
 

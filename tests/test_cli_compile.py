@@ -10,7 +10,7 @@ import pytest
 from automata_specs import SPEC_NAMES, SPECS, VARIANTS, check_golden, golden_name, translate_module
 
 from ltlsynth.automata.hoa import from_hoa
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.cli.main import main
 from ltlsynth.errors import AutomatonError
 

@@ -19,9 +19,9 @@ from env_automata import (
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ltlsynth.automata.alphabet import Alphabet
-from ltlsynth.automata.automaton import Automaton
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.automata.translate import translate
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap, MapWarning, StartSpec, load_map

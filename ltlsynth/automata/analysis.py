@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import networkx as nx
 
-from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.semantics import Lasso
 

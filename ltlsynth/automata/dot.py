@@ -14,10 +14,10 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
-from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.files import write_atomic
-from ltlsynth.automata.guards import format_guard
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.guards import format_guard
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.errors import AutomatonError
 
 __all__ = ["FORMATS", "PALETTE", "render", "to_dot", "write_atomic"]

@@ -26,16 +26,16 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 
-from ltlsynth.automata.alphabet import Alphabet, Guard
-from ltlsynth.automata.automaton import Automaton
-from ltlsynth.automata.guards import (
+from ltlsynth.automata.model.alphabet import Alphabet, Guard
+from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.guards import (
     LabelError,
     LabelParser,
     Token,
     excluded_label,
     hoa_label,
 )
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.errors import AutomatonError
 
 __all__ = ["MAX_STATES", "from_hoa", "rejecting_sink", "to_hoa"]

@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterable
 
 import networkx as nx
 
-from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.scc import cyclic_sccs
 
 __all__ = ["deterministic_inclusions", "intersection_empty"]

@@ -19,10 +19,10 @@ the generalized breakpoint construction of ``to_ldba`` grows large.
 
 from __future__ import annotations
 
-from ltlsynth.automata.alphabet import Alphabet, Guard
-from ltlsynth.automata.automaton import Automaton
-from ltlsynth.automata.guards import format_guard, guard_of_formula
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.alphabet import Alphabet, Guard
+from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.guards import format_guard, guard_of_formula
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.automata.to_ldba import finish_ldba
 from ltlsynth.logic.formula import (
     And,

@@ -17,8 +17,8 @@ from collections import deque
 import networkx as nx
 
 from ltlsynth.automata.analysis import accepts
-from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.inclusion import intersection_empty
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.semantics import Lasso
 
 __all__ = ["breakpoint_dba", "buchi_dba", "subset_name", "weak_dba"]

@@ -27,7 +27,7 @@ from collections import deque
 import networkx as nx
 
 from ltlsynth.automata.analysis import accepting_sccs, graph, productive, reachable
-from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
 
 __all__ = [

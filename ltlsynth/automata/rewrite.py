@@ -20,8 +20,8 @@ their guards over the alphabet, so exclusive propositions are taken into account
 
 from __future__ import annotations
 
-from ltlsynth.automata.alphabet import Alphabet
-from ltlsynth.automata.guards import guard_of_formula
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.guards import guard_of_formula
 from ltlsynth.automata.tableau import to_nnf
 from ltlsynth.logic.formula import (
     FALSE,

@@ -15,8 +15,8 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from ltlsynth.automata.guards import format_guard
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.guards import format_guard
+from ltlsynth.automata.model.ldba import LDBA
 
 __all__ = ["EXCLUSIVE_NOTE", "Exit", "SubTask", "Summary", "summarize"]
 

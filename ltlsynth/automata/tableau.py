@@ -40,8 +40,8 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Iterable
 
-from ltlsynth.automata.alphabet import Alphabet, Guard
-from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.model.alphabet import Alphabet, Guard
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError, TooManyStatesError
 from ltlsynth.logic import nnf
 from ltlsynth.logic.formula import (

@@ -48,7 +48,6 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Hashable
 
-from ltlsynth.automata.alphabet import Guard
 from ltlsynth.automata.analysis import (
     accepting_sccs,
     is_limit_deterministic,
@@ -56,12 +55,13 @@ from ltlsynth.automata.analysis import (
     reachable,
     sink_components,
 )
-from ltlsynth.automata.automaton import Automaton
 from ltlsynth.automata.dcopies import drop_copies
 from ltlsynth.automata.dmerge import merge_equivalent
 from ltlsynth.automata.inclusion import deterministic_inclusions
 from ltlsynth.automata.jumps import redirect_jumps
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.alphabet import Guard
+from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.automata.powerset import breakpoint_dba, buchi_dba, weak_dba
 from ltlsynth.automata.reduce import transient_states
 from ltlsynth.automata.splits import split_unions

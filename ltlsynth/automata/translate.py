@@ -12,9 +12,9 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from ltlsynth.automata.alphabet import Alphabet
-from ltlsynth.automata.automaton import Automaton
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.automata.persistence import persistence_ldba, persistence_terms
 from ltlsynth.automata.reduce import reduce
 from ltlsynth.automata.rewrite import deterministic_form

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Hashable
 
-from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["join_jumps"]
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ltlsynth.automata.alphabet import natural_key
+from ltlsynth.automata.model.alphabet import natural_key
 
 __all__ = ["OUTPUT_FORMATS", "add_parser", "run"]
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.kernel import Kernel, rover_kernel
 from ltlsynth.env.maps import LabelledMap

@@ -17,7 +17,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ltlsynth.automata import analysis, frontier
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.rover import Rover, move, normalise_headings

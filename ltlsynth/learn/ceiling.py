@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ltlsynth.automata.files import write_atomic
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.bound import Bound, BoundGrid, bound_grid, solve, start_map, start_values
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap

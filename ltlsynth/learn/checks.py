@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.learn.config import DDPGConfig

@@ -28,7 +28,7 @@ import torch
 
 from ltlsynth.automata.files import write_atomic
 from ltlsynth.automata.hoa import to_hoa
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.maps import UNITS, LabelledMap
 from ltlsynth.env.product import ProductTables, build_tables
 from ltlsynth.learn.policy import GreedyPolicy

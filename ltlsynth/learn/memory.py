@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import itertools
 
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.product import ProductTables, build_tables
 from ltlsynth.errors import ConfigError

@@ -52,7 +52,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.guide import Guide
 from ltlsynth.errors import ConfigError, TrainingError
 from ltlsynth.learn.config import DDPGConfig

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.learn.ensemble import Params, critic_value, mlp_forward, normalise_heading
 
 __all__ = ["GreedyPolicy", "ModuleLayout", "grouped_apply"]

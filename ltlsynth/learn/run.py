@@ -26,7 +26,7 @@ from typing import Any
 import torch
 
 from ltlsynth.automata.hoa import from_hoa, to_hoa
-from ltlsynth.automata.ldba import LDBA
+from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap, load_map
 from ltlsynth.env.product import ProductEnv

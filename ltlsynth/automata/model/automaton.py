@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from ltlsynth.automata.alphabet import Alphabet, Guard
+from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.errors import AutomatonError
 
 __all__ = ["Edge", "Automaton"]

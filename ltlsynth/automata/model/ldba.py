@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ltlsynth.automata.alphabet import Alphabet
-from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
 
 __all__ = ["LDBA"]

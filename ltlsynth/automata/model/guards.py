@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import NamedTuple
 
-from ltlsynth.automata.alphabet import Alphabet, Guard
+from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.formula import (
     And,
