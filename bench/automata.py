@@ -3,7 +3,7 @@
 For every formula of ``../shared/ref/index.tsv`` (the formulas.txt set, with sizes.csv's ids):
 our reduced GBA and LDBA state counts and translation time beside Spot's ``ba_states``
 (``ltl2tgba -B``) and Seminator's ``sdba_states``; language agreement with Spot's automaton
-(``../shared/ref/hoa/ID.hoa``, read with ``ltlsynth.automata.hoa.from_hoa``) on random
+(``../shared/ref/hoa/ID.hoa``, read with ``ltlsynth.automata.io.hoa.from_hoa``) on random
 lassos; then the sequential family F(t1 & F(t2 & … F tn)) with exclusive propositions.
 
 Run: ``.venv/bin/python bench/automata.py [--lassos N] [--limit K]``. Writes
@@ -47,7 +47,7 @@ def _lassos(aps: list[str], count: int, seed: int) -> list[Lasso]:
 
 def _from_hoa():
     try:
-        from ltlsynth.automata.hoa import from_hoa
+        from ltlsynth.automata.io.hoa import from_hoa
     except ImportError:
         return None
     return from_hoa
@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
         formulas = formulas[: args.limit]
     from_hoa = _from_hoa()
     if from_hoa is None:
-        print("ltlsynth.automata.hoa.from_hoa is not available: language column skipped")
+        print("ltlsynth.automata.io.hoa.from_hoa is not available: language column skipped")
 
     rows = []
     print(

@@ -103,8 +103,8 @@ import sys
 sys.setrecursionlimit(200)
 from ltlsynth.logic.parser import parse
 from ltlsynth.automata.translate import translate
-from ltlsynth.automata.dot import to_dot
-from ltlsynth.automata.hoa import to_hoa
+from ltlsynth.automata.io.dot import to_dot
+from ltlsynth.automata.io.hoa import to_hoa
 n = 100
 sequence = "".join(f"F(t{{i}} & " for i in range(1, n)) + f"F t{{n}}" + ")" * (n - 1)
 tr = translate(parse(sequence + " & G !u"), exclusive="all")

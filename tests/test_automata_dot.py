@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from automata_handmade import fg_ldba, melas_ldba, plain_automaton
 
-from ltlsynth.automata.dot import PALETTE, render, to_dot
+from ltlsynth.automata.io.dot import PALETTE, render, to_dot
 from ltlsynth.errors import AutomatonError
 
 has_dot = pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' is not installed")

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from automata_specs import SPEC_NAMES, VARIANTS, check_golden, compiled, golden_name
 
-from ltlsynth.automata.dot import to_dot
-from ltlsynth.automata.hoa import from_hoa, to_hoa
+from ltlsynth.automata.io.dot import to_dot
+from ltlsynth.automata.io.hoa import from_hoa, to_hoa
 from ltlsynth.logic.printer import to_string
 
 

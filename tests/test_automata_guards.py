@@ -6,15 +6,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from ltlsynth.automata.io.hoa import parse_hoa_label
+from ltlsynth.automata.io.hoa_labels import excluded_label, hoa_label
 from ltlsynth.automata.model.alphabet import Alphabet
-from ltlsynth.automata.model.guards import (
-    excluded_label,
-    format_guard,
-    guard_of_formula,
-    hoa_label,
-    isop,
-    parse_hoa_label,
-)
+from ltlsynth.automata.model.guards import format_guard, guard_of_formula, isop
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.formula import Atom, Finally
 
@@ -182,7 +177,7 @@ def test_isop_is_an_irredundant_cover(nfree: int, nchoice: int, data: st.DataObj
         ("7", "<label>:1:1: proposition 7 out of range (AP declares 3)"),
         ("@x", "<label>:1:1: undefined alias @x"),
         ("0 1", "<label>:1:3: unexpected '1' after the label"),
-        ("0 % 1", "<label>:1:3: unexpected '%'"),
+        ("0 % 1", "<label>:1:3: unexpected character '%'"),
     ],
 )
 def test_malformed_labels(text: str, message: str) -> None:

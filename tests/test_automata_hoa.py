@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from strategies import formulas, lassos
 
 from ltlsynth.automata.analysis import accepts
-from ltlsynth.automata.hoa import from_hoa, to_hoa
+from ltlsynth.automata.io.hoa import from_hoa, to_hoa
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.ldba import LDBA

@@ -22,7 +22,7 @@ import pytest
 from automata_handmade import random_lassos
 
 from ltlsynth.automata.analysis import accepts
-from ltlsynth.automata.hoa import from_hoa
+from ltlsynth.automata.io.hoa import from_hoa
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.semantics import Lasso, satisfies
 

@@ -6,10 +6,10 @@ import json
 
 from automata_handmade import fake_translation, fg_ldba, melas_ldba
 
+from ltlsynth.automata.io.summary import EXCLUSIVE_NOTE, Exit, summarize
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.ldba import LDBA
-from ltlsynth.automata.summary import EXCLUSIVE_NOTE, Exit, summarize
 
 
 def test_melas_summary_fields() -> None:

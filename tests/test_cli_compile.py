@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from automata_specs import SPEC_NAMES, SPECS, VARIANTS, check_golden, golden_name, translate_module
 
-from ltlsynth.automata.hoa import from_hoa
+from ltlsynth.automata.io.hoa import from_hoa
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.cli.main import main
 from ltlsynth.errors import AutomatonError
@@ -139,7 +139,7 @@ def test_ctrl_c_during_translation(capsys, tmp_path: Path, monkeypatch) -> None:
 
 def test_files_already_written_survive_a_later_error(capsys, tmp_path: Path, monkeypatch) -> None:
     translate_module()
-    import ltlsynth.automata.dot as dot
+    import ltlsynth.automata.io.dot as dot
 
     def broken(*args: object, **kwargs: object) -> None:
         raise AutomatonError("the Graphviz 'dot' program is not installed")

@@ -25,7 +25,7 @@ from learn_fixtures import (
     write_map_files,
 )
 
-from ltlsynth.automata import dot, files
+from ltlsynth.automata.io import files
 from ltlsynth.cli.main import main
 from ltlsynth.env.maps import load_map
 from ltlsynth.errors import CheckpointError, Interrupted, TrainingError, WriteError
@@ -221,7 +221,6 @@ def test_a_diverged_run_says_what_was_kept(legend, tmp_path, monkeypatch, diverg
 
 # ----- all-or-nothing files -----------------------------------------------------------------
 def test_one_atomic_writer_names_the_path_and_leaves_the_old_file(tmp_path, monkeypatch):
-    assert dot.write_atomic is files.write_atomic
     target = tmp_path / "a.txt"
     files.write_atomic(target, b"old")
     assert target.stat().st_mode & 0o777 == 0o666 & ~_umask()

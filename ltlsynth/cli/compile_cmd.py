@@ -95,9 +95,10 @@ def _exclusive(option: str | None, atoms: frozenset[str]) -> tuple[str, ...]:
 
 def run(args: argparse.Namespace) -> int:
     """Translate, print the summary, write the requested files; returns the exit code."""
-    from ltlsynth.automata.dot import render, to_dot, write_atomic
-    from ltlsynth.automata.hoa import to_hoa
-    from ltlsynth.automata.summary import summarize
+    from ltlsynth.automata.io.dot import render, to_dot
+    from ltlsynth.automata.io.files import write_atomic
+    from ltlsynth.automata.io.hoa import to_hoa
+    from ltlsynth.automata.io.summary import summarize
     from ltlsynth.automata.translate import translate
     from ltlsynth.cli.outputs import output_file, writing
     from ltlsynth.cli.specs import read_spec

@@ -73,7 +73,7 @@ def _show(lmap: Any, out: Path) -> None:
     import cv2
     import numpy as np
 
-    from ltlsynth.automata.dot import write_atomic
+    from ltlsynth.automata.io.files import write_atomic
     from ltlsynth.cli.outputs import writing
     from ltlsynth.env.maps import read_rgb
     from ltlsynth.errors import MapError

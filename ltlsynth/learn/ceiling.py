@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ltlsynth.automata.files import write_atomic
+from ltlsynth.automata.io.files import write_atomic
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.bound import Bound, BoundGrid, bound_grid, solve, start_map, start_values
 from ltlsynth.env.config import EnvConfig
@@ -146,7 +146,7 @@ def write_run(
     ceilings: dict[str, dict[str, Any]],
 ) -> RunDir:
     """A run folder that ``evaluate`` and ``render`` load as a table policy, with the ceiling."""
-    from ltlsynth.automata.hoa import to_hoa
+    from ltlsynth.automata.io.hoa import to_hoa
 
     run = RunDir(out)
     run.root.mkdir(parents=True, exist_ok=True)

@@ -21,7 +21,7 @@ A checkpoint is data: tensors and plain containers (dict, list, tuple, str, int,
 None) that ``torch.load(weights_only=True)`` reads without running code. numpy arrays and
 scalars travel as tagged tensors (``{"__numpy__": tensor, "scalar": bool}``), the LDBA as its
 HOA text; the environment is rebuilt from the spec and the map. Every file that is replaced is
-written by ``ltlsynth.automata.files.write_atomic``, so a crash or a full disk never leaves a
+written by ``ltlsynth.automata.io.files.write_atomic``, so a crash or a full disk never leaves a
 half checkpoint.
 """
 
@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from ltlsynth.automata.files import TEMP_GLOB, write_atomic
+from ltlsynth.automata.io.files import TEMP_GLOB, write_atomic
 from ltlsynth.errors import CheckpointError
 
 __all__ = [

@@ -26,8 +26,8 @@ from pathlib import Path
 
 import torch
 
-from ltlsynth.automata.files import write_atomic
-from ltlsynth.automata.hoa import to_hoa
+from ltlsynth.automata.io.files import write_atomic
+from ltlsynth.automata.io.hoa import to_hoa
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.maps import UNITS, LabelledMap
 from ltlsynth.env.product import ProductTables, build_tables

@@ -13,7 +13,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from ltlsynth.automata.files import replacing, write_atomic
+from ltlsynth.automata.io.files import replacing, write_atomic
 from ltlsynth.env.maps import LabelledMap, read_rgb
 from ltlsynth.errors import CheckpointError, LtlsynthError, WriteError
 

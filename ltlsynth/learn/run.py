@@ -25,7 +25,7 @@ from typing import Any
 
 import torch
 
-from ltlsynth.automata.hoa import from_hoa, to_hoa
+from ltlsynth.automata.io.hoa import from_hoa, to_hoa
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap, load_map
@@ -95,7 +95,7 @@ def _write_static_files(
     run.write_text(run.spec, spec_text)
     run.write_text(run.hoa, to_hoa(ldba))
     try:
-        from ltlsynth.automata.dot import render, to_dot
+        from ltlsynth.automata.io.dot import render, to_dot
 
         render(to_dot(ldba), run.svg)
     except ImportError:

@@ -1,19 +1,17 @@
-"""Guards as text: compact Boolean expressions for people, exact HOA labels for tools.
+"""Guards as Boolean expressions: from propositional formulas, and printed for people.
 
-A guard (see ``alphabet``) is a set of letters. Printing it uses an irredundant
-sum-of-products (Minato–Morreale ISOP, *Finding all simple disjunctive
-decompositions using irredundant sum-of-products forms*, 1993) over the
-non-exclusive propositions, with the exclusive group treated as one multi-valued
-variable (which one of them holds, or none): a set of choices prints as ``t3``,
-``(t1 | t2)`` or ``!t1 & !u``. Such a text is exact *within* the alphabet; HOA
-labels must be exact over all of 2^AP, so ``hoa_label`` spells out the exclusivity
-constraint. ``parse_hoa_label`` and ``LabelParser`` read HOA label expressions back.
+A guard (see ``alphabet``) is a set of letters. ``guard_of_formula`` gives the letters that
+satisfy a propositional formula. Printing a guard uses an irredundant sum-of-products
+(Minato–Morreale ISOP, *Finding all simple disjunctive decompositions using irredundant
+sum-of-products forms*, 1993) over the non-exclusive propositions, with the exclusive group
+treated as one multi-valued variable (which one of them holds, or none): a set of choices
+prints as ``t3``, ``(t1 | t2)`` or ``!t1 & !u``. Such a text is exact *within* the alphabet;
+the HOA labels of ``io.hoa_labels``, exact over all of 2^AP, use the same ``isop`` cubes.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import NamedTuple
@@ -36,23 +34,16 @@ from ltlsynth.logic.formula import (
 __all__ = [
     "STYLES",
     "Cube",
-    "LabelError",
-    "LabelParser",
-    "Token",
-    "excluded_label",
+    "Shape",
+    "cubes",
     "format_guard",
     "guard_of_formula",
-    "hoa_label",
     "isop",
-    "parse_hoa_label",
-    "tokenize_label",
+    "shape",
 ]
 
 STYLES = ("spot", "unicode")
 """Display styles of ``format_guard``."""
-
-FULL_SPACE_LIMIT = 16
-"""Up to this many propositions, exact HOA labels are minimised over the whole of 2^AP."""
 
 _PLAIN_AP = re.compile(r"[a-z_][a-zA-Z0-9_]*\Z")
 _KEYWORDS = frozenset({"true", "false", "xor"})
@@ -147,7 +138,7 @@ def isop(lower: Guard, upper: Guard, nfree: int, nchoice: int) -> list[Cube]:
     return rec(lower, upper, nfree)[0]
 
 
-class _Shape(NamedTuple):
+class Shape(NamedTuple):
     """Where each proposition of an alphabet sits in its letter numbering."""
 
     free: tuple[int, ...]  # AP index of free variable j
@@ -155,15 +146,17 @@ class _Shape(NamedTuple):
 
 
 @lru_cache(maxsize=256)
-def _shape(alphabet: Alphabet) -> _Shape:
+def shape(alphabet: Alphabet) -> Shape:
+    """The AP indices of the alphabet's free variables and of its exclusive choices."""
     free = tuple(i for i, a in enumerate(alphabet.aps) if a not in alphabet.exclusive)
     excl = tuple(i for i, a in enumerate(alphabet.aps) if a in alphabet.exclusive)
-    return _Shape(free, excl)
+    return Shape(free, excl)
 
 
-def _cubes(guard: Guard, alphabet: Alphabet) -> list[Cube]:
-    shape = _shape(alphabet)
-    return isop(guard, guard, len(shape.free), len(shape.excl) + 1)
+def cubes(guard: Guard, alphabet: Alphabet) -> list[Cube]:
+    """An irredundant sum of products equal to ``guard`` over the alphabet's letter numbering."""
+    where = shape(alphabet)
+    return isop(guard, guard, len(where.free), len(where.excl) + 1)
 
 
 # ---------------------------------------------------------------------------------------
@@ -204,23 +197,22 @@ def format_guard(guard: Guard, alphabet: Alphabet, style: str = "spot") -> str:
         return syn.true
     if guard == 0:
         return syn.false
-    shape = _shape(alphabet)
-    nchoice = len(shape.excl) + 1
+    where = shape(alphabet)
+    nchoice = len(where.excl) + 1
     all_choices = (1 << nchoice) - 1
     names = [_ap_text(a) for a in alphabet.aps]
     terms: list[tuple[tuple[tuple[int, int], ...], str]] = []
-    cubes = _cubes(guard, alphabet)
-    for cube in cubes:
+    for cube in cubes(guard, alphabet):
         parts: list[tuple[int, int, str]] = []  # (AP index, negated, text): the print order
-        for j, i in enumerate(shape.free):
+        for j, i in enumerate(where.free):
             if cube.pos >> j & 1:
                 parts.append((i, 0, names[i]))
             elif cube.neg >> j & 1:
                 parts.append((i, 1, syn.neg + names[i]))
         if cube.choices != all_choices:
-            chosen = [shape.excl[c - 1] for c in range(1, nchoice) if cube.choices >> c & 1]
+            chosen = [where.excl[c - 1] for c in range(1, nchoice) if cube.choices >> c & 1]
             if cube.choices & 1:  # "none" allowed: forbid the others
-                parts += [(i, 1, syn.neg + names[i]) for i in shape.excl if i not in chosen]
+                parts += [(i, 1, syn.neg + names[i]) for i in where.excl if i not in chosen]
             elif len(chosen) == 1:
                 parts.append((chosen[0], 0, names[chosen[0]]))
             else:
@@ -232,249 +224,6 @@ def format_guard(guard: Guard, alphabet: Alphabet, style: str = "spot") -> str:
         terms.append((key, syn.conj.join(t for _, _, t in parts)))
     terms.sort()
     return syn.disj.join(t for _, t in terms) if terms else syn.false
-
-
-# ---------------------------------------------------------------------------------------
-# HOA labels (exact over 2^AP)
-
-
-def _hoa_cube(lits: Iterable[tuple[int, bool]]) -> tuple[tuple[int, bool], ...]:
-    return tuple(sorted((i, not positive) for i, positive in lits))
-
-
-def _hoa_sum(cubes: Iterable[tuple[tuple[int, bool], ...]]) -> str:
-    """Join cubes (sorted literal tuples ``(index, negated)``) into a label, in sorted order."""
-    items = sorted(set(cubes))
-    if not items:
-        return "f"
-    if () in items:
-        return "t"
-    return " | ".join("&".join(f"!{i}" if neg else str(i) for i, neg in c) for c in items)
-
-
-@lru_cache(maxsize=64)
-def _two_or_more(alphabet: Alphabet) -> int:
-    """Truth table over 2^AP of "at least two exclusive propositions hold"."""
-    excl = 0
-    for i in _shape(alphabet).excl:
-        excl |= 1 << i
-    table = 0
-    for mask in range(1 << len(alphabet.aps)):
-        bits = mask & excl
-        if bits & (bits - 1):
-            table |= 1 << mask
-    return table
-
-
-def _full_table(guard: Guard, alphabet: Alphabet) -> int:
-    if not alphabet.exclusive:
-        return guard  # letter k is the AP mask k
-    table = 0
-    letters = alphabet.letters
-    for k in alphabet.letters_in(guard):
-        table |= 1 << letters[k]
-    return table
-
-
-def _full_space_label(table: int, nap: int) -> str:
-    cubes = isop(table, table, nap, 1)
-    out = []
-    for c in cubes:
-        lits = [(i, True) for i in range(nap) if c.pos >> i & 1]
-        lits += [(i, False) for i in range(nap) if c.neg >> i & 1]
-        out.append(_hoa_cube(lits))
-    return _hoa_sum(out)
-
-
-def _structured_cubes(guard: Guard, alphabet: Alphabet) -> list[tuple[tuple[int, bool], ...]]:
-    """Exact cubes over 2^AP: each ISOP cube with its choice set spelled out."""
-    shape = _shape(alphabet)
-    nchoice = len(shape.excl) + 1
-    out = []
-    for cube in _cubes(guard, alphabet):
-        lits = [(i, True) for j, i in enumerate(shape.free) if cube.pos >> j & 1]
-        lits += [(i, False) for j, i in enumerate(shape.free) if cube.neg >> j & 1]
-        chosen = [shape.excl[c - 1] for c in range(1, nchoice) if cube.choices >> c & 1]
-        banned = [(i, False) for i in shape.excl if i not in chosen]
-        if cube.choices & 1:  # at most one of ``chosen``
-            if len(chosen) <= 1:
-                out.append(_hoa_cube(lits + banned))
-            else:
-                for i in chosen:
-                    others = [(k, False) for k in chosen if k != i]
-                    out.append(_hoa_cube(lits + banned + others))
-        else:  # exactly one of ``chosen``
-            for i in chosen:
-                others = [(k, False) for k in chosen if k != i]
-                out.append(_hoa_cube([*lits, *banned, *others, (i, True)]))
-    return out
-
-
-def excluded_label(alphabet: Alphabet) -> str:
-    """HOA label of the letters the exclusivity rules out (two or more exclusive APs true)."""
-    excl = _shape(alphabet).excl
-    return _hoa_sum(_pairs(excl))
-
-
-def _pairs(excl: Sequence[int]) -> list[tuple[tuple[int, bool], ...]]:
-    return [((a, False), (b, False)) for n, a in enumerate(excl) for b in excl[n + 1 :]]
-
-
-def hoa_label(guard: Guard, alphabet: Alphabet, *, with_excluded: bool = False) -> str:
-    """HOA label expression over AP indices, exact over all of 2^AP.
-
-    Letters outside an exclusive alphabet are false in the label, or — with
-    ``with_excluded`` (an edge into the rejecting sink) — true.
-    """
-    nap = len(alphabet.aps)
-    excluded = with_excluded and len(alphabet.exclusive) >= 2
-    if excluded and guard == alphabet.true:
-        return "t"
-    if nap <= FULL_SPACE_LIMIT:
-        table = _full_table(guard, alphabet)
-        if excluded:
-            table |= _two_or_more(alphabet)
-        return _full_space_label(table, nap)
-    cubes = _structured_cubes(guard, alphabet)
-    if excluded:
-        cubes += _pairs(_shape(alphabet).excl)
-    return _hoa_sum(cubes)
-
-
-# ---------------------------------------------------------------------------------------
-# Reading HOA labels and propositional formulas
-
-
-class Token(NamedTuple):
-    """A lexical token of HOA text: kind, text, and 1-based line and column."""
-
-    kind: str  # INT, IDENT, STRING, ALIAS, HEADER, PUNCT, BODY, END, ABORT, EOF
-    text: str
-    line: int
-    col: int
-
-
-class LabelError(Exception):
-    """A malformed label expression, located at ``token``."""
-
-    def __init__(self, token: Token, message: str) -> None:
-        super().__init__(message)
-        self.token = token
-        self.message = message
-
-
-class LabelParser:
-    """Recursive-descent parser of HOA label expressions into guards over an alphabet.
-
-    Grammar (HOA v1): ``or := and ('|' and)*``, ``and := not ('&' not)*``,
-    ``not := '!' not | 't' | 'f' | INT | ALIAS | '(' or ')'``.
-    """
-
-    def __init__(
-        self,
-        alphabet: Alphabet,
-        ap_guards: Sequence[Guard] | None = None,
-        aliases: dict[str, Guard] | None = None,
-    ) -> None:
-        self.alphabet = alphabet
-        self.ap_guards = (
-            tuple(ap_guards) if ap_guards is not None else tuple(map(alphabet.ap, alphabet.aps))
-        )
-        self.aliases = aliases if aliases is not None else {}
-
-    def parse(self, tokens: Sequence[Token], pos: int = 0) -> tuple[Guard, int]:
-        """Parse one expression starting at ``tokens[pos]``; return its guard and the next index."""
-        self._tokens, self._pos = tokens, pos
-        guard = self._or()
-        return guard, self._pos
-
-    def _peek(self) -> Token:
-        return self._tokens[self._pos]
-
-    def _or(self) -> Guard:
-        g = self._and()
-        while self._peek().text == "|" and self._peek().kind == "PUNCT":
-            self._pos += 1
-            g |= self._and()
-        return g
-
-    def _and(self) -> Guard:
-        g = self._not()
-        while self._peek().text == "&" and self._peek().kind == "PUNCT":
-            self._pos += 1
-            g &= self._not()
-        return g
-
-    def _not(self) -> Guard:
-        tok = self._peek()
-        self._pos += 1
-        if tok.kind == "PUNCT" and tok.text == "!":
-            return self.alphabet.negate(self._not())
-        if tok.kind == "PUNCT" and tok.text == "(":
-            g = self._or()
-            close = self._peek()
-            if close.kind != "PUNCT" or close.text != ")":
-                raise LabelError(close, f"expected ')' in label, got {_describe(close)}")
-            self._pos += 1
-            return g
-        if tok.kind == "IDENT" and tok.text in ("t", "f"):
-            return self.alphabet.true if tok.text == "t" else 0
-        if tok.kind == "INT":
-            i = int(tok.text)
-            if i >= len(self.ap_guards):
-                raise LabelError(
-                    tok, f"proposition {i} out of range (AP declares {len(self.ap_guards)})"
-                )
-            return self.ap_guards[i]
-        if tok.kind == "ALIAS":
-            if tok.text not in self.aliases:
-                raise LabelError(tok, f"undefined alias {tok.text}")
-            return self.aliases[tok.text]
-        raise LabelError(tok, f"expected a label expression, got {_describe(tok)}")
-
-
-def _describe(tok: Token) -> str:
-    if tok.kind == "EOF" or (tok.kind == "STOP" and not tok.text):
-        return "end of input"
-    return f"{tok.text!r}"
-
-
-_LABEL_TOKEN = re.compile(r"\s*(?:(\d+)|(@[A-Za-z0-9_-]+)|([A-Za-z_][A-Za-z0-9_-]*)|([!&|()]))")
-
-
-def tokenize_label(text: str) -> list[Token]:
-    """Tokens of a bare label expression (one line, columns from 1), ending with EOF."""
-    out: list[Token] = []
-    pos = 0
-    while True:
-        while pos < len(text) and text[pos].isspace():
-            pos += 1
-        if pos == len(text):
-            out.append(Token("EOF", "", 1, pos + 1))
-            return out
-        m = _LABEL_TOKEN.match(text, pos)
-        if not m:
-            raise LabelError(Token("PUNCT", text[pos], 1, pos + 1), f"unexpected {text[pos]!r}")
-        kind = ("INT", "ALIAS", "IDENT", "PUNCT")[m.lastindex - 1]
-        out.append(Token(kind, m.group(m.lastindex), 1, m.start(m.lastindex) + 1))
-        pos = m.end()
-
-
-def parse_hoa_label(
-    text: str, alphabet: Alphabet, aliases: dict[str, Guard] | None = None
-) -> Guard:
-    """The guard of a HOA label expression (``!0&1 | 2``, ``t``, ``@a``) over ``alphabet``.
-
-    AP index i is ``alphabet.aps[i]``; letters the alphabet excludes are dropped.
-    """
-    try:
-        tokens = tokenize_label(text)
-        guard, pos = LabelParser(alphabet, aliases=aliases).parse(tokens)
-        if tokens[pos].kind != "EOF":
-            raise LabelError(tokens[pos], f"unexpected {tokens[pos].text!r} after the label")
-    except LabelError as exc:
-        raise AutomatonError(f"<label>:1:{exc.token.col}: {exc.message}") from None
-    return guard
 
 
 def guard_of_formula(formula: Formula, alphabet: Alphabet) -> Guard:

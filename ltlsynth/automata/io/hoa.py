@@ -26,19 +26,19 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 
-from ltlsynth.automata.model.alphabet import Alphabet, Guard
-from ltlsynth.automata.model.automaton import Automaton
-from ltlsynth.automata.model.guards import (
+from ltlsynth.automata.io.hoa_labels import (
     LabelError,
     LabelParser,
     Token,
     excluded_label,
     hoa_label,
 )
+from ltlsynth.automata.model.alphabet import Alphabet, Guard
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.errors import AutomatonError
 
-__all__ = ["MAX_STATES", "from_hoa", "rejecting_sink", "to_hoa"]
+__all__ = ["MAX_STATES", "from_hoa", "parse_hoa_label", "rejecting_sink", "to_hoa"]
 
 MAX_STATES = 1_000_000
 """``from_hoa`` refuses more states than this (a typo in ``States:`` must not exhaust memory)."""
@@ -618,6 +618,26 @@ def _read(text: str) -> Automaton | LDBA:
         return LDBA(aut, q_n, frozenset(range(n)) - q_n, sinks)
     except AutomatonError as exc:
         raise p.fail(body_tok, f"not a valid automaton: {exc}") from None
+
+
+def parse_hoa_label(
+    text: str, alphabet: Alphabet, aliases: dict[str, Guard] | None = None
+) -> Guard:
+    """The guard of a bare HOA label expression (``!0&1 | 2``, ``t``, ``@a``) over ``alphabet``.
+
+    AP index i is ``alphabet.aps[i]``; letters the alphabet excludes are dropped. Read with
+    the lexer and label parser of ``from_hoa``; errors name ``<label>:LINE:COL``.
+    """
+    try:
+        tokens = _tokenize(text)
+        guard, pos = LabelParser(alphabet, aliases=aliases).parse(tokens)
+        if tokens[pos].kind != "EOF":
+            raise LabelError(tokens[pos], f"unexpected {tokens[pos].text!r} after the label")
+    except _HoaError as exc:
+        raise AutomatonError(f"<label>:{exc.line}:{exc.col}: {exc.message}") from None
+    except LabelError as exc:
+        raise AutomatonError(f"<label>:{exc.token.line}:{exc.token.col}: {exc.message}") from None
+    return guard
 
 
 def _stop(tok: Token) -> Token:

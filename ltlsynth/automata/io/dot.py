@@ -14,13 +14,13 @@ import os
 from collections.abc import Iterable
 from pathlib import Path
 
-from ltlsynth.automata.files import write_atomic
+from ltlsynth.automata.io.files import write_atomic
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.guards import format_guard
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.errors import AutomatonError
 
-__all__ = ["FORMATS", "PALETTE", "render", "to_dot", "write_atomic"]
+__all__ = ["FORMATS", "PALETTE", "render", "to_dot"]
 
 PALETTE = ("#a6cee3", "#b2df8a", "#fdbf6f", "#cab2d6", "#fb9a99", "#ffff99", "#8dd3c7", "#bebada")
 """Fill colours of accepting sets F1, F2, … (repeating after eight)."""

@@ -1,0 +1,232 @@
+"""HOA label expressions: exact over all of 2^AP when written, and their one parser.
+
+``format_guard`` (``model.guards``) is exact *within* an alphabet; a HOA label must be exact
+over all of 2^AP, so ``hoa_label`` spells out the exclusivity constraint (letters the
+alphabet rules out are false, or true on an edge into the rejecting sink). ``LabelParser``
+reads label expressions back into guards; ``io.hoa`` uses it for every label and alias of a
+HOA file, and ``io.hoa.parse_hoa_label`` for a bare label, both over the HOA lexer's tokens.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from functools import lru_cache
+from typing import NamedTuple
+
+from ltlsynth.automata.model.alphabet import Alphabet, Guard
+from ltlsynth.automata.model.guards import cubes, isop, shape
+
+__all__ = [
+    "FULL_SPACE_LIMIT",
+    "LabelError",
+    "LabelParser",
+    "Token",
+    "excluded_label",
+    "hoa_label",
+]
+
+FULL_SPACE_LIMIT = 16
+"""Up to this many propositions, exact HOA labels are minimised over the whole of 2^AP."""
+
+
+# ---------------------------------------------------------------------------------------
+# Writing labels
+
+
+def _hoa_cube(lits: Iterable[tuple[int, bool]]) -> tuple[tuple[int, bool], ...]:
+    return tuple(sorted((i, not positive) for i, positive in lits))
+
+
+def _hoa_sum(terms: Iterable[tuple[tuple[int, bool], ...]]) -> str:
+    """Join cubes (sorted literal tuples ``(index, negated)``) into a label, in sorted order."""
+    items = sorted(set(terms))
+    if not items:
+        return "f"
+    if () in items:
+        return "t"
+    return " | ".join("&".join(f"!{i}" if neg else str(i) for i, neg in c) for c in items)
+
+
+@lru_cache(maxsize=64)
+def _two_or_more(alphabet: Alphabet) -> int:
+    """Truth table over 2^AP of "at least two exclusive propositions hold"."""
+    excl = 0
+    for i in shape(alphabet).excl:
+        excl |= 1 << i
+    table = 0
+    for mask in range(1 << len(alphabet.aps)):
+        bits = mask & excl
+        if bits & (bits - 1):
+            table |= 1 << mask
+    return table
+
+
+def _full_table(guard: Guard, alphabet: Alphabet) -> int:
+    if not alphabet.exclusive:
+        return guard  # letter k is the AP mask k
+    table = 0
+    letters = alphabet.letters
+    for k in alphabet.letters_in(guard):
+        table |= 1 << letters[k]
+    return table
+
+
+def _full_space_label(table: int, nap: int) -> str:
+    out = []
+    for c in isop(table, table, nap, 1):
+        lits = [(i, True) for i in range(nap) if c.pos >> i & 1]
+        lits += [(i, False) for i in range(nap) if c.neg >> i & 1]
+        out.append(_hoa_cube(lits))
+    return _hoa_sum(out)
+
+
+def _structured_cubes(guard: Guard, alphabet: Alphabet) -> list[tuple[tuple[int, bool], ...]]:
+    """Exact cubes over 2^AP: each ISOP cube with its choice set spelled out."""
+    where = shape(alphabet)
+    nchoice = len(where.excl) + 1
+    out = []
+    for cube in cubes(guard, alphabet):
+        lits = [(i, True) for j, i in enumerate(where.free) if cube.pos >> j & 1]
+        lits += [(i, False) for j, i in enumerate(where.free) if cube.neg >> j & 1]
+        chosen = [where.excl[c - 1] for c in range(1, nchoice) if cube.choices >> c & 1]
+        banned = [(i, False) for i in where.excl if i not in chosen]
+        if cube.choices & 1:  # at most one of ``chosen``
+            if len(chosen) <= 1:
+                out.append(_hoa_cube(lits + banned))
+            else:
+                for i in chosen:
+                    others = [(k, False) for k in chosen if k != i]
+                    out.append(_hoa_cube(lits + banned + others))
+        else:  # exactly one of ``chosen``
+            for i in chosen:
+                others = [(k, False) for k in chosen if k != i]
+                out.append(_hoa_cube([*lits, *banned, *others, (i, True)]))
+    return out
+
+
+def excluded_label(alphabet: Alphabet) -> str:
+    """HOA label of the letters the exclusivity rules out (two or more exclusive APs true)."""
+    return _hoa_sum(_pairs(shape(alphabet).excl))
+
+
+def _pairs(excl: Sequence[int]) -> list[tuple[tuple[int, bool], ...]]:
+    return [((a, False), (b, False)) for n, a in enumerate(excl) for b in excl[n + 1 :]]
+
+
+def hoa_label(guard: Guard, alphabet: Alphabet, *, with_excluded: bool = False) -> str:
+    """HOA label expression over AP indices, exact over all of 2^AP.
+
+    Letters outside an exclusive alphabet are false in the label, or — with
+    ``with_excluded`` (an edge into the rejecting sink) — true.
+    """
+    nap = len(alphabet.aps)
+    excluded = with_excluded and len(alphabet.exclusive) >= 2
+    if excluded and guard == alphabet.true:
+        return "t"
+    if nap <= FULL_SPACE_LIMIT:
+        table = _full_table(guard, alphabet)
+        if excluded:
+            table |= _two_or_more(alphabet)
+        return _full_space_label(table, nap)
+    exact = _structured_cubes(guard, alphabet)
+    if excluded:
+        exact += _pairs(shape(alphabet).excl)
+    return _hoa_sum(exact)
+
+
+# ---------------------------------------------------------------------------------------
+# Reading labels
+
+
+class Token(NamedTuple):
+    """A lexical token of HOA text: kind, text, and 1-based line and column."""
+
+    kind: str  # INT, IDENT, STRING, ALIAS, HEADER, PUNCT, BODY, END, ABORT, EOF
+    text: str
+    line: int
+    col: int
+
+
+class LabelError(Exception):
+    """A malformed label expression, located at ``token``."""
+
+    def __init__(self, token: Token, message: str) -> None:
+        super().__init__(message)
+        self.token = token
+        self.message = message
+
+
+class LabelParser:
+    """Recursive-descent parser of HOA label expressions into guards over an alphabet.
+
+    Grammar (HOA v1): ``or := and ('|' and)*``, ``and := not ('&' not)*``,
+    ``not := '!' not | 't' | 'f' | INT | ALIAS | '(' or ')'``.
+    """
+
+    def __init__(
+        self,
+        alphabet: Alphabet,
+        ap_guards: Sequence[Guard] | None = None,
+        aliases: dict[str, Guard] | None = None,
+    ) -> None:
+        self.alphabet = alphabet
+        self.ap_guards = (
+            tuple(ap_guards) if ap_guards is not None else tuple(map(alphabet.ap, alphabet.aps))
+        )
+        self.aliases = aliases if aliases is not None else {}
+
+    def parse(self, tokens: Sequence[Token], pos: int = 0) -> tuple[Guard, int]:
+        """Parse one expression starting at ``tokens[pos]``; return its guard and the next index."""
+        self._tokens, self._pos = tokens, pos
+        guard = self._or()
+        return guard, self._pos
+
+    def _peek(self) -> Token:
+        return self._tokens[self._pos]
+
+    def _or(self) -> Guard:
+        g = self._and()
+        while self._peek().text == "|" and self._peek().kind == "PUNCT":
+            self._pos += 1
+            g |= self._and()
+        return g
+
+    def _and(self) -> Guard:
+        g = self._not()
+        while self._peek().text == "&" and self._peek().kind == "PUNCT":
+            self._pos += 1
+            g &= self._not()
+        return g
+
+    def _not(self) -> Guard:
+        tok = self._peek()
+        self._pos += 1
+        if tok.kind == "PUNCT" and tok.text == "!":
+            return self.alphabet.negate(self._not())
+        if tok.kind == "PUNCT" and tok.text == "(":
+            g = self._or()
+            close = self._peek()
+            if close.kind != "PUNCT" or close.text != ")":
+                raise LabelError(close, f"expected ')' in label, got {_describe(close)}")
+            self._pos += 1
+            return g
+        if tok.kind == "IDENT" and tok.text in ("t", "f"):
+            return self.alphabet.true if tok.text == "t" else 0
+        if tok.kind == "INT":
+            i = int(tok.text)
+            if i >= len(self.ap_guards):
+                raise LabelError(
+                    tok, f"proposition {i} out of range (AP declares {len(self.ap_guards)})"
+                )
+            return self.ap_guards[i]
+        if tok.kind == "ALIAS":
+            if tok.text not in self.aliases:
+                raise LabelError(tok, f"undefined alias {tok.text}")
+            return self.aliases[tok.text]
+        raise LabelError(tok, f"expected a label expression, got {_describe(tok)}")
+
+
+def _describe(tok: Token) -> str:
+    if tok.kind == "EOF" or (tok.kind == "STOP" and not tok.text):
+        return "end of input"
+    return f"{tok.text!r}"
