@@ -24,7 +24,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from ltlsynth.automata.analysis import accepts  # noqa: E402
+from ltlsynth.automata.analysis.lasso import accepts  # noqa: E402
 from ltlsynth.automata.translate import translate  # noqa: E402
 from ltlsynth.errors import LtlsynthError  # noqa: E402
 from ltlsynth.logic.parser import parse  # noqa: E402

@@ -2,13 +2,9 @@
 
 from __future__ import annotations
 
-from ltlsynth.automata.analysis import (
-    accepting_sccs,
-    accepts,
-    is_limit_deterministic,
-    productive,
-    sink_components,
-)
+from ltlsynth.automata.analysis.graph import accepting_sccs, productive
+from ltlsynth.automata.analysis.lasso import accepts
+from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic, sink_components
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.semantics import Lasso
@@ -79,7 +75,7 @@ def test_sinks_are_bottom_components_without_acceptance():
 
 
 def test_deterministic_inclusions_and_intersection_emptiness():
-    from ltlsynth.automata.inclusion import deterministic_inclusions, intersection_empty
+    from ltlsynth.automata.analysis.language import deterministic_inclusions, intersection_empty
 
     # 0: G F a (with 1), 2: true, 3: G a; all deterministic
     na = AL.negate(A)

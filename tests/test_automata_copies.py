@@ -8,7 +8,8 @@ import itertools
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from ltlsynth.automata.analysis import accepts, productive, reachable
+from ltlsynth.automata.analysis.graph import productive, reachable
+from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.dcopies import drop_copies
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton

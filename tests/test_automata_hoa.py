@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from strategies import formulas, lassos
 
-from ltlsynth.automata.analysis import accepts
+from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.io.hoa import from_hoa, to_hoa
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton

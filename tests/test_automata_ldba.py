@@ -9,7 +9,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import formulas, lassos
 
-from ltlsynth.automata.analysis import accepts, is_limit_deterministic, sink_components
+from ltlsynth.automata.analysis.lasso import accepts
+from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic, sink_components
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.to_ldba import to_ldba

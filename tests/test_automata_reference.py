@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 from automata_handmade import random_lassos
 
-from ltlsynth.automata.analysis import accepts
+from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.io.hoa import from_hoa
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.semantics import Lasso, satisfies

@@ -8,14 +8,15 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import formulas, lassos
 
-from ltlsynth.automata.analysis import accepts, is_limit_deterministic
+from ltlsynth.automata.analysis.lasso import accepts
+from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic
+from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.dmerge import merge_equivalent
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.persistence import persistence_ldba, persistence_terms
 from ltlsynth.automata.reduce import reduce
 from ltlsynth.automata.rewrite import deterministic_form
-from ltlsynth.automata.scc import cyclic_sccs
 from ltlsynth.automata.tableau import tableau, to_nnf
 from ltlsynth.automata.translate import translate
 from ltlsynth.logic.formula import And, Atom, Finally, Formula, Globally, Not, Or

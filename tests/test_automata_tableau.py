@@ -7,7 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import formulas, lassos
 
-from ltlsynth.automata.analysis import accepts
+from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.reduce import reduce
 from ltlsynth.automata.tableau import tableau, to_nnf

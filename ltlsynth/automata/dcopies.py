@@ -29,9 +29,9 @@ import functools
 import itertools
 from collections.abc import Hashable
 
+from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.dmerge import det_candidates
 from ltlsynth.automata.model.automaton import Automaton
-from ltlsynth.automata.scc import cyclic_sccs
 
 __all__ = ["COPIES_LIMIT", "drop_copies"]
 

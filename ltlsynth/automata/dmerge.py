@@ -27,8 +27,8 @@ from __future__ import annotations
 
 from collections.abc import Hashable
 
+from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.model.automaton import Automaton
-from ltlsynth.automata.scc import cyclic_sccs
 
 __all__ = ["MERGE_LIMIT", "candidate_classes", "det_candidates", "merge_equivalent"]
 

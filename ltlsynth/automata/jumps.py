@@ -19,8 +19,8 @@ for ``F G a | G F b`` the two waiting states merge (5 states with the sink inste
 
 from __future__ import annotations
 
-from ltlsynth.automata.analysis import productive
-from ltlsynth.automata.inclusion import deterministic_inclusions, intersection_empty
+from ltlsynth.automata.analysis.graph import productive
+from ltlsynth.automata.analysis.language import deterministic_inclusions, intersection_empty
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["JUMP_LIMIT", "redirect_jumps"]

@@ -16,8 +16,8 @@ from collections import deque
 
 import networkx as nx
 
-from ltlsynth.automata.analysis import accepts
-from ltlsynth.automata.inclusion import intersection_empty
+from ltlsynth.automata.analysis.language import intersection_empty
+from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.semantics import Lasso
 

@@ -24,9 +24,7 @@ from __future__ import annotations
 
 from collections import deque
 
-import networkx as nx
-
-from ltlsynth.automata.analysis import accepting_sccs, graph, productive, reachable
+from ltlsynth.automata.analysis.graph import accepting_sccs, productive, reachable
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
 
@@ -101,18 +99,6 @@ def clean_acceptance(aut: Automaton) -> Automaton:
         kept,
         names=aut.names,
     )
-
-
-def transient_states(aut: Automaton) -> frozenset[int]:
-    """States on no cycle: every run visits each of them at most once, so their marks are moot."""
-    g = graph(aut)
-    result = set()
-    for comp in nx.strongly_connected_components(g):
-        if len(comp) == 1:
-            (q,) = comp
-            if not g.has_edge(q, q):
-                result.add(q)
-    return frozenset(result)
 
 
 def direct_simulation(aut: Automaton) -> list[int]:

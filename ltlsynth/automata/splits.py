@@ -23,8 +23,8 @@ from __future__ import annotations
 
 from collections.abc import Hashable
 
+from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.model.automaton import Automaton
-from ltlsynth.automata.scc import cyclic_sccs
 
 __all__ = ["SPLIT_LIMIT", "split_unions"]
 

@@ -48,22 +48,16 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Hashable
 
-from ltlsynth.automata.analysis import (
-    accepting_sccs,
-    is_limit_deterministic,
-    productive,
-    reachable,
-    sink_components,
-)
+from ltlsynth.automata.analysis.graph import accepting_sccs, productive, reachable, transient_states
+from ltlsynth.automata.analysis.language import deterministic_inclusions
+from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic, sink_components
 from ltlsynth.automata.dcopies import drop_copies
 from ltlsynth.automata.dmerge import merge_equivalent
-from ltlsynth.automata.inclusion import deterministic_inclusions
 from ltlsynth.automata.jumps import redirect_jumps
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.automata.powerset import breakpoint_dba, buchi_dba, weak_dba
-from ltlsynth.automata.reduce import transient_states
 from ltlsynth.automata.splits import split_unions
 from ltlsynth.automata.unions import join_jumps
 from ltlsynth.errors import AutomatonError, TooManyStatesError

@@ -16,7 +16,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ltlsynth.automata import analysis, frontier
+from ltlsynth.automata import frontier
+from ltlsynth.automata.analysis.graph import accepting_sccs
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
@@ -83,7 +84,7 @@ def accepting_region(ldba: LDBA) -> frozenset[int]:
     so "q' is in the accepting region" is our test for "the property is still satisfiable
     without leaving it" (the success rule of docs/environment.md).
     """
-    return frozenset().union(*analysis.accepting_sccs(ldba.automaton))
+    return frozenset().union(*accepting_sccs(ldba.automaton))
 
 
 def build_tables(ldba: LDBA, propositions: tuple[str, ...]) -> ProductTables:

@@ -1,4 +1,4 @@
-"""Exact language inclusions between automaton states, used to redirect the LDBA's ε-jumps.
+"""Exact language inclusion and emptiness of automata, by product constructions.
 
 * ``deterministic_inclusions`` — for the deterministic, ε-free part D of an automaton:
   all pairs (t, d) of D states with L(t) ⊆ L(d). With d deterministic, a word of L(t) \\ L(d)
@@ -19,8 +19,9 @@ from collections.abc import Callable, Iterable
 
 import networkx as nx
 
+from ltlsynth.automata.analysis.graph import backward_reachable
+from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.model.automaton import Automaton
-from ltlsynth.automata.scc import cyclic_sccs
 
 __all__ = ["deterministic_inclusions", "intersection_empty"]
 
@@ -87,14 +88,7 @@ def deterministic_inclusions(
     for f in aut.acceptance:
         for comp in _bad_sccs(g, aut.acceptance, lambda v, f=f: v[1] not in f):
             bad |= comp
-    rev = g.reverse(copy=False)
-    stack = list(bad)
-    while stack:
-        v = stack.pop()
-        for u in rev.successors(v):
-            if u not in bad:
-                bad.add(u)
-                stack.append(u)
+    bad = backward_reachable(g, bad)
     return {t: frozenset(d for d in det if (t, d) not in bad) for t in left}
 
 

@@ -1,0 +1,101 @@
+"""The state graph of an automaton and what it says: reachable, productive, transient states.
+
+``graph`` is the networkx view (labelled and ε-edges alike) that the SCC and condensation
+questions of the package are asked on; ``accepting_sccs`` are the components that carry an
+accepting cycle, ``productive`` the states that can reach one (the others are useless and
+``trim`` drops them), ``transient_states`` the states on no cycle (every run meets each of
+them at most once, so their marks are moot).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Iterable
+
+import networkx as nx
+
+from ltlsynth.automata.model.automaton import Automaton
+
+__all__ = [
+    "accepting_sccs",
+    "backward_reachable",
+    "graph",
+    "has_internal_letter_edge",
+    "productive",
+    "reachable",
+    "transient_states",
+]
+
+
+def graph(aut: Automaton) -> nx.DiGraph:
+    """The state graph of ``aut``: labelled and ε-edges alike (edge attribute ``eps``)."""
+    g = nx.DiGraph()
+    g.add_nodes_from(range(aut.num_states))
+    for e in aut.edges:
+        g.add_edge(e.src, e.dst, eps=False)
+    for s, d in aut.epsilon:
+        if not g.has_edge(s, d):
+            g.add_edge(s, d, eps=True)
+    return g
+
+
+def reachable(aut: Automaton, sources: Iterable[int] | None = None) -> frozenset[int]:
+    """States reachable (by labelled or ε-edges) from ``sources`` (default: the initial states)."""
+    todo = list(aut.initial if sources is None else sources)
+    seen = set(todo)
+    eps: dict[int, list[int]] = {}
+    for s, d in aut.epsilon:
+        eps.setdefault(s, []).append(d)
+    while todo:
+        q = todo.pop()
+        for nxt in [e.dst for e in aut.out(q)] + eps.get(q, []):
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.append(nxt)
+    return frozenset(seen)
+
+
+def has_internal_letter_edge(aut: Automaton, scc: frozenset[int]) -> bool:
+    """Does some labelled edge stay inside ``scc`` (so a run can read letters forever there)?"""
+    return any(e.dst in scc for q in scc for e in aut.out(q))
+
+
+def accepting_sccs(aut: Automaton) -> list[frozenset[int]]:
+    """SCCs that carry an accepting cycle: a letter-reading edge inside and a state of every F_j."""
+    result = []
+    for comp in nx.strongly_connected_components(graph(aut)):
+        scc = frozenset(comp)
+        if has_internal_letter_edge(aut, scc) and all(scc & f for f in aut.acceptance):
+            result.append(scc)
+    return sorted(result, key=min)
+
+
+def productive(aut: Automaton) -> frozenset[int]:
+    """States from which some accepting cycle can be reached (all others are useless)."""
+    targets = set().union(*accepting_sccs(aut)) if aut.num_states else set()
+    return frozenset(backward_reachable(graph(aut), targets))
+
+
+def backward_reachable(g: nx.DiGraph, targets: Iterable[Hashable]) -> set[Hashable]:
+    """``targets`` and every node of ``g`` with a path into one of them."""
+    seen = set(targets)
+    todo = list(seen)
+    rev = g.reverse(copy=False)
+    while todo:
+        v = todo.pop()
+        for u in rev.successors(v):
+            if u not in seen:
+                seen.add(u)
+                todo.append(u)
+    return seen
+
+
+def transient_states(aut: Automaton) -> frozenset[int]:
+    """States on no cycle: every run visits each of them at most once, so their marks are moot."""
+    g = graph(aut)
+    result = set()
+    for comp in nx.strongly_connected_components(g):
+        if len(comp) == 1:
+            (q,) = comp
+            if not g.has_edge(q, q):
+                result.add(q)
+    return frozenset(result)

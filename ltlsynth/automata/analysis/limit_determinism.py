@@ -1,0 +1,120 @@
+"""The parts of an LDBA in a given automaton: Q_N / Q_D (paper, Def. 4) and the sink set N (Def. 5).
+
+``is_limit_deterministic`` finds the largest deterministic part closed under successors and
+says whether every accepting set lies in it (or names the state and letter that prevent it);
+``sink_components`` is the union N of the non-accepting components that cannot be left.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+import networkx as nx
+
+from ltlsynth.automata.analysis.graph import graph, has_internal_letter_edge
+from ltlsynth.automata.model.automaton import Automaton
+
+__all__ = ["LimitDeterminism", "is_limit_deterministic", "sink_components"]
+
+
+@dataclass(frozen=True)
+class LimitDeterminism:
+    """Result of ``is_limit_deterministic``: Def. 4's partition Q_N / Q_D, or why there is none.
+
+    ``q_d`` is the largest set of states that is closed under successors (labelled and ε),
+    has no ε-edges and at most one successor per letter; the automaton is limit-deterministic
+    iff every accepting set lies inside it. A missing move is allowed (read it as a move into
+    an implicit rejecting sink); ``complete`` says whether Q_D has no missing move.
+    """
+
+    ok: bool
+    q_n: frozenset[int]
+    q_d: frozenset[int]
+    complete: bool
+    reason: str = ""
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+
+def _first_conflict(aut: Automaton, q: int) -> int | None:
+    """A letter on which q has two labelled successors, or None."""
+    seen = 0
+    for e in aut.out(q):
+        clash = seen & e.guard
+        if clash:
+            return (clash & -clash).bit_length() - 1
+        seen |= e.guard
+    return None
+
+
+def is_limit_deterministic(aut: Automaton) -> LimitDeterminism:
+    """Find the partition Q_N / Q_D of Def. 4, or name the state and letter that prevent it."""
+    eps_out = {s for s, _ in aut.epsilon}
+    why: dict[int, str] = {}
+    for q in range(aut.num_states):
+        k = _first_conflict(aut, q)
+        if k is not None:
+            why[q] = f"state {q} has two moves on letter {sorted(aut.alphabet.letter_aps(k))}"
+        elif q in eps_out:
+            why[q] = f"state {q} has an ε-edge"
+    bad = set(why)
+    g = graph(aut)
+    rev = g.reverse(copy=False)
+    todo = list(bad)
+    parent: dict[int, int] = {}
+    while todo:
+        p = todo.pop()
+        for q in rev.successors(p):
+            if q not in bad:
+                bad.add(q)
+                parent[q] = p
+                todo.append(q)
+    q_d = frozenset(range(aut.num_states)) - bad
+    q_n = frozenset(bad)
+    full = aut.alphabet.true
+    complete = all(_union(e.guard for e in aut.out(q)) == full for q in q_d)
+    for j, f in enumerate(aut.acceptance):
+        outside = sorted(f & q_n)
+        if outside:
+            q = outside[0]
+            path = [q]
+            while path[-1] in parent:
+                path.append(parent[path[-1]])
+            reason = f"accepting state {q} (in F{j + 1})"
+            if len(path) > 1:
+                reason += " reaches " + " -> ".join(map(str, path[1:])) + ", and"
+            reason += " " + why[path[-1]]
+            return LimitDeterminism(False, q_n, q_d, complete, reason)
+    return LimitDeterminism(True, q_n, q_d, complete)
+
+
+def _union(guards: Iterable[int]) -> int:
+    g = 0
+    for x in guards:
+        g |= x
+    return g
+
+
+def sink_components(aut: Automaton) -> frozenset[int]:
+    """The set N of Def. 5: union of the SCCs that miss some accepting set and cannot be left.
+
+    "Cannot be escaped" is read on the condensation: a component is a sink when no edge
+    (labelled or ε) leaves it — a bottom SCC — and it does not meet every F_j (or it
+    carries no cycle at all, e.g. a dead end). On trimmed automata (``reduce.trim``), these are
+    exactly the states from which no accepting cycle is reachable, i.e. the sink.
+    """
+    g = graph(aut)
+    cond = nx.condensation(g)
+    result: set[int] = set()
+    for c in cond.nodes:
+        if cond.out_degree(c):
+            continue
+        members = frozenset(cond.nodes[c]["members"])
+        accepting = has_internal_letter_edge(aut, members) and all(
+            members & f for f in aut.acceptance
+        )
+        if not accepting:
+            result |= members
+    return frozenset(result)
