@@ -136,8 +136,8 @@ def compile_share() -> list[dict]:
 
 def _tableau_time(formula: Formula) -> float | None:
     try:
+        from ltlsynth.automata.ltl_to_gba.tableau import tableau
         from ltlsynth.automata.model.alphabet import Alphabet
-        from ltlsynth.automata.tableau import tableau
 
         alphabet = Alphabet.of(sorted(formula.atoms), exclusive=sorted(formula.atoms))
         return best_of(lambda: tableau(formula, alphabet), repeats=3)

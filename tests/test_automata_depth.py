@@ -8,9 +8,9 @@ import time
 import pytest
 from low_stack import run_snippet
 
+from ltlsynth.automata.ltl_to_gba.tableau import Expander, Implication, to_nnf
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.guards import guard_of_formula
-from ltlsynth.automata.tableau import Expander, Implication, to_nnf
 from ltlsynth.automata.translate import translate
 from ltlsynth.cli.main import main
 from ltlsynth.errors import TooManyStatesError

@@ -12,12 +12,12 @@ from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic
 from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.dmerge import merge_equivalent
+from ltlsynth.automata.ltl_to_gba.reduce import reduce
+from ltlsynth.automata.ltl_to_gba.tableau import tableau, to_nnf
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.persistence import persistence_ldba, persistence_terms
-from ltlsynth.automata.reduce import reduce
 from ltlsynth.automata.rewrite import deterministic_form
-from ltlsynth.automata.tableau import tableau, to_nnf
 from ltlsynth.automata.translate import translate
 from ltlsynth.logic.formula import And, Atom, Finally, Formula, Globally, Not, Or
 from ltlsynth.logic.parser import parse

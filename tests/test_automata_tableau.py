@@ -8,9 +8,9 @@ from hypothesis import strategies as st
 from strategies import formulas, lassos
 
 from ltlsynth.automata.analysis.lasso import accepts
+from ltlsynth.automata.ltl_to_gba.reduce import reduce
+from ltlsynth.automata.ltl_to_gba.tableau import tableau, to_nnf
 from ltlsynth.automata.model.alphabet import Alphabet
-from ltlsynth.automata.reduce import reduce
-from ltlsynth.automata.tableau import tableau, to_nnf
 from ltlsynth.errors import TooManyStatesError
 from ltlsynth.logic.parser import parse
 from ltlsynth.logic.semantics import Lasso, evaluate, satisfies

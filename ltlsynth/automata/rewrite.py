@@ -20,9 +20,9 @@ their guards over the alphabet, so exclusive propositions are taken into account
 
 from __future__ import annotations
 
+from ltlsynth.automata.ltl_to_gba.tableau import to_nnf
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.guards import guard_of_formula
-from ltlsynth.automata.tableau import to_nnf
 from ltlsynth.logic.formula import (
     FALSE,
     TRUE,

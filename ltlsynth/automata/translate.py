@@ -12,13 +12,13 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
+from ltlsynth.automata.ltl_to_gba.reduce import reduce
+from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau, to_nnf
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.automata.persistence import persistence_ldba, persistence_terms
-from ltlsynth.automata.reduce import reduce
 from ltlsynth.automata.rewrite import deterministic_form
-from ltlsynth.automata.tableau import Expander, tableau, to_nnf
 from ltlsynth.automata.to_ldba import to_ldba
 from ltlsynth.errors import AutomatonError, TooManyStatesError
 from ltlsynth.logic.formula import Formula, Not
