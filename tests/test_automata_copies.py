@@ -1,5 +1,6 @@
-"""Dropping redundant language copies in Q_D (dcopies), joining ε-jumps (unions) and
-splitting union successors of the initial state (splits)."""
+"""Passes of the LDBA pipeline: dropping redundant language copies in Q_D (drop_copies),
+joining ε-jumps (join_jumps) and splitting union successors of the initial state
+(split_unions)."""
 
 from __future__ import annotations
 
@@ -10,16 +11,22 @@ from hypothesis import strategies as st
 
 from ltlsynth.automata.analysis.graph import productive, reachable
 from ltlsynth.automata.analysis.lasso import accepts
-from ltlsynth.automata.dcopies import drop_copies
+from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
+from ltlsynth.automata.gba_to_ldba.passes.drop_copies import drop_copies
+from ltlsynth.automata.gba_to_ldba.passes.join_jumps import join_jumps
+from ltlsynth.automata.gba_to_ldba.passes.split_unions import split_unions
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
-from ltlsynth.automata.splits import split_unions
 from ltlsynth.automata.translate import translate
-from ltlsynth.automata.unions import join_jumps
 from ltlsynth.logic.parser import parse
 from ltlsynth.logic.semantics import Lasso, satisfies
 
 AB = Alphabet.of(("a", "b"), frozenset())
+
+
+def _part(aut: Automaton, q_n: frozenset[int] = frozenset()) -> PartialLDBA:
+    """``aut`` as the LDBA under construction, each state named by its number."""
+    return PartialLDBA(aut, q_n, tuple(range(aut.num_states)))
 
 
 def _lassos(aps: tuple[str, ...], n: int):
@@ -60,10 +67,11 @@ def _dbas(draw):
 def test_dropping_copies_keeps_the_language(dba):
     if productive(dba) != frozenset(range(dba.num_states)) or reachable(dba) != productive(dba):
         return
-    dropped = drop_copies(dba, frozenset(), list(range(dba.num_states)))
-    if dropped is None:
+    start = _part(dba)
+    dropped = drop_copies(start)
+    if dropped is start:
         return
-    smaller, q_n, keys = dropped
+    smaller, q_n, keys = dropped.automaton, dropped.q_n, dropped.names
     assert not q_n and smaller.num_states < dba.num_states
     assert smaller.is_deterministic
     assert len(keys) == smaller.num_states
@@ -74,7 +82,8 @@ def test_two_copies_of_gfa_are_both_needed():
     a, na = 0b10, 0b01
     al = Alphabet.of(("a",), frozenset())
     dba = Automaton.build(al, 2, [0], [(0, 1, a), (0, 0, na), (1, 1, a), (1, 0, na)], [[1]])
-    assert drop_copies(dba, frozenset(), [0, 1]) is None
+    start = _part(dba)
+    assert drop_copies(start) is start
 
 
 def test_a_third_copy_of_gfa_goes():
@@ -83,7 +92,7 @@ def test_a_third_copy_of_gfa_goes():
     al = Alphabet.of(("a",), frozenset())
     edges = [(0, 1, a), (0, 0, na), (1, 2, a), (1, 0, na), (2, 1, a), (2, 0, na)]
     dba = Automaton.build(al, 3, [0], edges, [[1, 2]])
-    smaller, _, _ = drop_copies(dba, frozenset(), [0, 1, 2])
+    smaller = drop_copies(_part(dba)).automaton
     assert smaller.num_states == 2
     _same_language(dba, smaller)
 
@@ -98,7 +107,7 @@ def test_the_response_chain_keeps_one_spare_copy():
         assert accepts(t.ldba.automaton, w) == satisfies(f, w), w
 
 
-# ---------------------------------------------------------------- unions.join_jumps
+# ---------------------------------------------------------------- join_jumps
 @st.composite
 def _ldbas(draw):
     """Q_N = {0} (a loop on some letters) jumping into a random deterministic part."""
@@ -117,10 +126,11 @@ def _ldbas(draw):
 @settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
 @given(_ldbas())
 def test_joining_jumps_keeps_the_language(ldba):
-    joined = join_jumps(ldba, frozenset((0,)), list(range(ldba.num_states)))
-    if joined is None:
+    start = _part(ldba, frozenset((0,)))
+    joined = join_jumps(start)
+    if joined is start:
         return
-    aut, q_n, keys = joined
+    aut, q_n, keys = joined.automaton, joined.q_n, joined.names
     assert q_n == frozenset((0,)) and len(keys) == aut.num_states
     assert len(aut.epsilon) < len(ldba.epsilon)
     for q in range(1, aut.num_states):  # the new part stays deterministic
@@ -146,7 +156,7 @@ def test_one_jump_serves_branches_told_apart_by_the_next_letter():
                 assert accepts(t.ldba.automaton, w) == satisfies(f, w), w
 
 
-# ---------------------------------------------------------------- splits.split_unions
+# ---------------------------------------------------------------- split_unions
 @st.composite
 def _fresh_start_dbas(draw):
     """A complete DBA over {a} or {a, b} whose initial state 0 has no incoming edge."""
@@ -163,10 +173,11 @@ def _fresh_start_dbas(draw):
 @settings(max_examples=400, deadline=None, suppress_health_check=list(HealthCheck))
 @given(_fresh_start_dbas())
 def test_splitting_union_successors_keeps_the_language(dba):
-    split = split_unions(dba, frozenset(), list(range(dba.num_states)))
-    if split is None:
+    start = _part(dba)
+    split = split_unions(start)
+    if split is start:
         return
-    aut, q_n, _ = split
+    aut, q_n = split.automaton, split.q_n
     assert q_n == frozenset((0,)) and aut.epsilon and all(s == 0 for s, _ in aut.epsilon)
     assert all(0 not in f for f in aut.acceptance)
     _same_language(dba, aut, 6 if dba.alphabet.size == 2 else 4)

@@ -8,13 +8,14 @@ import time
 import pytest
 from low_stack import run_snippet
 
-from ltlsynth.automata.ltl_to_gba.tableau import Expander, Implication, to_nnf
+from ltlsynth.automata.ltl_to_gba.tableau import Expander, Implication
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.guards import guard_of_formula
 from ltlsynth.automata.translate import translate
 from ltlsynth.cli.main import main
 from ltlsynth.errors import TooManyStatesError
 from ltlsynth.logic.formula import Formula
+from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.order import ReprKey
 from ltlsynth.logic.parser import parse
 
@@ -53,13 +54,15 @@ def test_too_many_states_is_a_clean_error() -> None:
 
 
 def test_deep_implication_guard_and_covers() -> None:
-    f = to_nnf(parse("G(a & X(b | " * 3000 + "F c" + "))" * 3000))
+    f = to_nnf(parse("G(a & X(b | " * 3000 + "F c" + "))" * 3000), fold_constants=True)
     alphabet = Alphabet.of(f.atoms)
     imp = Implication(alphabet)
     assert imp(f, f.arg) and not imp(f.arg, f)
     assert Expander(alphabet).expand(f)
     deep = parse(DEEP_AND_OR)
-    assert guard_of_formula(deep, Alphabet.of(deep.atoms)) == imp.guard(to_nnf(deep))
+    assert guard_of_formula(deep, Alphabet.of(deep.atoms)) == imp.guard(
+        to_nnf(deep, fold_constants=True)
+    )
 
 
 def test_expander_order_is_size_then_repr() -> None:

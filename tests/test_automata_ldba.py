@@ -11,9 +11,9 @@ from strategies import formulas, lassos
 
 from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic, sink_components
+from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
-from ltlsynth.automata.to_ldba import to_ldba
 from ltlsynth.automata.translate import _choose, translate
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.parser import parse

@@ -11,15 +11,18 @@ from strategies import formulas, lassos
 from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic
 from ltlsynth.automata.analysis.scc import cyclic_sccs
-from ltlsynth.automata.dmerge import merge_equivalent
+from ltlsynth.automata.gba_to_ldba.gf_fg import gf_fg_ldba, gf_fg_terms
+from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
+from ltlsynth.automata.gba_to_ldba.passes.merge_equivalent import merge_equivalent
 from ltlsynth.automata.ltl_to_gba.reduce import reduce
-from ltlsynth.automata.ltl_to_gba.tableau import tableau, to_nnf
+from ltlsynth.automata.ltl_to_gba.tableau import tableau
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
-from ltlsynth.automata.persistence import persistence_ldba, persistence_terms
-from ltlsynth.automata.rewrite import deterministic_form
+from ltlsynth.automata.model.guards import equivalent_over
 from ltlsynth.automata.translate import translate
+from ltlsynth.logic.deterministic_form import deterministic_form
 from ltlsynth.logic.formula import And, Atom, Finally, Formula, Globally, Not, Or
+from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.parser import parse
 from ltlsynth.logic.printer import to_string
 from ltlsynth.logic.semantics import Lasso, satisfies
@@ -27,7 +30,7 @@ from ltlsynth.logic.semantics import Lasso, satisfies
 ATOMS = ("a", "b", "c")
 
 
-# ---------------------------------------------------------------- rewrite.deterministic_form
+# ---------------------------------------------------------------- logic.deterministic_form
 @settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
 @given(
     formulas(ATOMS, 16),
@@ -36,8 +39,8 @@ ATOMS = ("a", "b", "c")
 )
 def test_rewritten_form_keeps_the_semantics(f, words, exclusive):
     alphabet = Alphabet.of(ATOMS, frozenset(ATOMS) if exclusive else frozenset())
-    f = to_nnf(f)
-    g = deterministic_form(f, alphabet)
+    f = to_nnf(f, fold_constants=True)
+    g = deterministic_form(f, equivalent_over(alphabet))
     for w in words:
         if exclusive and any(len(x) > 1 for x in w.prefix + w.loop):
             continue
@@ -65,8 +68,8 @@ def _small_lassos():
     ],
 )
 def test_rewrite_patterns_on_all_small_lassos(text):
-    f = to_nnf(parse(text))
-    g = deterministic_form(f, Alphabet.of(ATOMS, frozenset()))
+    f = to_nnf(parse(text), fold_constants=True)
+    g = deterministic_form(f, equivalent_over(Alphabet.of(ATOMS, frozenset())))
     assert g is not f
     for w in _small_lassos():
         assert satisfies(g, w) == satisfies(f, w), (to_string(g), w)
@@ -74,12 +77,15 @@ def test_rewrite_patterns_on_all_small_lassos(text):
 
 def test_rewrites_of_the_response_pattern():
     alphabet = Alphabet.of(("p0", "p1", "p2"), frozenset())
-    f = to_nnf(parse("G(!p0 | X(G !p1 | F(p1 & F p2)))"))
-    assert to_string(deterministic_form(f, alphabet)) == "G(!p0 | X(!p1 W (p1 & Fp2)))"
-    g = to_nnf(parse("a U (b | G a)"))
-    assert to_string(deterministic_form(g, Alphabet.of(("a", "b"), frozenset()))) == "a W b"
-    h = to_nnf(parse("F(a & X b)"))  # X b is not F-closed: no rewrite
-    assert deterministic_form(h, Alphabet.of(("a", "b"), frozenset())) is h
+    f = to_nnf(parse("G(!p0 | X(G !p1 | F(p1 & F p2)))"), fold_constants=True)
+    assert to_string(deterministic_form(f, equivalent_over(alphabet))) == (
+        "G(!p0 | X(!p1 W (p1 & Fp2)))"
+    )
+    g = to_nnf(parse("a U (b | G a)"), fold_constants=True)
+    ab = equivalent_over(Alphabet.of(("a", "b"), frozenset()))
+    assert to_string(deterministic_form(g, ab)) == "a W b"
+    h = to_nnf(parse("F(a & X b)"), fold_constants=True)  # X b is not F-closed: no rewrite
+    assert deterministic_form(h, ab) is h
 
 
 def test_rewrite_makes_the_worst_formula_small():
@@ -102,14 +108,14 @@ def _persistence(draw: st.DrawFn, depth: int = 3) -> Formula:
 
 @settings(max_examples=80, deadline=None, suppress_health_check=list(HealthCheck))
 @given(_persistence(), st.lists(lassos(ATOMS, 3, 4), min_size=12, max_size=12), st.booleans())
-def test_persistence_ldba_is_exact(f, words, exclusive):
+def test_gf_fg_ldba_is_exact(f, words, exclusive):
     alphabet = Alphabet.of(ATOMS, frozenset(ATOMS) if exclusive else frozenset())
-    terms = persistence_terms(f, alphabet)
+    terms = gf_fg_terms(f, alphabet)
     if terms is None:  # unsatisfiable
         assert not translate(f, exclusive="all" if exclusive else ()).ldba.acceptance[0]
         return
-    negation = reduce(tableau(to_nnf(Not(f)), alphabet))
-    ldba = persistence_ldba(f, terms, alphabet, negation)
+    negation = reduce(tableau(to_nnf(Not(f), fold_constants=True), alphabet))
+    ldba = gf_fg_ldba(f, terms, alphabet, negation)
     aut = ldba.automaton
     assert aut.is_complete and is_limit_deterministic(aut)
     for w in words:
@@ -118,19 +124,19 @@ def test_persistence_ldba_is_exact(f, words, exclusive):
         assert accepts(aut, w) == satisfies(f, w)
 
 
-def test_persistence_terms_drop_implied_ones():
+def test_gf_fg_terms_drop_implied_ones():
     alphabet = Alphabet.of(("a", "b"), frozenset())
     # = GF a | FG(a & b), and FG(a & b) implies GF a: one term
     f = parse("(GF a | FG b) & (GF a | FG (a & b))")
-    assert persistence_terms(f, alphabet) == {(alphabet.true, frozenset({alphabet.ap("a")}))}
-    assert len(persistence_terms(parse("(GF a | FG b) & (GF b | FG a)"), alphabet)) == 3
-    assert persistence_terms(parse("F(a & G b)"), alphabet) is None  # outside the fragment
+    assert gf_fg_terms(f, alphabet) == {(alphabet.true, frozenset({alphabet.ap("a")}))}
+    assert len(gf_fg_terms(parse("(GF a | FG b) & (GF b | FG a)"), alphabet)) == 3
+    assert gf_fg_terms(parse("F(a & G b)"), alphabet) is None  # outside the fragment
 
 
 def test_a_conjunction_of_g_f_is_one_deterministic_counter():
     f = parse("GF a & GF b & GF c")
     alphabet = Alphabet.of(ATOMS, frozenset())
-    ldba = persistence_ldba(f, persistence_terms(f, alphabet), alphabet, None)
+    ldba = gf_fg_ldba(f, gf_fg_terms(f, alphabet), alphabet, None)
     assert not ldba.q_n and ldba.num_states == 4  # three levels and "round complete"
     assert translate(parse("GFp0 & GFp1 & GFp2 & GFp3 & GFp4")).ldba.num_states == 6
 
@@ -142,31 +148,32 @@ def test_gf_fg_chain_matches_seminator():
     assert t.total_seconds < 30
 
 
-# ---------------------------------------------------------------- dmerge.merge_equivalent
-def _dba(n: int, edges, accepting) -> Automaton:
-    return Automaton.build(Alphabet.of(("a",), frozenset()), n, [0], edges, [accepting])
+# ---------------------------------------------------------------- merge_equivalent
+def _dba(n: int, edges, accepting) -> PartialLDBA:
+    aut = Automaton.build(Alphabet.of(("a",), frozenset()), n, [0], edges, [accepting])
+    return PartialLDBA(aut, frozenset(), tuple(str(q) for q in range(n)))
 
 
 def test_merge_refuses_gfa_two_states():
     # 0 = "saw !a", 1 = "saw a" (accepting): same language G F a, but one state cannot say both
     a, na = 0b10, 0b01
     dba = _dba(2, [(0, 1, a), (0, 0, na), (1, 1, a), (1, 0, na)], [1])
-    assert merge_equivalent(dba, frozenset(), ["0", "1"]) is None
+    assert merge_equivalent(dba) is dba
 
 
 def test_merge_joins_copies():
     # two accepting copies of G a (0 and 1, swapping on a): one state suffices
     a = 0b10
     dba = _dba(2, [(0, 1, a), (1, 0, a)], [0, 1])
-    merged, q_n, names = merge_equivalent(dba, frozenset(), ["0", "1"])
-    assert merged.num_states == 1 and not q_n and names == ["0"]
+    merged = merge_equivalent(dba)
+    assert merged.num_states == 1 and not merged.q_n and merged.names == ("0",)
 
 
 def test_merge_picks_marks_that_keep_every_cycle():
     # G F a with a redundant non-accepting copy 2 of state 0: 0 and 2 merge, 1 stays apart
     a, na = 0b10, 0b01
     edges = [(0, 1, a), (0, 2, na), (2, 1, a), (2, 0, na), (1, 1, a), (1, 0, na)]
-    merged, _, _ = merge_equivalent(_dba(3, edges, [1]), frozenset(), ["0", "1", "2"])
+    merged = merge_equivalent(_dba(3, edges, [1])).automaton
     assert merged.num_states == 2
     for w in ("a", "!a", "a;!a", "!a;!a;a"):
         word = parse_lasso(w)

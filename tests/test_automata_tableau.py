@@ -9,9 +9,10 @@ from strategies import formulas, lassos
 
 from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.ltl_to_gba.reduce import reduce
-from ltlsynth.automata.ltl_to_gba.tableau import tableau, to_nnf
+from ltlsynth.automata.ltl_to_gba.tableau import tableau
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.errors import TooManyStatesError
+from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.parser import parse
 from ltlsynth.logic.semantics import Lasso, evaluate, satisfies
 
@@ -46,7 +47,7 @@ def test_tableau_and_reduced_gba_accept_exactly_the_models(f, words, exclusive):
 @given(formulas(("a", "b"), 14), lassos(("a", "b"), 3, 3))
 @settings(max_examples=100, deadline=None)
 def test_nnf_is_equivalent(f, w):
-    assert evaluate(to_nnf(f), w) == evaluate(f, w)
+    assert evaluate(to_nnf(f, fold_constants=True), w) == evaluate(f, w)
 
 
 @pytest.mark.parametrize(

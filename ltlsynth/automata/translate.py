@@ -12,16 +12,18 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
+from ltlsynth.automata.gba_to_ldba.gf_fg import gf_fg_ldba, gf_fg_terms
+from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
 from ltlsynth.automata.ltl_to_gba.reduce import reduce
-from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau, to_nnf
+from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.guards import equivalent_over
 from ltlsynth.automata.model.ldba import LDBA
-from ltlsynth.automata.persistence import persistence_ldba, persistence_terms
-from ltlsynth.automata.rewrite import deterministic_form
-from ltlsynth.automata.to_ldba import to_ldba
 from ltlsynth.errors import AutomatonError, TooManyStatesError
+from ltlsynth.logic.deterministic_form import deterministic_form
 from ltlsynth.logic.formula import Formula, Not
+from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.simplify import ALTERNATIVE, normalize
 
 __all__ = ["Translation", "exclusive_aps", "translate"]
@@ -85,15 +87,16 @@ def translate(
         clock = now
 
     alphabet = Alphabet.of(formula.atoms, exclusive_aps(exclusive, formula.atoms))
-    normalized = normalize(formula) if simplify else to_nnf(formula)
+    normalized = normalize(formula) if simplify else to_nnf(formula, fold_constants=True)
     forms = [normalized]
     if simplify:
         # some rewrites help the tableau on some formulas and hurt it on others: both forms
         other = normalize(formula, skip=ALTERNATIVE)
         if other is not normalized:
             forms.append(other)
+        equivalent = equivalent_over(alphabet)
         for form in list(forms):
-            rewritten = deterministic_form(form, alphabet)
+            rewritten = deterministic_form(form, equivalent)
             if rewritten not in forms:
                 forms.append(rewritten)
     lap("normalize")
@@ -102,7 +105,10 @@ def translate(
     def complement() -> Automaton:
         nonlocal negation
         if negation is None:
-            negated = normalize(Not(formula)) if simplify else to_nnf(Not(formula))
+            if simplify:
+                negated = normalize(Not(formula))
+            else:
+                negated = to_nnf(Not(formula), fold_constants=True)
             negation = reduce(
                 tableau(negated, alphabet, max_states=max_states), simulation=simplify
             )
@@ -115,10 +121,10 @@ def translate(
         """A raw tableau too big to reduce below ``bound`` (they reduce a lot, not that much)."""
         return raw.num_states > 8 * bound
 
-    terms = persistence_terms(normalized, alphabet) if simplify else None
+    terms = gf_fg_terms(normalized, alphabet) if simplify else None
     fragment = None
     if terms is not None:
-        fragment = persistence_ldba(normalized, terms, alphabet, complement(), max_states)
+        fragment = gf_fg_ldba(normalized, terms, alphabet, complement(), max_states)
         if fragment is not None:
             bound = fragment.num_states + 2
         lap("ldba")

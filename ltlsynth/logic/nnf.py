@@ -64,13 +64,18 @@ def is_nnf(formula: Formula) -> bool:
     return True
 
 
-def to_nnf(formula: Formula) -> Formula:
-    """An equivalent formula in negation normal form (bottom-up, no recursion)."""
+def to_nnf(formula: Formula, *, fold_constants: bool = False) -> Formula:
+    """An equivalent formula in negation normal form (bottom-up, no recursion).
+
+    With ``fold_constants`` the constants below the root are folded away as well
+    (``a & true = a``, ``a U false = false``, ``X true = true``, …), which the tableau needs;
+    that form is idempotent, so the tableau accepts any input.
+    """
     pos: dict[Formula, Formula] = {}
     neg: dict[Formula, Formula] = {}
     for node in formula.subformulas():
         pos[node], neg[node] = _both(node, pos, neg)
-    return pos[formula]
+    return _fold(pos[formula]) if fold_constants else pos[formula]
 
 
 def _both(
@@ -106,3 +111,97 @@ def _both(
         ):
             return type(node)(pos[a], pos[b]), _DUAL[type(node)](neg[a], neg[b])
     raise TypeError(f"not a formula node: {node!r}")
+
+
+def _and(a: Formula, b: Formula) -> Formula:
+    if a is FALSE or b is FALSE:
+        return FALSE
+    if a is TRUE:
+        return b
+    if b is TRUE or a is b:
+        return a
+    return And(a, b)
+
+
+def _or(a: Formula, b: Formula) -> Formula:
+    if a is TRUE or b is TRUE:
+        return TRUE
+    if a is FALSE:
+        return b
+    if b is FALSE or a is b:
+        return a
+    return Or(a, b)
+
+
+def _next(a: Formula) -> Formula:
+    return a if isinstance(a, Const) else Next(a)
+
+
+def _finally(a: Formula) -> Formula:
+    if isinstance(a, Const | Finally):
+        return a
+    return Finally(a)
+
+
+def _globally(a: Formula) -> Formula:
+    if isinstance(a, Const | Globally):
+        return a
+    return Globally(a)
+
+
+def _until(a: Formula, b: Formula) -> Formula:
+    if isinstance(b, Const) or a is FALSE or a is b:
+        return b
+    if a is TRUE:
+        return _finally(b)
+    return Until(a, b)
+
+
+def _release(a: Formula, b: Formula) -> Formula:
+    if isinstance(b, Const) or a is TRUE or a is b:
+        return b
+    if a is FALSE:
+        return _globally(b)
+    return Release(a, b)
+
+
+def _weak_until(a: Formula, b: Formula) -> Formula:
+    if b is TRUE or a is TRUE:
+        return TRUE
+    if a is FALSE or a is b:
+        return b
+    if b is FALSE:
+        return _globally(a)
+    return WeakUntil(a, b)
+
+
+def _strong_release(a: Formula, b: Formula) -> Formula:
+    if b is FALSE or a is FALSE:
+        return FALSE
+    if b is TRUE:
+        return _finally(a)
+    if a is TRUE or a is b:
+        return b
+    return StrongRelease(a, b)
+
+
+_FOLD = {
+    And: _and,
+    Or: _or,
+    Until: _until,
+    Release: _release,
+    WeakUntil: _weak_until,
+    StrongRelease: _strong_release,
+    Next: _next,
+    Finally: _finally,
+    Globally: _globally,
+}
+
+
+def _fold(root: Formula) -> Formula:
+    """``root`` (in NNF) with every constant below the root folded away, bottom-up."""
+    folded: dict[Formula, Formula] = {}
+    for node in root.subformulas():
+        build = _FOLD.get(type(node))
+        folded[node] = node if build is None else build(*(folded[c] for c in node.children))
+    return folded[root]

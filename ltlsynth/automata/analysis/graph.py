@@ -9,6 +9,7 @@ them at most once, so their marks are moot).
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Hashable, Iterable
 
 import networkx as nx
@@ -18,6 +19,7 @@ from ltlsynth.automata.model.automaton import Automaton
 __all__ = [
     "accepting_sccs",
     "backward_reachable",
+    "bfs_order",
     "graph",
     "has_internal_letter_edge",
     "productive",
@@ -99,3 +101,21 @@ def transient_states(aut: Automaton) -> frozenset[int]:
             if not g.has_edge(q, q):
                 result.add(q)
     return frozenset(result)
+
+
+def bfs_order(aut: Automaton) -> list[int]:
+    """The states reachable from the initial ones in breadth-first order, a state's edges
+    taken by their lowest letter, then target, its ε-targets last: the canonical numbering
+    that makes equal inputs give byte-identical automata."""
+    order = []
+    seen = set(aut.initial)
+    todo = deque(sorted(aut.initial))
+    while todo:
+        q = todo.popleft()
+        order.append(q)
+        nexts = [e.dst for e in sorted(aut.out(q), key=lambda e: ((e.guard & -e.guard), e.dst))]
+        for d in nexts + sorted(aut.epsilon_targets(q)):
+            if d not in seen:
+                seen.add(d)
+                todo.append(d)
+    return order

@@ -22,9 +22,7 @@
 
 from __future__ import annotations
 
-from collections import deque
-
-from ltlsynth.automata.analysis.graph import accepting_sccs, productive, reachable
+from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
 
@@ -203,21 +201,7 @@ def simulation_reduce(aut: Automaton) -> Automaton:
 
 def renumber(aut: Automaton) -> Automaton:
     """States in breadth-first order from the initial states; unreachable states are dropped."""
-    order: list[int] = []
-    seen: set[int] = set()
-    todo = deque(sorted(aut.initial))
-    seen.update(todo)
-    eps: dict[int, list[int]] = {}
-    for s, d in aut.epsilon:
-        eps.setdefault(s, []).append(d)
-    while todo:
-        q = todo.popleft()
-        order.append(q)
-        nexts = sorted(aut.out(q), key=lambda e: ((e.guard & -e.guard).bit_length(), e.dst))
-        for d in [e.dst for e in nexts] + sorted(eps.get(q, [])):
-            if d not in seen:
-                seen.add(d)
-                todo.append(d)
+    order = bfs_order(aut)
     if order == list(range(aut.num_states)):
         return aut
     return _subautomaton(aut, order)

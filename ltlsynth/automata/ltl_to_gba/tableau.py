@@ -43,7 +43,6 @@ from collections.abc import Iterable
 from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError, TooManyStatesError
-from ltlsynth.logic import nnf
 from ltlsynth.logic.formula import (
     FALSE,
     TRUE,
@@ -62,111 +61,14 @@ from ltlsynth.logic.formula import (
     WeakUntil,
     postorder,
 )
+from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.order import ReprKey
 from ltlsynth.logic.printer import to_string
 from ltlsynth.logic.stackless import Step, run
 
-__all__ = ["EVENTUALITIES", "Expander", "Implication", "tableau", "to_nnf"]
+__all__ = ["EVENTUALITIES", "Expander", "Implication", "tableau"]
 
 Cover = tuple[Guard, frozenset[Formula], frozenset[Formula]]
-
-
-def _and(a: Formula, b: Formula) -> Formula:
-    if a is FALSE or b is FALSE:
-        return FALSE
-    if a is TRUE:
-        return b
-    if b is TRUE or a is b:
-        return a
-    return And(a, b)
-
-
-def _or(a: Formula, b: Formula) -> Formula:
-    if a is TRUE or b is TRUE:
-        return TRUE
-    if a is FALSE:
-        return b
-    if b is FALSE or a is b:
-        return a
-    return Or(a, b)
-
-
-def _next(a: Formula) -> Formula:
-    return a if isinstance(a, Const) else Next(a)
-
-
-def _finally(a: Formula) -> Formula:
-    if isinstance(a, Const | Finally):
-        return a
-    return Finally(a)
-
-
-def _globally(a: Formula) -> Formula:
-    if isinstance(a, Const | Globally):
-        return a
-    return Globally(a)
-
-
-def _until(a: Formula, b: Formula) -> Formula:
-    if isinstance(b, Const) or a is FALSE or a is b:
-        return b
-    if a is TRUE:
-        return _finally(b)
-    return Until(a, b)
-
-
-def _release(a: Formula, b: Formula) -> Formula:
-    if isinstance(b, Const) or a is TRUE or a is b:
-        return b
-    if a is FALSE:
-        return _globally(b)
-    return Release(a, b)
-
-
-def _weak_until(a: Formula, b: Formula) -> Formula:
-    if b is TRUE or a is TRUE:
-        return TRUE
-    if a is FALSE or a is b:
-        return b
-    if b is FALSE:
-        return _globally(a)
-    return WeakUntil(a, b)
-
-
-def _strong_release(a: Formula, b: Formula) -> Formula:
-    if b is FALSE or a is FALSE:
-        return FALSE
-    if b is TRUE:
-        return _finally(a)
-    if a is TRUE or a is b:
-        return b
-    return StrongRelease(a, b)
-
-
-_FOLD = {
-    And: _and,
-    Or: _or,
-    Until: _until,
-    Release: _release,
-    WeakUntil: _weak_until,
-    StrongRelease: _strong_release,
-    Next: _next,
-    Finally: _finally,
-    Globally: _globally,
-}
-
-
-def to_nnf(formula: Formula) -> Formula:
-    """Negation normal form (``ltlsynth.logic.nnf``) with constants folded away.
-
-    Idempotent on already normalized formulas, so the tableau accepts any input.
-    """
-    root = nnf.to_nnf(formula)
-    folded: dict[Formula, Formula] = {}
-    for node in root.subformulas():
-        build = _FOLD.get(type(node))
-        folded[node] = node if build is None else build(*(folded[c] for c in node.children))
-    return folded[root]
 
 
 _TEMPORAL = (Next, Finally, Globally, Until, Release, WeakUntil, StrongRelease)
@@ -509,7 +411,7 @@ def tableau(
     missing = formula.atoms - set(alphabet.aps)
     if missing:
         raise AutomatonError(f"propositions {sorted(missing)} are not in the alphabet")
-    phi = to_nnf(formula)
+    phi = to_nnf(formula, fold_constants=True)
     ex = expander if expander is not None and expander.alphabet is alphabet else Expander(alphabet)
     start = (ex.simplify(frozenset() if phi is TRUE else frozenset((phi,))), frozenset())
     if phi is FALSE:

@@ -12,6 +12,7 @@ the HOA labels of ``io.hoa_labels``, exact over all of 2^AP, use the same ``isop
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import NamedTuple
@@ -36,6 +37,7 @@ __all__ = [
     "Cube",
     "Shape",
     "cubes",
+    "equivalent_over",
     "format_guard",
     "guard_of_formula",
     "isop",
@@ -260,3 +262,16 @@ def _connective_operands(f: Formula) -> tuple[Formula, ...]:
 
 def _unknown(name: str) -> Guard:
     raise AutomatonError(f"proposition {name!r} is not in the alphabet")
+
+
+def equivalent_over(alphabet: Alphabet) -> Callable[[Formula, Formula], bool]:
+    """Propositional equivalence within ``alphabet``: two formulas over its propositions that
+    hold on the same letters (so its exclusive propositions are taken into account)."""
+    aps = set(alphabet.aps)
+
+    def equivalent(a: Formula, b: Formula) -> bool:
+        if not a.atoms | b.atoms <= aps:
+            return False
+        return guard_of_formula(a, alphabet) == guard_of_formula(b, alphabet)
+
+    return equivalent

@@ -1,4 +1,7 @@
-"""Weak deterministic automata by the powerset construction, verified exactly.
+"""Deterministic Büchi automata for a GBA, when they exist: powerset and breakpoint, verified.
+
+``to_ldba`` tries these for a non-deterministic GBA (``weak_dba``, then ``buchi_dba``, then
+``breakpoint_dba``: the first that exists) and keeps the result's LDBA when it is smaller.
 
 For obligation properties (e.g. ``F p0 -> (!p1 U p0)``), the powerset construction with
 acceptance decided per SCC gives a weak deterministic Büchi automaton (Dax, Eisinger &
@@ -18,27 +21,16 @@ import networkx as nx
 
 from ltlsynth.automata.analysis.language import intersection_empty
 from ltlsynth.automata.analysis.lasso import accepts
+from ltlsynth.automata.gba_to_ldba.subsets import letter_classes, settle_round, subset_name
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.semantics import Lasso
 
-__all__ = ["breakpoint_dba", "buchi_dba", "subset_name", "weak_dba"]
+__all__ = ["breakpoint_dba", "buchi_dba", "weak_dba"]
 
 
 def _classes(aut: Automaton, states: frozenset[int]) -> list[tuple[int, frozenset[int]]]:
-    parts: list[tuple[int, frozenset[int]]] = [(aut.alphabet.true, frozenset())]
-    for q in sorted(states):
-        for e in aut.out(q):
-            nxt = []
-            for g, t in parts:
-                if g & e.guard:
-                    nxt.append((g & e.guard, t | {e.dst}))
-                if g & ~e.guard:
-                    nxt.append((g & ~e.guard, t))
-            parts = nxt
-    merged: dict[frozenset[int], int] = {}
-    for g, t in parts:
-        merged[t] = merged.get(t, 0) | g
-    return sorted(((g, t) for t, g in merged.items() if t), key=lambda x: sorted(x[1]))
+    """The letter classes of a subset that lead somewhere (its powerset successors)."""
+    return [(g, t) for g, (t,) in letter_classes(aut, [states]) if t]
 
 
 def _letter(aut: Automaton, k: int) -> frozenset[str]:
@@ -78,27 +70,10 @@ def weak_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton | Non
     ``negation`` must be a GBA for the complement language (the tableau of ¬φ); ``limit``
     bounds the number of powerset states tried.
     """
-    (q0,) = gba.initial
-    start = frozenset((q0,))
-    index = {start: 0}
-    order = [start]
-    parent: dict[int, tuple[int, int]] = {}
-    edges: list[tuple[int, int, int]] = []
-    todo = deque([start])
-    while todo:
-        s = todo.popleft()
-        src = index[s]
-        for g, t in _classes(gba, s):
-            dst = index.get(t)
-            if dst is None:
-                if len(order) >= limit:
-                    return None
-                dst = len(order)
-                index[t] = dst
-                order.append(t)
-                parent[dst] = (src, (g & -g).bit_length() - 1)
-                todo.append(t)
-            edges.append((src, dst, g))
+    built = _powerset(gba, limit)
+    if built is None:
+        return None
+    order, edges, parent = built
     n = len(order)
     graph = nx.DiGraph()
     graph.add_nodes_from(range(n))
@@ -165,7 +140,7 @@ def buchi_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton | No
     built = _powerset(gba, limit)
     if built is None:
         return None
-    order, edges = built
+    order, edges, _ = built
     n = len(order)
     names = [subset_name(gba, subset) for subset in order]
     guesses = [
@@ -187,12 +162,17 @@ def buchi_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton | No
     return None
 
 
-def _powerset(gba: Automaton, limit: int) -> tuple[list[frozenset[int]], list] | None:
-    """The reachable subsets of ``gba`` (from its single initial state) and their edges."""
+def _powerset(
+    gba: Automaton, limit: int
+) -> tuple[list[frozenset[int]], list[tuple[int, int, int]], dict[int, tuple[int, int]]] | None:
+    """The reachable subsets of ``gba`` (from its single initial state) in BFS order, their
+    edges, and for each subset but the first the subset and letter it was first reached
+    from; None beyond ``limit`` subsets."""
     (q0,) = gba.initial
     start = frozenset((q0,))
     index = {start: 0}
     order = [start]
+    parent: dict[int, tuple[int, int]] = {}
     edges: list[tuple[int, int, int]] = []
     todo = deque([start])
     while todo:
@@ -206,9 +186,10 @@ def _powerset(gba: Automaton, limit: int) -> tuple[list[frozenset[int]], list] |
                 dst = len(order)
                 index[t] = dst
                 order.append(t)
+                parent[dst] = (src, (g & -g).bit_length() - 1)
                 todo.append(t)
             edges.append((src, dst, g))
-    return order, edges
+    return order, edges, parent
 
 
 def _misses_some_set(a: Automaton, d: Automaton) -> bool:
@@ -260,14 +241,7 @@ def breakpoint_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton
     (q0,) = gba.initial
 
     def normal(r: frozenset[int], b: frozenset[int], j: int) -> tuple:
-        flag = False
-        rounds = 0
-        while b == r and rounds < f:
-            j += 1
-            rounds += 1
-            if j == f:
-                j, flag = 0, True
-            b = r & gba.acceptance[j]
+        b, j, flag = settle_round(gba.acceptance, r, b, j)
         return (r, b, j, flag)
 
     start = normal(frozenset((q0,)), frozenset((q0,)) & gba.acceptance[0], 0)
@@ -281,7 +255,7 @@ def breakpoint_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton
         src = index[key]
         for g, t in _classes(gba, r):
             # g is one letter class of r, but b ⊆ r may split it further
-            for g2, t2 in _split(gba, b, g):
+            for g2, (t2,) in letter_classes(gba, [b], within=g):
                 nxt = normal(t, (t2 & t) | (t & gba.acceptance[j]), j)
                 dst = index.get(nxt)
                 if dst is None:
@@ -302,27 +276,3 @@ def breakpoint_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton
     if not intersection_empty(dba, negation) or _misses_some_set(gba, dba):
         return None
     return dba
-
-
-def _split(gba: Automaton, states: frozenset[int], guard: int) -> list[tuple[int, frozenset[int]]]:
-    """The letters of ``guard`` split by the successor set of ``states``."""
-    parts: list[tuple[int, frozenset[int]]] = [(guard, frozenset())]
-    for q in sorted(states):
-        for e in gba.out(q):
-            nxt = []
-            for g, t in parts:
-                if g & e.guard:
-                    nxt.append((g & e.guard, t | {e.dst}))
-                if g & ~e.guard:
-                    nxt.append((g & ~e.guard, t))
-            parts = nxt
-    merged: dict[frozenset[int], int] = {}
-    for g, t in parts:
-        merged[t] = merged.get(t, 0) | g
-    return sorted(((g, t) for t, g in merged.items()), key=lambda x: sorted(x[1]))
-
-
-def subset_name(gba: Automaton, subset: frozenset[int]) -> str:
-    """A name for a set of GBA states: their obligations (tableau names, bookkeeping cut)."""
-    parts = sorted({(gba.names[q] if gba.names else f"q{q}").split("  [", 1)[0] for q in subset})
-    return parts[0] if len(parts) == 1 else "one of: " + " ; ".join(parts)

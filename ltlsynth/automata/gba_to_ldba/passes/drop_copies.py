@@ -1,6 +1,9 @@
-"""Drop redundant copies of a language in an LDBA's deterministic part Q_D, verified exactly.
+"""Drop copies: redundant copies of a language in the deterministic part Q_D go, verified.
 
-``dmerge`` merges language-equivalent Q_D states by collapsing a congruence: the merged
+Pass contract: the input must be trimmed; the result has the same language, or is the
+input itself when no copy goes.
+
+``merge_equivalent`` merges language-equivalent Q_D states by collapsing a congruence: the merged
 state keeps the moves of its members, so their successors merge too. That fails where a
 state-based automaton needs two copies of one language to carry its marks (an accepting
 copy entered when an obligation is fulfilled, a waiting copy otherwise) but the pipeline
@@ -27,10 +30,10 @@ from __future__ import annotations
 
 import functools
 import itertools
-from collections.abc import Hashable
 
 from ltlsynth.automata.analysis.scc import cyclic_sccs
-from ltlsynth.automata.dmerge import det_candidates
+from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
+from ltlsynth.automata.gba_to_ldba.passes.merge_equivalent import det_candidates
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["COPIES_LIMIT", "drop_copies"]
@@ -107,19 +110,17 @@ def _classes(det: list[int], moves: Moves, marks: dict[int, frozenset[int]], f: 
     return rep
 
 
-def drop_copies(
-    aut: Automaton, q_n: frozenset[int], keys: list[Hashable]
-) -> tuple[Automaton, frozenset[int], list[Hashable]] | None:
-    """``aut`` with redundant copies of a language in Q_D removed (see the module docstring),
-    its Q_N and state keys, or None when none goes. ``aut`` must be trimmed."""
-    found = _drop(aut, q_n)
+def drop_copies(part: PartialLDBA) -> PartialLDBA:
+    """``part`` with redundant copies of a language in Q_D removed (see the module
+    docstring), or ``part`` itself when none goes. ``part`` must be trimmed."""
+    found = _drop(part.automaton, part.q_n)
     if found is None:
-        return None
+        return part
     built, new_q_n, order = found
-    names = [keys[q] for q in order]
-    (first,) = aut.initial
-    names[0] = keys[first]  # the initial state keeps the task's name (same language)
-    return built, new_q_n, names
+    names = [part.names[q] for q in order]
+    (first,) = part.automaton.initial
+    names[0] = part.names[first]  # the initial state keeps the task's name (same language)
+    return PartialLDBA(built, new_q_n, tuple(names))
 
 
 @functools.lru_cache(maxsize=256)

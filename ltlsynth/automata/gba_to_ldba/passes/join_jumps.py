@@ -1,4 +1,8 @@
-"""Join the ε-jumps of a Q_N state into one deterministic union state, where that is exact.
+"""Join jumps: the ε-jumps of a Q_N state become one jump into a union state, where exact.
+
+Pass contract: the result has the same language (unreachable targets are left for the
+pipeline's trim), or is the input itself when no state has two such targets; the pipeline
+keeps it only when it ends up smaller.
 
 A Q_N state S that jumps to t_1 … t_m ∈ Q_D accepts, through its jumps, the union
 L(t_1) ∪ … ∪ L(t_m). When the t_i move on pairwise disjoint sets of letters (their *domains*:
@@ -12,35 +16,33 @@ such jumps they become unreachable and go, and the automaton shrinks by m - 1 st
 This is how, in ``F(c & ((X a & G(d -> X a)) | (X b & G(d -> X b))) & X X c)`` with exclusive
 a and b, one jump serves both branches: which one is taken is visible on the next letter,
 so the learner need not guess it. Targets are grouped greedily (in state order) into sets
-with pairwise disjoint domains; ``finish_ldba`` keeps the result only when it is smaller.
+with pairwise disjoint domains.
 """
 
 from __future__ import annotations
 
-from collections.abc import Hashable
-
+from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
+from ltlsynth.automata.gba_to_ldba.subsets import one_of
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["join_jumps"]
 
 
 class _Union:
-    """The key of a union state: the keys of the states it joins (named after them)."""
+    """The name of a union state: the names of the states it joins."""
 
-    def __init__(self, parts: list[Hashable]) -> None:
+    def __init__(self, parts: list[object]) -> None:
         self.parts = parts
 
     def __str__(self) -> str:
-        names = sorted({str(p) for p in self.parts})
-        return names[0] if len(names) == 1 else "one of: " + " ; ".join(names)
+        return one_of(str(p) for p in self.parts)
 
 
-def join_jumps(
-    aut: Automaton, q_n: frozenset[int], keys: list[Hashable]
-) -> tuple[Automaton, frozenset[int], list[Hashable]] | None:
-    """``aut`` with the jumps of each Q_N state to targets with disjoint domains replaced by
-    one jump to their union state (see the module docstring), or None when no state has two
-    such targets. Unreachable states are left for the caller's trim."""
+def join_jumps(part: PartialLDBA) -> PartialLDBA:
+    """``part`` with the jumps of each Q_N state to targets with disjoint domains replaced by
+    one jump to their union state (see the module docstring), or ``part`` itself when no
+    state has two such targets."""
+    aut, q_n, keys = part.automaton, part.q_n, part.names
     domain = {}
     for q in range(aut.num_states):
         g = 0
@@ -70,7 +72,7 @@ def join_jumps(
                 unions[key] = aut.num_states + len(unions)
             new_eps.append((s, unions[key]))
     if not unions:
-        return None
+        return part
     edges = [(e.src, e.dst, e.guard) for e in aut.edges]
     names = list(keys)
     for members, u in sorted(unions.items(), key=lambda x: x[1]):
@@ -85,4 +87,4 @@ def join_jumps(
         [sorted(f) for f in aut.acceptance],
         new_eps,
     )
-    return joined, q_n, names
+    return PartialLDBA(joined, q_n, tuple(names))

@@ -1,14 +1,18 @@
-"""Redirect and add the LDBA's ε-jumps, guessing and then verifying exactly.
+"""Redirect jumps: the ε-jumps are redirected, added and pruned, guessing and verifying exactly.
+
+Pass contract: with ``negation``, a GBA of the complement language, the result has the same
+language (every change is checked against it); the states, Q_N and names stay, only the
+jumps change; without ``negation``, or when nothing changes, it is the input itself.
 
 Two moves only ever *grow* the language of an LDBA:
 
 * replacing a jump S → t by S → d where L(t) ⊆ L(d), both in Q_D (decided exactly on the
-  deterministic part, ``inclusion.deterministic_inclusions``);
+  deterministic part, ``analysis.language.deterministic_inclusions``);
 * adding a jump S → d out of a Q_N state S.
 
 So after such a change L(new) ⊇ L(old) = L(φ), and L(new) = L(φ) holds iff
 L(new) ∩ L(¬φ) = ∅, one product-emptiness check against the tableau GBA of ¬φ
-(``inclusion.intersection_empty``). Each change is kept only when that check passes, so the
+(``analysis.language.intersection_empty``). Each change is kept only when that check passes, so the
 result is always exact. The point: the construction's entry states (which make one GBA
 state's moves into Q_D deterministic) are often strictly included in a Q_D state that the
 automaton needs anyway, and Q_N states that differ only in the jumps they offer become
@@ -21,6 +25,7 @@ from __future__ import annotations
 
 from ltlsynth.automata.analysis.graph import productive
 from ltlsynth.automata.analysis.language import deterministic_inclusions, intersection_empty
+from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["JUMP_LIMIT", "redirect_jumps"]
@@ -40,17 +45,16 @@ def _with_jumps(aut: Automaton, eps: dict[int, set[int]]) -> Automaton:
     )
 
 
-def redirect_jumps(
-    aut: Automaton, q_n: frozenset[int], negation: Automaton | None
-) -> Automaton | None:
-    """``aut`` with its ε-jumps redirected to larger Q_D states, extended where that keeps the
+def redirect_jumps(part: PartialLDBA, negation: Automaton | None) -> PartialLDBA:
+    """``part`` with its ε-jumps redirected to larger Q_D states, extended where that keeps the
     language (checked against ``negation``, a GBA of the complement) and pruned where the
-    rest of the automaton covers them; None if nothing changed."""
+    rest of the automaton covers them; ``part`` itself if nothing changed."""
+    aut, q_n = part.automaton, part.q_n
     if not aut.epsilon or negation is None or len(negation.initial) != 1:
-        return None
+        return part
     det = frozenset(range(aut.num_states)) - q_n
     if len(det) > JUMP_LIMIT or len(q_n) > JUMP_LIMIT:
-        return None
+        return part
     incl = deterministic_inclusions(aut, det)
     indegree = dict.fromkeys(det, 0)
     for e in aut.edges:
@@ -112,8 +116,8 @@ def redirect_jumps(
                 current[s] = current[s] - {t}
     current = {s: prune(ds) for s, ds in current.items()}
     if current == old:
-        return None
-    return _with_jumps(aut, current)
+        return part
+    return PartialLDBA(_with_jumps(aut, current), q_n, part.names)
 
 
 _CHECKS = 40

@@ -1,4 +1,7 @@
-"""Merge language-equivalent states of an LDBA's deterministic part Q_D, verified exactly.
+"""Merge equivalent: language-equivalent states of the deterministic part Q_D merge, verified.
+
+Pass contract: the input must be trimmed (every state has a non-empty language); the result
+has the same language, or is the input itself when nothing merges.
 
 Q_D is deterministic and closed under successors, and language equivalence on it is a
 congruence: y ≡ z implies δ(y, a) ≡ δ(z, a). Collapsing a congruence P coarser than
@@ -28,6 +31,7 @@ from __future__ import annotations
 from collections.abc import Hashable
 
 from ltlsynth.automata.analysis.scc import cyclic_sccs
+from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["MERGE_LIMIT", "candidate_classes", "det_candidates", "merge_equivalent"]
@@ -157,15 +161,13 @@ def det_candidates(
     return det, groups, marks
 
 
-def merge_equivalent(
-    aut: Automaton, q_n: frozenset[int], keys: list[Hashable]
-) -> tuple[Automaton, frozenset[int], list[Hashable]] | None:
-    """``aut`` with language-equivalent Q_D states merged (see the module docstring), its
-    Q_N and state keys, or None when nothing merges. ``aut`` must be trimmed (every state
-    has a non-empty language)."""
+def merge_equivalent(part: PartialLDBA) -> PartialLDBA:
+    """``part`` with language-equivalent Q_D states merged (see the module docstring), or
+    ``part`` itself when nothing merges. ``part`` must be trimmed."""
+    aut, q_n, keys = part.automaton, part.q_n, part.names
     found = det_candidates(aut, q_n, MERGE_LIMIT)
     if found is None:
-        return None
+        return part
     det, groups, old = found
     blocks = _Blocks(det, old)
     succ = {q: sorted({e.dst for e in aut.out(q)}) for q in det}
@@ -205,7 +207,7 @@ def merge_equivalent(
                     attempt(y, z)
     roots = sorted({blocks.find(q) for q in det})
     if len(roots) == len(det):
-        return None
+        return part
     root = {q: (q if q in q_n else blocks.find(q)) for q in range(aut.num_states)}
     alive = sorted(set(root.values()))
     new = {q: i for i, q in enumerate(alive)}
@@ -221,4 +223,4 @@ def merge_equivalent(
     ]
     initial = [new[root[q]] for q in aut.initial]
     merged = Automaton.build(aut.alphabet, len(alive), initial, edges, acceptance, eps)
-    return merged, frozenset(new[q] for q in q_n), [keys[q] for q in alive]
+    return PartialLDBA(merged, frozenset(new[q] for q in q_n), tuple(keys[q] for q in alive))

@@ -1,7 +1,7 @@
 """LDBAs for Boolean combinations of ``G F p`` and ``F G p`` (p propositional), by guessing.
 
-Such a formula φ is suffix-invariant, and its disjunctive normal form is a disjunction of
-terms ``F G A ∧ G F g_1 ∧ … ∧ G F g_k`` (A the conjunction of the term's ``F G``
+Such a formula φ is suffix-invariant, and its disjunctive normal form (``logic.dnf``) is a
+disjunction of terms ``F G A ∧ G F g_1 ∧ … ∧ G F g_k`` (A the conjunction of the term's ``F G``
 propositions). A word satisfies φ iff some suffix satisfies ``G A ∧ G F g_1 ∧ … ∧ G F g_k``
 for some term. So the LDBA has one waiting state in Q_N (a ``true`` self-loop) with an
 ε-jump to one deterministic component per term: levels 0 … k-1 ("waiting for g_i",
@@ -12,40 +12,29 @@ A going to the sink. This is the LDBA that semi-determinization builds for this 
 CAV 2016, for the G F / F G case of LTL → LDBA); a single term of ``G F`` only needs no
 guess, and its counter alone is the (deterministic) result. Terms implied by another are
 dropped, ``G F g`` under ``G A`` becomes ``G F (g ∧ A)``, and the result goes through the
-usual minimisation and exact jump redirection (``to_ldba.finish_ldba``). ``translate`` keeps it
+usual minimisation and exact jump redirection (``pipeline.finish``). ``translate`` keeps it
 only when it is the smallest candidate: it wins on conjunctions of ``G F a | F G b``, where
 the generalized breakpoint construction of ``to_ldba`` grows large.
 """
 
 from __future__ import annotations
 
+from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
+from ltlsynth.automata.gba_to_ldba.pipeline import finish
 from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.guards import format_guard, guard_of_formula
 from ltlsynth.automata.model.ldba import LDBA
-from ltlsynth.automata.to_ldba import finish_ldba
-from ltlsynth.logic.formula import (
-    And,
-    Const,
-    Finally,
-    Formula,
-    Globally,
-    Or,
-    is_propositional,
-    postorder,
-)
+from ltlsynth.logic.dnf import dnf
+from ltlsynth.logic.formula import Const, Finally, Formula, Globally, is_propositional
 from ltlsynth.logic.printer import to_string
 
-__all__ = ["TERM_LIMIT", "persistence_ldba", "persistence_terms"]
+__all__ = ["TERM_LIMIT", "gf_fg_ldba", "gf_fg_terms"]
 
 TERM_LIMIT = 64
 """More DNF terms than this (after dropping implied ones): the construction is not tried."""
 
 _Term = tuple[Guard, frozenset[Guard]]  # (A, {g_1 … g_k}) for F G A ∧ G F g_1 ∧ … ∧ G F g_k
-
-
-class _TooMany(Exception):
-    pass
 
 
 def _normal(term: _Term) -> _Term | None:
@@ -57,6 +46,12 @@ def _normal(term: _Term) -> _Term | None:
     return a, frozenset(g for g in gs if a & ~g)
 
 
+def _conjoin(t: _Term, o: _Term) -> _Term | None:
+    """The term of ``t ∧ o`` (None if unsatisfiable)."""
+    (a, gs), (b, hs) = t, o
+    return _normal((a & b, gs | hs))
+
+
 def _implies(t: _Term, o: _Term) -> bool:
     """Sufficient: every word satisfying term t satisfies term o."""
     (a, gs), (b, hs) = t, o
@@ -66,29 +61,17 @@ def _implies(t: _Term, o: _Term) -> bool:
 
 
 def _absorb(terms: set[_Term]) -> set[_Term]:
+    """The terms that no other term implies."""
     out: set[_Term] = set()
     ordered = sorted(terms, key=lambda t: (-bin(t[0]).count("1"), len(t[1]), t[0], sorted(t[1])))
     for t in ordered:
         if not any(_implies(t, o) for o in out):
             out = {o for o in out if not _implies(o, t)} | {t}
-    if len(out) > TERM_LIMIT:
-        raise _TooMany
     return out
 
 
-def _dnf(f: Formula, alphabet: Alphabet) -> set[_Term] | None:
-    """The terms of f, or None when f is outside the fragment."""
-    terms: dict[Formula, set[_Term] | None] = {}
-    # & and | bottom-up, left operand first (no recursion); anything else is a leaf
-    for node in postorder(f, lambda n: n.children if isinstance(n, And | Or) else ()):
-        terms[node] = _node_terms(node, terms, alphabet)
-    return terms[f]
-
-
-def _node_terms(
-    f: Formula, terms: dict[Formula, set[_Term] | None], alphabet: Alphabet
-) -> set[_Term] | None:
-    """The terms of one node, given those of its & / | operands."""
+def _leaf(f: Formula, alphabet: Alphabet) -> set[_Term] | None:
+    """The terms of a constant, ``G F p`` or ``F G p``; None for anything else."""
     true = alphabet.true
     match f:
         case Const(value=v):
@@ -97,45 +80,24 @@ def _node_terms(
             return {(true, frozenset((guard_of_formula(p, alphabet),)))}
         case Finally(arg=Globally(arg=p)) if is_propositional(p):
             return {(guard_of_formula(p, alphabet), frozenset())}
-        case Or(left=x, right=y):
-            left, right = terms[x], terms[y]
-            if left is None or right is None:
-                return None
-            return _absorb(left | right)
-        case And(left=x, right=y):
-            left, right = terms[x], terms[y]
-            if left is None or right is None:
-                return None
-            if len(left) * len(right) > TERM_LIMIT * TERM_LIMIT:
-                raise _TooMany
-            prod = set()
-            for a, gs in left:
-                for b, hs in right:
-                    t = _normal((a & b, gs | hs))
-                    if t is not None:
-                        prod.add(t)
-            return _absorb(prod)
     return None
 
 
-def persistence_terms(formula: Formula, alphabet: Alphabet) -> frozenset[_Term] | None:
+def gf_fg_terms(formula: Formula, alphabet: Alphabet) -> frozenset[_Term] | None:
     """The DNF terms (A, {g_1 … g_k}) of ``formula`` (in NNF), or None when it is not a
     Boolean combination of ``G F p`` / ``F G p``, is unsatisfiable or has too many terms."""
-    try:
-        terms = _dnf(formula, alphabet)
-    except _TooMany:
-        return None
+    terms = dnf(formula, lambda f: _leaf(f, alphabet), _conjoin, _absorb, TERM_LIMIT)
     return frozenset(terms) if terms else None
 
 
-def persistence_ldba(
+def gf_fg_ldba(
     formula: Formula,
     terms: frozenset[_Term],
     alphabet: Alphabet,
     negation: Automaton | None,
     max_states: int = 10_000,
 ) -> LDBA | None:
-    """The LDBA of the module docstring for ``formula`` with ``persistence_terms`` ``terms``;
+    """The LDBA of the module docstring for ``formula`` with ``gf_fg_terms`` ``terms``;
     None when it would have more than ``max_states`` states before minimisation."""
     if 2 + sum(len(gs) + 1 for _, gs in terms) > max_states:
         return None
@@ -181,6 +143,6 @@ def persistence_ldba(
         names[1] = names[0]
         edges = [e for e in edges if e[0] != 0]
         raw = Automaton.build(alphabet, len(names), [1], edges, [accepting])
-        return finish_ldba(raw, frozenset(), names, negation)
+        return finish(PartialLDBA(raw, frozenset(), tuple(names)), negation)
     raw = Automaton.build(alphabet, len(names), [0], edges, [accepting], eps)
-    return finish_ldba(raw, frozenset((0,)), names, negation)
+    return finish(PartialLDBA(raw, frozenset((0,)), tuple(names)), negation)

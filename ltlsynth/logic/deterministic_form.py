@@ -1,6 +1,6 @@
 """Extra rewrites that give the tableau a more deterministic formula (an alternative form).
 
-``translate`` builds the automata of this form beside the normal forms of
+``automata.translate`` builds the automata of this form beside the normal forms of
 ``logic.simplify`` and keeps the smallest LDBA; the rules are language equivalences, so
 every candidate has the formula's language. On the NNF formula, bottom-up:
 
@@ -15,14 +15,14 @@ every candidate has the formula's language. On the NNF formula, bottom-up:
 With the first two, ``G(p0 -> X(G !p1 | F(p1 & F p2)))`` becomes
 ``G(!p0 | X(!p1 W (p1 & F p2)))``, whose tableau is a 4-state DBA (Spot's rewriting does the
 same; the unrewritten form needs 24 LDBA states). Propositional formulas are compared by
-their guards over the alphabet, so exclusive propositions are taken into account.
+the caller's ``equivalent`` (``automata.model.guards.equivalent_over`` compares their letter
+sets, so exclusive propositions are taken into account).
 """
 
 from __future__ import annotations
 
-from ltlsynth.automata.ltl_to_gba.tableau import to_nnf
-from ltlsynth.automata.model.alphabet import Alphabet
-from ltlsynth.automata.model.guards import guard_of_formula
+from collections.abc import Callable
+
 from ltlsynth.logic.formula import (
     FALSE,
     TRUE,
@@ -42,8 +42,9 @@ from ltlsynth.logic.formula import (
     is_propositional,
     postorder,
 )
+from ltlsynth.logic.nnf import to_nnf
 
-__all__ = ["deterministic_form"]
+__all__ = ["Equivalence", "deterministic_form"]
 
 
 def _closed(f: Formula) -> bool:
@@ -95,21 +96,20 @@ def _join(cls: type, parts: list[Formula], empty: Formula) -> Formula:
     return out
 
 
+Equivalence = Callable[[Formula, Formula], bool]
+"""Are two propositional formulas equivalent (under the caller's assumptions)?"""
+
+
 class _Rewriter:
-    def __init__(self, alphabet: Alphabet) -> None:
-        self.alphabet = alphabet
+    def __init__(self, equivalent: Equivalence) -> None:
+        self.equivalent = equivalent
         self.memo: dict[Formula, Formula] = {}
 
     def same(self, a: Formula, b: Formula) -> bool:
+        """The same formula, or equivalent propositional ones."""
         if a is b:
             return True
-        if (
-            is_propositional(a)
-            and is_propositional(b)
-            and a.atoms | b.atoms <= set(self.alphabet.aps)
-        ):
-            return guard_of_formula(a, self.alphabet) == guard_of_formula(b, self.alphabet)
-        return False
+        return is_propositional(a) and is_propositional(b) and self.equivalent(a, b)
 
     def go(self, f: Formula) -> Formula:
         """``f`` rewritten, its operands first (children before parents, no recursion)."""
@@ -138,7 +138,7 @@ class _Rewriter:
                 props = [c for c in conj if is_propositional(c)]
                 rest = [c for c in conj if not is_propositional(c)]
                 if props and rest and all(_closed(r) for r in rest):
-                    return Until(to_nnf(Not(_join(And, props, TRUE))), a)
+                    return Until(to_nnf(Not(_join(And, props, TRUE)), fold_constants=True), a)
                 return Finally(a)
             case Until(left=a, right=b):
                 a, b = go(a), go(b)
@@ -180,7 +180,7 @@ class _Rewriter:
         return out
 
 
-def deterministic_form(formula: Formula, alphabet: Alphabet) -> Formula:
-    """``formula`` (in NNF) after the rewrites of the module docstring; the same object when
-    none applies."""
-    return _Rewriter(alphabet).go(formula)
+def deterministic_form(formula: Formula, equivalent: Equivalence) -> Formula:
+    """``formula`` (in NNF) after the rewrites of the module docstring, with ``equivalent``
+    deciding propositional equivalence; the same object when none applies."""
+    return _Rewriter(equivalent).go(formula)

@@ -1,4 +1,8 @@
-"""Split a union successor of the initial state into a labelled move and an ε-jump, exactly.
+"""Split unions: a union successor of the initial state becomes a move and a jump, exactly.
+
+Pass contract: the result has the same language (unreachable states are left for the
+pipeline's trim), or is the input itself when nothing splits; the pipeline keeps it only
+when it ends up smaller.
 
 When the initial state p of a deterministic part has no incoming edge, it is met once, so
 it may become a Q_N state. Let p move on the letters g to a state s whose language is a
@@ -15,15 +19,13 @@ Every inclusion is decided exactly on the deterministic part: ``L(s) ⊆ L(t) �
 ``L(x) ⊆ L(y)``, with u the rejecting ⊥) by the product of the three deterministic runs (a
 missing move going to ⊥): it fails iff a strongly connected set of triples meets every
 accepting set on s's side while avoiding some set on t's side and some set on u's side.
-``finish_ldba`` keeps the result only when it is smaller. p leaves every accepting set (it
-is on no cycle, so its marks are moot).
+p leaves every accepting set (it is on no cycle, so its marks are moot).
 """
 
 from __future__ import annotations
 
-from collections.abc import Hashable
-
 from ltlsynth.automata.analysis.scc import cyclic_sccs
+from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["SPLIT_LIMIT", "split_unions"]
@@ -69,27 +71,26 @@ def _covered(aut: Automaton, s: int, t: int, u: int) -> bool:
     return True
 
 
-def split_unions(
-    aut: Automaton, q_n: frozenset[int], keys: list[Hashable]
-) -> tuple[Automaton, frozenset[int], list[Hashable]] | None:
-    """``aut`` with union successors of its initial state split (see the module docstring),
-    or None when none is. Unreachable states are left for the caller's trim."""
+def split_unions(part: PartialLDBA) -> PartialLDBA:
+    """``part`` with union successors of its initial state split (see the module docstring),
+    or ``part`` itself when none is."""
+    aut, q_n = part.automaton, part.q_n
     (p,) = aut.initial
     n = aut.num_states
     if p in q_n or n > SPLIT_LIMIT or not aut.acceptance:
-        return None
+        return part
     if any(e.dst == p for e in aut.edges) or any(d == p for _, d in aut.epsilon):
-        return None
+        return part
     preds: dict[int, set[int]] = {q: set() for q in range(n)}
     for e in aut.edges:
         preds[e.dst].add(e.src)
     det = frozenset(range(n)) - q_n
     targets = [e for e in aut.out(p) if e.dst != p and preds[e.dst] <= {p, e.dst}]
     if not targets:
-        return None
+        return part
     inside_p = [d for d in sorted(det) if d != p and _covered(aut, d, p, _BOTTOM)]
     if not inside_p:
-        return None
+        return part
     edges = [(e.src, e.dst, e.guard) for e in aut.edges]
     jumps: list[int] = []
     gone: set[int] = set()
@@ -124,8 +125,8 @@ def split_unions(
         gone.add(s)
         used.update((d, t, *after))
     if not jumps:
-        return None
+        return part
     acceptance = [sorted(f - {p}) for f in aut.acceptance]
     eps = sorted(set(aut.epsilon) | {(p, d) for d in jumps})
     split = Automaton.build(aut.alphabet, n, aut.initial, edges, acceptance, eps)
-    return split, q_n | {p}, list(keys)
+    return PartialLDBA(split, q_n | {p}, part.names)

@@ -1,0 +1,79 @@
+"""Minimise: the bisimulation quotient of the LDBA under construction.
+
+Contract: states with the same part (Q_N or Q_D), the same marks, moves into the same
+classes on the same letters and ε-jumps into the same classes are merged; a transient state
+(on no cycle: every run meets it at most once, so its marks are moot) also joins a
+non-transient class with the same moves. The result has the same language; each class
+keeps the name of a representative, the initial state's class the initial state's name.
+"""
+
+from __future__ import annotations
+
+from ltlsynth.automata.analysis.graph import transient_states
+from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
+from ltlsynth.automata.model.alphabet import Guard
+from ltlsynth.automata.model.automaton import Automaton
+
+__all__ = ["minimise"]
+
+
+def minimise(part: PartialLDBA) -> PartialLDBA:
+    """Bisimulation quotient (part, marks, per-letter successor classes, ε-target classes);
+    each class keeps the name of its representative (all members have the same language)."""
+    aut, q_n, keys = part.automaton, part.q_n, part.names
+    n = aut.num_states
+    marks = [tuple(q in f for f in aut.acceptance) for q in range(n)]
+    loose = transient_states(aut)
+    eps: list[list[int]] = [[] for _ in range(n)]
+    for s, d in aut.epsilon:
+        eps[s].append(d)
+    block = [0] * n
+    for _ in range(2 * n + 2):
+        init: dict[tuple, int] = {}
+        new = [0] * n
+        sigs = []
+        for q in range(n):
+            succ: dict[int, Guard] = {}
+            for e in aut.out(q):
+                succ[block[e.dst]] = succ.get(block[e.dst], 0) | e.guard
+            moves = tuple(sorted(succ.items()))
+            jumps = frozenset(block[d] for d in eps[q])
+            sigs.append((q in q_n, moves, jumps))
+        for q in range(n):
+            key = (block[q], *sigs[q], marks[q])
+            new[q] = init.setdefault(key, len(init))
+        # a transient state joins a non-transient class with the same moves (marks moot)
+        firm: dict[tuple, int] = {}
+        for q in range(n):
+            if q not in loose:
+                firm.setdefault(sigs[q], new[q])
+        for q in sorted(loose):
+            target = firm.get(sigs[q])
+            if target is not None:
+                new[q] = target
+        renum: dict[int, int] = {}
+        new = [renum.setdefault(c, len(renum)) for c in new]
+        if new == block or (len(set(new)) == len(set(block)) and _same_partition(new, block)):
+            block = new
+            break
+        block = new
+    m = max(block) + 1 if n else 0
+    rep = [-1] * m
+    for q in range(n):
+        if rep[block[q]] == -1 or (rep[block[q]] in loose and q not in loose):
+            rep[block[q]] = q
+    edges = [(block[e.src], block[e.dst], e.guard) for e in aut.edges if e.src == rep[block[e.src]]]
+    epsilon = [(block[s], block[d]) for s, d in aut.epsilon if s == rep[block[s]]]
+    acceptance = [{block[q] for q in f if q == rep[block[q]]} for f in aut.acceptance]
+    new_aut = Automaton.build(
+        aut.alphabet, m, {block[q] for q in aut.initial}, edges, acceptance, epsilon
+    )
+    named = [keys[r] for r in rep]
+    for q in aut.initial:  # the initial state's class is named after the whole task
+        named[block[q]] = keys[q]
+    return PartialLDBA(new_aut, frozenset(block[q] for q in q_n), tuple(named))
+
+
+def _same_partition(a: list[int], b: list[int]) -> bool:
+    pairs = set(zip(a, b, strict=True))
+    return len(pairs) == len(set(a)) == len(set(b))

@@ -1,0 +1,82 @@
+"""What the subset and breakpoint constructions share: letter classes, rounds, state names.
+
+Both the semi-determinisation (``semideterminize``) and the deterministic candidates
+(``dba``) track sets of GBA states: ``letter_classes`` splits the letters by where those
+sets go, ``settle_round`` is the breakpoint bookkeeping (Miyano & Hayashi, TCS 1984,
+generalized to several accepting sets), and ``subset_name`` names a set of GBA states after
+their obligations.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+from ltlsynth.automata.model.alphabet import Guard
+from ltlsynth.automata.model.automaton import Automaton
+
+__all__ = ["letter_classes", "obligation", "one_of", "settle_round", "subset_name"]
+
+
+def letter_classes(
+    aut: Automaton, groups: Sequence[frozenset[int]], within: Guard | None = None
+) -> list[tuple[Guard, tuple[frozenset[int], ...]]]:
+    """The letters of ``within`` (default: all) split by the successor set of each group:
+    ``(guard, successors of each group)`` with disjoint guards, ordered by the successor sets
+    (a class where a group has no successor is kept)."""
+    start = aut.alphabet.true if within is None else within
+    parts: list[tuple[Guard, tuple[frozenset[int], ...]]] = [
+        (start, tuple(frozenset() for _ in groups))
+    ]
+    for i, states in enumerate(groups):
+        for q in sorted(states):
+            for e in aut.out(q):
+                nxt = []
+                for g, targets in parts:
+                    inside, outside = g & e.guard, g & ~e.guard
+                    if inside:
+                        grown = (*targets[:i], targets[i] | {e.dst}, *targets[i + 1 :])
+                        nxt.append((inside, grown))
+                    if outside:
+                        nxt.append((outside, targets))
+                parts = nxt
+    merged: dict[tuple[frozenset[int], ...], Guard] = {}
+    for g, targets in parts:
+        merged[targets] = merged.get(targets, 0) | g
+    return sorted(((g, t) for t, g in merged.items()), key=lambda x: [sorted(t) for t in x[1]])
+
+
+def settle_round(
+    acceptance: Sequence[frozenset[int]], r: frozenset[int], b: frozenset[int], j: int
+) -> tuple[frozenset[int], int, bool]:
+    """The breakpoint (R, B, j) after completed rounds: while B = R the round for F_j is
+    complete, j advances and B restarts as R ∩ F_j. Returns B, j and whether the last
+    accepting set completed (the round of every set is then done: an accepting state)."""
+    f = len(acceptance)
+    flag = False
+    rounds = 0
+    while b == r and rounds < f:
+        j += 1
+        rounds += 1
+        if j == f:
+            j = 0
+            flag = True
+        b = r & acceptance[j]
+    return b, j, flag
+
+
+def obligation(gba: Automaton, q: int) -> str:
+    """What GBA state q still has to satisfy: its tableau name without the bookkeeping."""
+    if not gba.names or not gba.names[q]:
+        return f"q{q}"
+    return gba.names[q].split("  [", 1)[0]
+
+
+def one_of(names: Iterable[str]) -> str:
+    """One name for a choice between states: the name they share, or ``one of: a ; b``."""
+    parts = sorted(set(names))
+    return parts[0] if len(parts) == 1 else "one of: " + " ; ".join(parts)
+
+
+def subset_name(gba: Automaton, subset: Iterable[int]) -> str:
+    """A name for a set of GBA states: their obligations (tableau names, bookkeeping cut)."""
+    return one_of(obligation(gba, q) for q in subset)
