@@ -1,7 +1,7 @@
 """Hand-built LDBAs for the env tests, Def. 7 written out independently as the test oracle, and a
 generator that makes every rover step exactly D.
 
-The oracle follows the project's reading of Def. 7 (``ltlsynth.automata.frontier``): when a
+The oracle follows the project's reading of Def. 7 (``ltlsynth.env.frontier``): when a
 visit empties the frontier it resets to all sets minus the visited ones, and to all sets
 when that is empty too (a one-set automaton), so r_p is paid on every accepting visit.
 """

@@ -3,7 +3,7 @@
 The product is never built: each rover carries (s, q) and, after a move to s', the
 automaton reads the map label, q' = Δ(q, L(s')). The reward is eq. 6 — r_p when q' is
 in the accepting frontier 𝔸, r_n when q' is in the sink set N, 0 otherwise — followed
-by 𝔸 ← Acc(q', 𝔸) (Def. 7, from ``ltlsynth.automata.frontier``). Everything the step
+by 𝔸 ← Acc(q', 𝔸) (Def. 7, from ``ltlsynth.env.frontier``). Everything the step
 needs is precomputed into flat numpy tables over the combined index z = q·|𝔽| + φ
 (φ numbers the reachable frontiers) and the input symbol — a label class, or an
 ε-choice — so one step of N rovers is a few vectorised gathers. See docs/environment.md.
@@ -16,9 +16,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from ltlsynth.automata import frontier
 from ltlsynth.automata.analysis.graph import accepting_sccs
 from ltlsynth.automata.model.ldba import LDBA
+from ltlsynth.env import frontier
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.rover import Rover, move, normalise_headings

@@ -1,5 +1,8 @@
 """The accepting frontier 𝔸 and its update Acc (paper, Def. 7), as pure functions.
 
+The product environment (``env.product``) rewards r_p when the new automaton state lies in
+the frontier (eq. 6) and then updates it with ``acc``; nothing else reads it.
+
 A frontier is a frozenset of accepting-set indices j (standing for F_j), initially all of
 them. One step with the new automaton state q:
 

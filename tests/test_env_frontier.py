@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from ltlsynth.automata.frontier import acc, in_frontier, initial_frontier, step
 from ltlsynth.automata.translate import translate
+from ltlsynth.env.frontier import acc, in_frontier, initial_frontier, step
 from ltlsynth.logic.parser import parse
 
 # states: 0 in no set, 1 in F_1 only, 2 in F_2 only, 3 in both
