@@ -211,7 +211,7 @@ def test_translation_without_simplification_keeps_the_language():
 
 
 def test_exclusive_propositions_are_checked():
-    with pytest.raises(AutomatonError, match=r"\['z'\] do not occur"):
+    with pytest.raises(AutomatonError, match="--exclusive names z, not a proposition"):
         translate(parse("F a"), exclusive=["a", "z"])
     assert translate(parse("F a & F b"), exclusive="a,b").alphabet.exclusive == {"a", "b"}
 

@@ -16,7 +16,7 @@ from ltlsynth.automata.gba_to_ldba.gf_fg import gf_fg_ldba, gf_fg_terms
 from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
 from ltlsynth.automata.ltl_to_gba.reduce import reduce
 from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau
-from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.alphabet import Alphabet, natural_key
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.guards import equivalent_over
 from ltlsynth.automata.model.ldba import LDBA
@@ -48,20 +48,28 @@ class Translation:
 
 
 def exclusive_aps(exclusive: str | Iterable[str], aps: Iterable[str]) -> frozenset[str]:
-    """The exclusive propositions: ``"all"`` or a list (or a comma string), checked."""
+    """The exclusive propositions asked for (``"all"``, names separated by commas, or names)
+    among the formula's ``aps``; the one check of ``--exclusive``, AutomatonError naming what
+    is wrong."""
     names = frozenset(aps)
     if isinstance(exclusive, str):
-        if exclusive == "all":
+        if exclusive.strip() == "all":
             return names
-        exclusive = [x.strip() for x in exclusive.split(",") if x.strip()]
-    chosen = frozenset(exclusive)
-    unknown = chosen - names
+        chosen = [x.strip() for x in exclusive.split(",") if x.strip()]
+        if not chosen:
+            raise AutomatonError(
+                "--exclusive needs proposition names separated by commas, or 'all'"
+            )
+    else:
+        chosen = list(exclusive)
+    unknown = [x for x in dict.fromkeys(chosen) if x not in names]
     if unknown:
+        known = ", ".join(sorted(names, key=natural_key)) or "none"
         raise AutomatonError(
-            f"exclusive propositions {sorted(unknown)} do not occur in the formula "
-            f"(its propositions: {sorted(names)})"
+            f"--exclusive names {', '.join(unknown)}, not a proposition of the formula "
+            f"(its propositions: {known})"
         )
-    return chosen
+    return frozenset(chosen)
 
 
 def translate(

@@ -10,8 +10,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ltlsynth.automata.model.alphabet import natural_key
-
 __all__ = ["OUTPUT_FORMATS", "add_parser", "run"]
 
 OUTPUT_FORMATS = ("svg", "png", "pdf", "dot", "hoa", "json")
@@ -73,26 +71,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=run)
 
 
-def _exclusive(option: str | None, atoms: frozenset[str]) -> tuple[str, ...]:
-    from ltlsynth.errors import ConfigError
-
-    if option is None:
-        return ()
-    if option.strip() == "all":
-        return tuple(sorted(atoms))
-    names = [n.strip() for n in option.split(",") if n.strip()]
-    if not names:
-        raise ConfigError("--exclusive needs proposition names separated by commas, or 'all'")
-    unknown = [n for n in names if n not in atoms]
-    if unknown:
-        known = ", ".join(sorted(atoms, key=natural_key)) or "none"
-        raise ConfigError(
-            f"--exclusive names {', '.join(unknown)}, not a proposition of the formula "
-            f"(its propositions: {known})"
-        )
-    return tuple(dict.fromkeys(names))
-
-
 def run(args: argparse.Namespace) -> int:
     """Translate, print the summary, write the requested files; returns the exit code."""
     from ltlsynth.automata.io.dot import render, to_dot
@@ -107,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
 
     args.output = [output_file(path, OUTPUT_FORMATS, "-o") for path in args.output]
     formula = parse(args.formula, "<-e>") if args.formula is not None else read_spec(args.spec)
-    exclusive = _exclusive(args.exclusive, formula.atoms)
+    exclusive = args.exclusive if args.exclusive is not None else ()
     translation = translate(
         formula, exclusive=exclusive, max_states=args.max_states, simplify=not args.no_simplify
     )
