@@ -13,6 +13,7 @@ __all__ = [
     "SpecError",
     "AutomatonError",
     "TooManyStatesError",
+    "GraphvizMissingError",
     "MapError",
     "ConfigError",
     "CheckpointError",
@@ -36,6 +37,10 @@ class AutomatonError(LtlsynthError):
 
 class TooManyStatesError(AutomatonError):
     """A translation stopped because it exceeded ``--max-states``."""
+
+
+class GraphvizMissingError(AutomatonError):
+    """The Graphviz ``dot`` program that draws automata (.svg/.png/.pdf) is not installed."""
 
 
 class MapError(LtlsynthError):

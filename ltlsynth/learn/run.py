@@ -18,6 +18,7 @@ import math
 import signal
 import sys
 import time
+import warnings
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -25,13 +26,21 @@ from typing import Any
 
 import torch
 
+from ltlsynth.automata.io.dot import render, to_dot
 from ltlsynth.automata.io.hoa import from_hoa, to_hoa
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap, load_map
 from ltlsynth.env.product import ProductEnv
 from ltlsynth.env.table_policy import TablePolicy
-from ltlsynth.errors import CheckpointError, ConfigError, Interrupted, LtlsynthError, TrainingError
+from ltlsynth.errors import (
+    CheckpointError,
+    ConfigError,
+    GraphvizMissingError,
+    Interrupted,
+    LtlsynthError,
+    TrainingError,
+)
 from ltlsynth.learn.checkpoint import FORMAT, MetricsLog, RunDir, load_checkpoint, save_checkpoint
 from ltlsynth.learn.checks import Candidate, GreedyCheck, deployed
 from ltlsynth.learn.config import DDPGConfig, config_from_dict, config_to_toml
@@ -90,18 +99,15 @@ def _stop_flag() -> Iterator[dict[str, Any]]:
 def _write_static_files(
     run: RunDir, spec_text: str, ldba: LDBA, cfg: DDPGConfig, info: dict[str, Any]
 ) -> None:
-    """spec, LDBA (HOA + SVG where those writers exist), resolved config and run.json."""
+    """spec, LDBA (HOA, and SVG unless Graphviz is missing: then a warning), resolved config
+    and run.json."""
     run.root.mkdir(parents=True, exist_ok=True)
     run.write_text(run.spec, spec_text)
     run.write_text(run.hoa, to_hoa(ldba))
     try:
-        from ltlsynth.automata.io.dot import render, to_dot
-
         render(to_dot(ldba), run.svg)
-    except ImportError:
-        pass
-    except Exception:
-        pass
+    except GraphvizMissingError as exc:
+        warnings.warn(f"{exc}; {run.svg} is not drawn", stacklevel=2)
     run.write_text(run.config, config_to_toml(cfg))
     run.write_json(run.info, info)
 

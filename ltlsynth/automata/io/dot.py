@@ -18,7 +18,7 @@ from ltlsynth.automata.io.files import write_atomic
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.guards import format_guard
 from ltlsynth.automata.model.ldba import LDBA
-from ltlsynth.errors import AutomatonError
+from ltlsynth.errors import AutomatonError, GraphvizMissingError
 
 __all__ = ["FORMATS", "PALETTE", "render", "to_dot"]
 
@@ -128,7 +128,8 @@ def to_dot(
 
 
 def render(dot_text: str, path: str | os.PathLike[str]) -> Path:
-    """Render DOT text to ``path`` (.svg, .png or .pdf) with Graphviz, atomically."""
+    """Render DOT text to ``path`` (.svg, .png or .pdf) with Graphviz, atomically;
+    ``GraphvizMissingError`` when the ``dot`` program is not installed."""
     target = Path(path)
     fmt = target.suffix.lower().lstrip(".")
     if fmt not in FORMATS:
@@ -141,7 +142,7 @@ def render(dot_text: str, path: str | os.PathLike[str]) -> Path:
     try:
         data = graphviz.Source(dot_text).pipe(format=fmt)
     except graphviz.ExecutableNotFound:
-        raise AutomatonError(
+        raise GraphvizMissingError(
             "the Graphviz 'dot' program is not installed or not on PATH; install Graphviz "
             "(e.g. 'apt-get install graphviz') or write a .dot file instead"
         ) from None
