@@ -16,12 +16,15 @@ so it is correct for every input, and simply not used when the property is no ob
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable, Hashable, Iterable
+from typing import TypeVar
 
 import networkx as nx
 
 from ltlsynth.automata.analysis.language import intersection_empty
 from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.gba_to_ldba.subsets import letter_classes, settle_round, subset_name
+from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.semantics import Lasso
 
@@ -162,34 +165,44 @@ def buchi_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton | No
     return None
 
 
-def _powerset(
-    gba: Automaton, limit: int
-) -> tuple[list[frozenset[int]], list[tuple[int, int, int]], dict[int, tuple[int, int]]] | None:
-    """The reachable subsets of ``gba`` (from its single initial state) in BFS order, their
-    edges, and for each subset but the first the subset and letter it was first reached
-    from; None beyond ``limit`` subsets."""
-    (q0,) = gba.initial
-    start = frozenset((q0,))
+K = TypeVar("K", bound=Hashable)
+
+
+def _explore(
+    start: K, moves: Callable[[K], Iterable[tuple[Guard, K]]], limit: int
+) -> tuple[list[K], list[tuple[int, int, Guard]], dict[int, tuple[int, int]]] | None:
+    """The states reachable from ``start`` in BFS order (each state's ``moves`` in their
+    order), the edges (source, target, guard) between their numbers, and for each state but
+    the first the number and lowest letter it was first reached from; None beyond ``limit``
+    states."""
     index = {start: 0}
     order = [start]
     parent: dict[int, tuple[int, int]] = {}
-    edges: list[tuple[int, int, int]] = []
+    edges: list[tuple[int, int, Guard]] = []
     todo = deque([start])
     while todo:
-        s = todo.popleft()
-        src = index[s]
-        for g, t in _classes(gba, s):
-            dst = index.get(t)
+        key = todo.popleft()
+        src = index[key]
+        for g, nxt in moves(key):
+            dst = index.get(nxt)
             if dst is None:
                 if len(order) >= limit:
                     return None
                 dst = len(order)
-                index[t] = dst
-                order.append(t)
+                index[nxt] = dst
+                order.append(nxt)
                 parent[dst] = (src, (g & -g).bit_length() - 1)
-                todo.append(t)
+                todo.append(nxt)
             edges.append((src, dst, g))
     return order, edges, parent
+
+
+def _powerset(
+    gba: Automaton, limit: int
+) -> tuple[list[frozenset[int]], list[tuple[int, int, Guard]], dict[int, tuple[int, int]]] | None:
+    """The reachable subsets of ``gba`` (from its single initial state) by ``_explore``."""
+    (q0,) = gba.initial
+    return _explore(frozenset((q0,)), lambda s: _classes(gba, s), limit)
 
 
 def _misses_some_set(a: Automaton, d: Automaton) -> bool:
@@ -244,28 +257,20 @@ def breakpoint_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton
         b, j, flag = settle_round(gba.acceptance, r, b, j)
         return (r, b, j, flag)
 
-    start = normal(frozenset((q0,)), frozenset((q0,)) & gba.acceptance[0], 0)
-    index = {start: 0}
-    order = [start]
-    edges: list[tuple[int, int, int]] = []
-    todo = deque([start])
-    while todo:
-        key = todo.popleft()
+    def moves(key: tuple) -> list[tuple[Guard, tuple]]:
         r, b, j, _ = key
-        src = index[key]
-        for g, t in _classes(gba, r):
+        return [
+            (g2, normal(t, (t2 & t) | (t & gba.acceptance[j]), j))
+            for g, t in _classes(gba, r)
             # g is one letter class of r, but b ⊆ r may split it further
-            for g2, (t2,) in letter_classes(gba, [b], within=g):
-                nxt = normal(t, (t2 & t) | (t & gba.acceptance[j]), j)
-                dst = index.get(nxt)
-                if dst is None:
-                    if len(order) >= limit:
-                        return None
-                    dst = len(order)
-                    index[nxt] = dst
-                    order.append(nxt)
-                    todo.append(nxt)
-                edges.append((src, dst, g2))
+            for g2, (t2,) in letter_classes(gba, [b], within=g)
+        ]
+
+    start = normal(frozenset((q0,)), frozenset((q0,)) & gba.acceptance[0], 0)
+    built = _explore(start, moves, limit)
+    if built is None:
+        return None
+    order, edges, _ = built
     accepting = [i for i, key in enumerate(order) if key[3]]
     if not accepting:
         return None
