@@ -256,7 +256,7 @@ def test_jumps_are_redirected_to_existing_states(text, states, jumps):
         # powerset with "all members accepting" as acceptance, checked exactly
         ("G(p0 -> G((p1 & XFp2) -> X(!p2 U (p2 & Fp3))))", 5),
         # subset-and-breakpoint over the whole GBA, checked exactly; then two of its four
-        # pairs of language-equivalent states go (dcopies): 9 states before
+        # pairs of language-equivalent states go (drop_copies): 9 states before
         ("G(p1 -> (p1 U (p2 & (p2 U p3))))", 6),
     ],
 )

@@ -94,20 +94,20 @@ def test_rewrite_makes_the_worst_formula_small():
     assert not t.ldba.q_n
 
 
-# ---------------------------------------------------------------- persistence fragment
+# ---------------------------------------------------------------- gf_fg (G F / F G)
 @st.composite
-def _persistence(draw: st.DrawFn, depth: int = 3) -> Formula:
+def _gf_fg(draw: st.DrawFn, depth: int = 3) -> Formula:
     if depth == 0 or draw(st.booleans()):
         p = draw(st.sampled_from([Atom(a) for a in ATOMS] + [Not(Atom(a)) for a in ATOMS]))
         if draw(st.booleans()):
             p = Or(p, draw(st.sampled_from([Atom(a) for a in ATOMS])))
         return Globally(Finally(p)) if draw(st.booleans()) else Finally(Globally(p))
     op = draw(st.sampled_from([And, Or]))
-    return op(draw(_persistence(depth - 1)), draw(_persistence(depth - 1)))
+    return op(draw(_gf_fg(depth - 1)), draw(_gf_fg(depth - 1)))
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=list(HealthCheck))
-@given(_persistence(), st.lists(lassos(ATOMS, 3, 4), min_size=12, max_size=12), st.booleans())
+@given(_gf_fg(), st.lists(lassos(ATOMS, 3, 4), min_size=12, max_size=12), st.booleans())
 def test_gf_fg_ldba_is_exact(f, words, exclusive):
     alphabet = Alphabet.of(ATOMS, frozenset(ATOMS) if exclusive else frozenset())
     terms = gf_fg_terms(f, alphabet)

@@ -1,1 +1,1 @@
-"""cli layer of ltlsynth (see DESIGN.md: imports point down only)."""
+"""cli layer of ltlsynth (see docs/design.md: imports point down only)."""

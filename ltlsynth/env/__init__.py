@@ -1,1 +1,1 @@
-"""env layer of ltlsynth (see DESIGN.md: imports point down only)."""
+"""env layer of ltlsynth (see docs/design.md: imports point down only)."""

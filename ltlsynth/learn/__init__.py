@@ -1,1 +1,1 @@
-"""learn layer of ltlsynth (see DESIGN.md: imports point down only)."""
+"""learn layer of ltlsynth (see docs/design.md: imports point down only)."""

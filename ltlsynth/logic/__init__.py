@@ -1,1 +1,1 @@
-"""logic layer of ltlsynth (see DESIGN.md: imports point down only)."""
+"""logic layer of ltlsynth (see docs/design.md: imports point down only)."""

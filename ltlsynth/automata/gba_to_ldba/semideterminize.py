@@ -1,7 +1,7 @@
 """Semi-determinisation: a (reduced) GBA to a raw LDBA with explicit ε-jumps (paper, Def. 4).
 
 Let D be the largest set of GBA states that is closed under successors and deterministic
-(``analysis.is_limit_deterministic``). Three cases:
+(``analysis.limit_determinism.is_limit_deterministic``). Three cases:
 
 1. The GBA is deterministic (D = all states): the LDBA is the GBA itself, completed by one
    rejecting sink; Q_N is empty.
