@@ -9,10 +9,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import formulas, lassos
 
-from ltlsynth.automata.alphabet import Alphabet
-from ltlsynth.automata.analysis import accepts, is_limit_deterministic, sink_components
-from ltlsynth.automata.automaton import Automaton
-from ltlsynth.automata.to_ldba import to_ldba
+from ltlsynth.automata.analysis.lasso import accepts
+from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic, sink_components
+from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.translate import _choose, translate
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.parser import parse
@@ -210,7 +211,7 @@ def test_translation_without_simplification_keeps_the_language():
 
 
 def test_exclusive_propositions_are_checked():
-    with pytest.raises(AutomatonError, match=r"\['z'\] do not occur"):
+    with pytest.raises(AutomatonError, match="--exclusive names z, not a proposition"):
         translate(parse("F a"), exclusive=["a", "z"])
     assert translate(parse("F a & F b"), exclusive="a,b").alphabet.exclusive == {"a", "b"}
 
@@ -255,7 +256,7 @@ def test_jumps_are_redirected_to_existing_states(text, states, jumps):
         # powerset with "all members accepting" as acceptance, checked exactly
         ("G(p0 -> G((p1 & XFp2) -> X(!p2 U (p2 & Fp3))))", 5),
         # subset-and-breakpoint over the whole GBA, checked exactly; then two of its four
-        # pairs of language-equivalent states go (dcopies): 9 states before
+        # pairs of language-equivalent states go (drop_copies): 9 states before
         ("G(p1 -> (p1 U (p2 & (p2 U p3))))", 6),
     ],
 )

@@ -1,4 +1,7 @@
-"""Weak deterministic automata by the powerset construction, verified exactly.
+"""Deterministic Büchi automata for a GBA, when they exist: powerset and breakpoint, verified.
+
+``to_ldba`` tries these for a non-deterministic GBA (``weak_dba``, then ``buchi_dba``, then
+``breakpoint_dba``: the first that exists) and keeps the result's LDBA when it is smaller.
 
 For obligation properties (e.g. ``F p0 -> (!p1 U p0)``), the powerset construction with
 acceptance decided per SCC gives a weak deterministic Büchi automaton (Dax, Eisinger &
@@ -13,32 +16,24 @@ so it is correct for every input, and simply not used when the property is no ob
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable, Hashable, Iterable
+from typing import TypeVar
 
 import networkx as nx
 
-from ltlsynth.automata.analysis import accepts
-from ltlsynth.automata.automaton import Automaton
-from ltlsynth.automata.inclusion import intersection_empty
+from ltlsynth.automata.analysis.language import intersection_empty
+from ltlsynth.automata.analysis.lasso import accepts
+from ltlsynth.automata.gba_to_ldba.subsets import letter_classes, settle_round, subset_name
+from ltlsynth.automata.model.alphabet import Guard
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.semantics import Lasso
 
-__all__ = ["breakpoint_dba", "buchi_dba", "subset_name", "weak_dba"]
+__all__ = ["breakpoint_dba", "buchi_dba", "weak_dba"]
 
 
 def _classes(aut: Automaton, states: frozenset[int]) -> list[tuple[int, frozenset[int]]]:
-    parts: list[tuple[int, frozenset[int]]] = [(aut.alphabet.true, frozenset())]
-    for q in sorted(states):
-        for e in aut.out(q):
-            nxt = []
-            for g, t in parts:
-                if g & e.guard:
-                    nxt.append((g & e.guard, t | {e.dst}))
-                if g & ~e.guard:
-                    nxt.append((g & ~e.guard, t))
-            parts = nxt
-    merged: dict[frozenset[int], int] = {}
-    for g, t in parts:
-        merged[t] = merged.get(t, 0) | g
-    return sorted(((g, t) for t, g in merged.items() if t), key=lambda x: sorted(x[1]))
+    """The letter classes of a subset that lead somewhere (its powerset successors)."""
+    return [(g, t) for g, (t,) in letter_classes(aut, [states]) if t]
 
 
 def _letter(aut: Automaton, k: int) -> frozenset[str]:
@@ -78,27 +73,10 @@ def weak_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton | Non
     ``negation`` must be a GBA for the complement language (the tableau of ¬φ); ``limit``
     bounds the number of powerset states tried.
     """
-    (q0,) = gba.initial
-    start = frozenset((q0,))
-    index = {start: 0}
-    order = [start]
-    parent: dict[int, tuple[int, int]] = {}
-    edges: list[tuple[int, int, int]] = []
-    todo = deque([start])
-    while todo:
-        s = todo.popleft()
-        src = index[s]
-        for g, t in _classes(gba, s):
-            dst = index.get(t)
-            if dst is None:
-                if len(order) >= limit:
-                    return None
-                dst = len(order)
-                index[t] = dst
-                order.append(t)
-                parent[dst] = (src, (g & -g).bit_length() - 1)
-                todo.append(t)
-            edges.append((src, dst, g))
+    built = _powerset(gba, limit)
+    if built is None:
+        return None
+    order, edges, parent = built
     n = len(order)
     graph = nx.DiGraph()
     graph.add_nodes_from(range(n))
@@ -165,7 +143,7 @@ def buchi_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton | No
     built = _powerset(gba, limit)
     if built is None:
         return None
-    order, edges = built
+    order, edges, _ = built
     n = len(order)
     names = [subset_name(gba, subset) for subset in order]
     guesses = [
@@ -187,28 +165,44 @@ def buchi_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton | No
     return None
 
 
-def _powerset(gba: Automaton, limit: int) -> tuple[list[frozenset[int]], list] | None:
-    """The reachable subsets of ``gba`` (from its single initial state) and their edges."""
-    (q0,) = gba.initial
-    start = frozenset((q0,))
+K = TypeVar("K", bound=Hashable)
+
+
+def _explore(
+    start: K, moves: Callable[[K], Iterable[tuple[Guard, K]]], limit: int
+) -> tuple[list[K], list[tuple[int, int, Guard]], dict[int, tuple[int, int]]] | None:
+    """The states reachable from ``start`` in BFS order (each state's ``moves`` in their
+    order), the edges (source, target, guard) between their numbers, and for each state but
+    the first the number and lowest letter it was first reached from; None beyond ``limit``
+    states."""
     index = {start: 0}
     order = [start]
-    edges: list[tuple[int, int, int]] = []
+    parent: dict[int, tuple[int, int]] = {}
+    edges: list[tuple[int, int, Guard]] = []
     todo = deque([start])
     while todo:
-        s = todo.popleft()
-        src = index[s]
-        for g, t in _classes(gba, s):
-            dst = index.get(t)
+        key = todo.popleft()
+        src = index[key]
+        for g, nxt in moves(key):
+            dst = index.get(nxt)
             if dst is None:
                 if len(order) >= limit:
                     return None
                 dst = len(order)
-                index[t] = dst
-                order.append(t)
-                todo.append(t)
+                index[nxt] = dst
+                order.append(nxt)
+                parent[dst] = (src, (g & -g).bit_length() - 1)
+                todo.append(nxt)
             edges.append((src, dst, g))
-    return order, edges
+    return order, edges, parent
+
+
+def _powerset(
+    gba: Automaton, limit: int
+) -> tuple[list[frozenset[int]], list[tuple[int, int, Guard]], dict[int, tuple[int, int]]] | None:
+    """The reachable subsets of ``gba`` (from its single initial state) by ``_explore``."""
+    (q0,) = gba.initial
+    return _explore(frozenset((q0,)), lambda s: _classes(gba, s), limit)
 
 
 def _misses_some_set(a: Automaton, d: Automaton) -> bool:
@@ -260,38 +254,23 @@ def breakpoint_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton
     (q0,) = gba.initial
 
     def normal(r: frozenset[int], b: frozenset[int], j: int) -> tuple:
-        flag = False
-        rounds = 0
-        while b == r and rounds < f:
-            j += 1
-            rounds += 1
-            if j == f:
-                j, flag = 0, True
-            b = r & gba.acceptance[j]
+        b, j, flag = settle_round(gba.acceptance, r, b, j)
         return (r, b, j, flag)
 
-    start = normal(frozenset((q0,)), frozenset((q0,)) & gba.acceptance[0], 0)
-    index = {start: 0}
-    order = [start]
-    edges: list[tuple[int, int, int]] = []
-    todo = deque([start])
-    while todo:
-        key = todo.popleft()
+    def moves(key: tuple) -> list[tuple[Guard, tuple]]:
         r, b, j, _ = key
-        src = index[key]
-        for g, t in _classes(gba, r):
+        return [
+            (g2, normal(t, (t2 & t) | (t & gba.acceptance[j]), j))
+            for g, t in _classes(gba, r)
             # g is one letter class of r, but b ⊆ r may split it further
-            for g2, t2 in _split(gba, b, g):
-                nxt = normal(t, (t2 & t) | (t & gba.acceptance[j]), j)
-                dst = index.get(nxt)
-                if dst is None:
-                    if len(order) >= limit:
-                        return None
-                    dst = len(order)
-                    index[nxt] = dst
-                    order.append(nxt)
-                    todo.append(nxt)
-                edges.append((src, dst, g2))
+            for g2, (t2,) in letter_classes(gba, [b], within=g)
+        ]
+
+    start = normal(frozenset((q0,)), frozenset((q0,)) & gba.acceptance[0], 0)
+    built = _explore(start, moves, limit)
+    if built is None:
+        return None
+    order, edges, _ = built
     accepting = [i for i, key in enumerate(order) if key[3]]
     if not accepting:
         return None
@@ -302,27 +281,3 @@ def breakpoint_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton
     if not intersection_empty(dba, negation) or _misses_some_set(gba, dba):
         return None
     return dba
-
-
-def _split(gba: Automaton, states: frozenset[int], guard: int) -> list[tuple[int, frozenset[int]]]:
-    """The letters of ``guard`` split by the successor set of ``states``."""
-    parts: list[tuple[int, frozenset[int]]] = [(guard, frozenset())]
-    for q in sorted(states):
-        for e in gba.out(q):
-            nxt = []
-            for g, t in parts:
-                if g & e.guard:
-                    nxt.append((g & e.guard, t | {e.dst}))
-                if g & ~e.guard:
-                    nxt.append((g & ~e.guard, t))
-            parts = nxt
-    merged: dict[frozenset[int], int] = {}
-    for g, t in parts:
-        merged[t] = merged.get(t, 0) | g
-    return sorted(((g, t) for t, g in merged.items()), key=lambda x: sorted(x[1]))
-
-
-def subset_name(gba: Automaton, subset: frozenset[int]) -> str:
-    """A name for a set of GBA states: their obligations (tableau names, bookkeeping cut)."""
-    parts = sorted({(gba.names[q] if gba.names else f"q{q}").split("  [", 1)[0] for q in subset})
-    return parts[0] if len(parts) == 1 else "one of: " + " ; ".join(parts)

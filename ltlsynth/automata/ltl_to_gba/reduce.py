@@ -22,12 +22,8 @@
 
 from __future__ import annotations
 
-from collections import deque
-
-import networkx as nx
-
-from ltlsynth.automata.analysis import accepting_sccs, graph, productive, reachable
-from ltlsynth.automata.automaton import Automaton
+from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
 
 __all__ = [
@@ -101,18 +97,6 @@ def clean_acceptance(aut: Automaton) -> Automaton:
         kept,
         names=aut.names,
     )
-
-
-def transient_states(aut: Automaton) -> frozenset[int]:
-    """States on no cycle: every run visits each of them at most once, so their marks are moot."""
-    g = graph(aut)
-    result = set()
-    for comp in nx.strongly_connected_components(g):
-        if len(comp) == 1:
-            (q,) = comp
-            if not g.has_edge(q, q):
-                result.add(q)
-    return frozenset(result)
 
 
 def direct_simulation(aut: Automaton) -> list[int]:
@@ -217,21 +201,7 @@ def simulation_reduce(aut: Automaton) -> Automaton:
 
 def renumber(aut: Automaton) -> Automaton:
     """States in breadth-first order from the initial states; unreachable states are dropped."""
-    order: list[int] = []
-    seen: set[int] = set()
-    todo = deque(sorted(aut.initial))
-    seen.update(todo)
-    eps: dict[int, list[int]] = {}
-    for s, d in aut.epsilon:
-        eps.setdefault(s, []).append(d)
-    while todo:
-        q = todo.popleft()
-        order.append(q)
-        nexts = sorted(aut.out(q), key=lambda e: ((e.guard & -e.guard).bit_length(), e.dst))
-        for d in [e.dst for e in nexts] + sorted(eps.get(q, [])):
-            if d not in seen:
-                seen.add(d)
-                todo.append(d)
+    order = bfs_order(aut)
     if order == list(range(aut.num_states)):
         return aut
     return _subautomaton(aut, order)
