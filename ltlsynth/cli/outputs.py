@@ -16,10 +16,19 @@ from pathlib import Path
 
 from ltlsynth.errors import LtlsynthError
 
-__all__ = ["IMAGE_FORMATS", "VIDEO_FORMATS", "output_dir", "output_file", "writing"]
+__all__ = [
+    "FIGURE_FORMATS",
+    "IMAGE_FORMATS",
+    "VIDEO_FORMATS",
+    "output_dir",
+    "output_file",
+    "writing",
+]
 
 IMAGE_FORMATS = ("png", "jpg", "jpeg", "bmp", "tif", "tiff", "webp")
-"""Extensions of the images ``map show``, ``render`` and ``plot`` write (opencv encoders)."""
+"""Extensions of the images ``map show`` and ``render`` write (opencv encoders)."""
+FIGURE_FORMATS = ("png", "svg", "pdf", "jpg", "jpeg", "tif", "tiff", "webp")
+"""Extensions of the figures ``plot`` writes (matplotlib: raster or vector)."""
 VIDEO_FORMATS = ("mp4",)
 """Extensions ``render --video`` writes (opencv's mp4v codec)."""
 

@@ -1,13 +1,8 @@
 """Pictures of a run with opencv: paths over the map coloured by automaton state (the paper's
-Figs. 5–6), an mp4 animation of them, and learning curves from metrics.csv."""
+Figs. 5–6) and an mp4 animation of them. The learning curves are ``ltlsynth.learn.curves``."""
 
 from __future__ import annotations
 
-import csv
-import io
-import math
-import warnings
-from collections.abc import Sequence
 from pathlib import Path
 
 import cv2
@@ -15,9 +10,9 @@ import numpy as np
 
 from ltlsynth.automata.files import replacing, write_atomic
 from ltlsynth.env.maps import LabelledMap, read_rgb
-from ltlsynth.errors import CheckpointError, LtlsynthError, WriteError
+from ltlsynth.errors import LtlsynthError, WriteError
 
-__all__ = ["draw_paths", "draw_values", "map_canvas", "plot_curves", "write_image", "write_video"]
+__all__ = ["draw_paths", "draw_values", "map_canvas", "write_image", "write_video"]
 
 # BGR colours per automaton state (tab10-like without red), sinks drawn black.
 PALETTE = [  # no red: maps usually draw the unsafe area red
@@ -31,8 +26,6 @@ PALETTE = [  # no red: maps usually draw the unsafe area red
     (34, 189, 188),
     (207, 190, 23),
 ]
-CURVE_COLUMNS = ("success_rate", "fail_rate", "mean_return")
-"""metrics.csv columns ``plot`` draws (besides env_steps, the x axis); a missing one is skipped."""
 LABEL_COLOURS = [(60, 60, 220), (60, 180, 60), (220, 120, 40), (40, 200, 220), (200, 60, 200)]
 
 
@@ -158,13 +151,6 @@ def write_video(
     return path
 
 
-def _cell(text: str | None) -> float:
-    try:
-        return float(text) if text is not None else math.nan
-    except (TypeError, ValueError):
-        return math.nan
-
-
 def _frame_count(path: Path) -> int:
     """Frames opencv reads back from a video file (0 when it cannot open it)."""
     cap = cv2.VideoCapture(str(path))
@@ -177,121 +163,6 @@ def _frame_count(path: Path) -> int:
         return count
     finally:
         cap.release()
-
-
-def _read_metrics(path: Path) -> dict[str, np.ndarray]:
-    """metrics.csv as numeric columns (a bad cell reads as NaN); CheckpointError naming the file
-    when it is missing, not UTF-8 CSV, empty, or has no ``env_steps`` column."""
-    if not path.is_file():
-        raise CheckpointError(f"no metrics file at {path}")
-    try:
-        text = path.read_bytes().decode("utf-8")
-        rows = list(csv.DictReader(io.StringIO(text, newline="")))
-    except OSError as exc:
-        raise CheckpointError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise CheckpointError(f"{path}: not UTF-8 text (byte {exc.start})") from None
-    except csv.Error as exc:
-        raise CheckpointError(f"{path}: not a CSV file ({exc})") from None
-    if not rows:
-        raise CheckpointError(f"{path}: no metrics rows yet")
-    keys = [k for k in rows[0] if isinstance(k, str)]
-    if "env_steps" not in keys:
-        raise CheckpointError(f"{path}: no 'env_steps' column (the x axis of every curve)")
-    out = {key: np.array([_cell(r.get(key)) for r in rows]) for key in keys}
-    keep = np.isfinite(out["env_steps"])
-    if not keep.any():
-        raise CheckpointError(f"{path}: no row has a number in column 'env_steps'")
-    return {k: v[keep] for k, v in out.items()}
-
-
-_BIG = 1e300
-
-
-def _panel(
-    w: int,
-    h: int,
-    x: np.ndarray,
-    ys: Sequence[tuple[str, np.ndarray, tuple[int, int, int]]],
-    title: str,
-    xlabel: str,
-) -> np.ndarray:
-    """One line chart with axes, ticks and a key, drawn with opencv."""
-    img = np.full((h, w, 3), 255, np.uint8)
-    left, right, top, bottom = 70, 20, 30, 45
-    x = np.clip(x, -_BIG, _BIG)  # a hand-edited 1e308 must not overflow the axis arithmetic
-    ys = [(name, np.clip(y, -_BIG, _BIG), colour) for name, y, colour in ys]
-    x0, x1 = float(x.min()), float(x.max())
-    if not x1 > x0:
-        x1 = x0 + max(1.0, abs(x0))
-    allv = np.concatenate([y for _, y, _ in ys] + [np.zeros(0)])
-    allv = allv[np.isfinite(allv)]
-    y0, y1 = (float(allv.min()), float(allv.max())) if allv.size else (0.0, 1.0)
-    if y1 - y0 < 1e-9 * max(1.0, abs(y0)):
-        pad = max(0.5, abs(y0))
-        y0, y1 = y0 - pad, y1 + pad
-
-    def px(xv: np.ndarray, yv: np.ndarray) -> np.ndarray:
-        u = left + (xv - x0) / (x1 - x0) * (w - left - right)
-        v = h - bottom - (yv - y0) / (y1 - y0) * (h - top - bottom)
-        return np.stack([u, v], -1).astype(np.int32)
-
-    cv2.rectangle(img, (left, top), (w - right, h - bottom), (0, 0, 0), 1)
-    font = cv2.FONT_HERSHEY_SIMPLEX
-    for i in range(5):
-        yv = y0 + (y1 - y0) * i / 4
-        u, v = px(np.array([x0]), np.array([yv]))[0]
-        cv2.line(img, (left - 4, int(v)), (w - right, int(v)), (225, 225, 225), 1)
-        cv2.putText(img, f"{yv:.3g}", (5, int(v) + 4), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
-        xv = x0 + (x1 - x0) * i / 4
-        u, v = px(np.array([xv]), np.array([y0]))[0]
-        cv2.putText(
-            img, f"{xv:.3g}", (int(u) - 15, h - bottom + 16), font, 0.4, (0, 0, 0), 1, cv2.LINE_AA
-        )
-    cv2.putText(img, title, (left, 20), font, 0.55, (0, 0, 0), 1, cv2.LINE_AA)
-    cv2.putText(img, xlabel, (w // 2 - 30, h - 10), font, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
-    for k, (name, y, colour) in enumerate(ys):
-        ok = np.isfinite(y)  # a greedy check is NaN before its first run
-        if not ok.any():
-            continue
-        pts = px(x[ok], y[ok])
-        cv2.polylines(img, [pts.reshape(-1, 1, 2)], False, colour, 2, cv2.LINE_AA)
-        cv2.putText(
-            img, name, (w - right - 150, top + 18 + 16 * k), font, 0.45, colour, 1, cv2.LINE_AA
-        )
-    return img
-
-
-def plot_curves(metrics_csv: str | Path, out: str | Path) -> Path:
-    """Learning curves (rolling success/fail rates, the greedy checks where the run made them,
-    and mean return vs rover-steps) as an image."""
-    path = Path(metrics_csv)
-    m = _read_metrics(path)
-    x = m["env_steps"]
-    missing = [c for c in CURVE_COLUMNS if c not in m]
-    if missing:
-        warnings.warn(
-            f"{path}: no column {', '.join(map(repr, missing))}; its curve is left out",
-            UserWarning,
-            stacklevel=2,
-        )
-    nan = np.full(x.shape, np.nan)
-    rates = [
-        ("success (last 100)", m.get("success_rate", nan), (44, 160, 44)),
-        ("fail (last 100)", m.get("fail_rate", nan), (40, 39, 214)),
-    ]
-    if "eval_success" in m and np.isfinite(m["eval_success"]).any():
-        rates.append(("greedy success", m["eval_success"], (0, 0, 0)))
-    top = _panel(900, 340, x, rates, "Episode outcomes", "rover-steps")
-    bottom = _panel(
-        900,
-        300,
-        x,
-        [("mean return", m.get("mean_return", nan), (180, 119, 31))],
-        "Return (last 100 episodes)",
-        "rover-steps",
-    )
-    return write_image(out, np.vstack([top, bottom]))
 
 
 def draw_values(lmap: LabelledMap, start_value: np.ndarray, min_width: int = 800) -> np.ndarray:
