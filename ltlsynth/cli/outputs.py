@@ -26,9 +26,9 @@ __all__ = [
 ]
 
 IMAGE_FORMATS = ("png", "jpg", "jpeg", "bmp", "tif", "tiff", "webp")
-"""Extensions of the images ``map show`` and ``render`` write (opencv encoders)."""
+"""Extensions of the images ``map show`` writes (opencv encoders)."""
 FIGURE_FORMATS = ("png", "svg", "pdf", "jpg", "jpeg", "tif", "tiff", "webp")
-"""Extensions of the figures ``plot`` writes (matplotlib: raster or vector)."""
+"""Extensions of the figures ``plot`` and ``render`` write (matplotlib: raster or vector)."""
 VIDEO_FORMATS = ("mp4",)
 """Extensions ``render --video`` writes (opencv's mp4v codec)."""
 

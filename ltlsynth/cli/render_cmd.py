@@ -1,8 +1,9 @@
-"""``ltlsynth render``: the generated paths drawn over the map, coloured by automaton state."""
+"""``ltlsynth render``: the policy's paths drawn over the map, coloured by outcome or state."""
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 __all__ = ["MAX_STARTS", "add_parser", "run"]
 
@@ -14,9 +15,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     """Register ``render`` with its options."""
     p = subparsers.add_parser(
         "render",
-        help="draw the policy's paths from given starts over the map (png; mp4 with --video)",
+        help="draw the policy's paths from given starts over the map (png, svg, pdf; mp4 "
+        "with --video)",
         description="Roll out the run's deployed policy from each --start and draw the paths "
-        "over the map, each step coloured by its automaton state; labelled areas are outlined.",
+        "over the map (axes in the map's unit, labelled areas outlined), coloured by outcome "
+        "(or by automaton state), with start and end markers and each path's outcome, steps "
+        "and accepting cycles in the key. The --video animation colours by automaton state.",
     )
     p.add_argument("run_dir", metavar="RUN_DIR")
     p.add_argument(
@@ -27,6 +31,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     )
     p.add_argument("-o", "--output", default="paths.png", metavar="FILE.png")
     p.add_argument("--video", metavar="OUT.mp4", help="also write an animation")
+    p.add_argument(
+        "--colour-by",
+        choices=("outcome", "state"),
+        default="outcome",
+        help="colour of the paths: their outcome (default) or each step's automaton state",
+    )
     p.add_argument("--checkpoint", choices=("last", "best"), default="last")
     p.add_argument("--seed", type=int, default=0)
     p.set_defaults(handler=run)
@@ -38,18 +48,19 @@ def run(args: argparse.Namespace) -> int:
     import torch
 
     from ltlsynth.cli.numbers import check_seed
-    from ltlsynth.cli.outputs import IMAGE_FORMATS, VIDEO_FORMATS, output_file, writing
+    from ltlsynth.cli.outputs import FIGURE_FORMATS, VIDEO_FORMATS, output_file, writing
     from ltlsynth.env.maps import UNITS
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.evaluate import parse_point, rollout, start_positions
-    from ltlsynth.learn.render import draw_paths, legend, map_canvas, write_image, write_video
+    from ltlsynth.learn.paths_figure import OUTCOMES, plot_paths
+    from ltlsynth.learn.render import map_canvas, write_video
     from ltlsynth.learn.run import load_policy
     from ltlsynth.learn.run_info import check_run_info
 
     check_seed(args.seed)
     if args.start and len(args.start) > MAX_STARTS:
         raise ConfigError(f"--start given {len(args.start)} times; at most {MAX_STARTS} paths")
-    args.output = output_file(args.output, IMAGE_FORMATS, "-o")
+    args.output = output_file(args.output, FIGURE_FORMATS, "-o")
     if args.video is not None:
         args.video = output_file(args.video, VIDEO_FORMATS, "--video")
     check_run_info(args.run_dir)
@@ -75,17 +86,15 @@ def run(args: argparse.Namespace) -> int:
     )
     assert res.positions is not None and res.states is not None
     sinks = loaded.layout.sinks
-    canvas, ppm = map_canvas(lmap)
-    img = legend(
-        draw_paths(canvas, ppm, res.positions, res.states, sinks), loaded.ldba.num_states, sinks
-    )
+    title = f"{Path(args.run_dir).resolve().name} ({args.checkpoint} checkpoint)"
     with writing(args.output):
-        write_image(args.output, img)
-    names = ("success", "fail", "time-out")
+        plot_paths(args.output, lmap, res, sinks, colour_by=args.colour_by, title=title)
     for s, o, n, c in zip(args.start, res.outcome, res.steps, res.cycles, strict=True):
-        print(f"start {s}: {names[int(o)]} after {int(n)} steps, {int(c)} full accepting cycles")
+        name = OUTCOMES[int(o)].name
+        print(f"start {s}: {name} after {int(n)} steps, {int(c)} full accepting cycles")
     print(f"wrote {args.output}")
     if args.video:
+        canvas, ppm = map_canvas(lmap)
         with writing(args.video):
             write_video(args.video, canvas, ppm, res.positions, res.states, sinks)
         print(f"wrote {args.video}")

@@ -1,5 +1,6 @@
-"""Pictures of a run with opencv: paths over the map coloured by automaton state (the paper's
-Figs. 5–6) and an mp4 animation of them. The learning curves are ``ltlsynth.learn.curves``."""
+"""Pixel pictures of a run with opencv: the map as an image, paths over it coloured by automaton
+state (the paper's Figs. 5–6) for the mp4 animation of ``render --video``, and the ceiling of
+``bound`` over the map. The figures with axes and keys are ``paths_figure`` and ``curves``."""
 
 from __future__ import annotations
 
@@ -12,7 +13,17 @@ from ltlsynth.automata.files import replacing, write_atomic
 from ltlsynth.env.maps import LabelledMap, read_rgb
 from ltlsynth.errors import LtlsynthError, WriteError
 
-__all__ = ["draw_paths", "draw_values", "map_canvas", "write_image", "write_video"]
+__all__ = [
+    "PALETTE",
+    "draw_paths",
+    "draw_values",
+    "label_colour",
+    "map_canvas",
+    "map_image",
+    "state_colour",
+    "write_image",
+    "write_video",
+]
 
 # BGR colours per automaton state (tab10-like without red), sinks drawn black.
 PALETTE = [  # no red: maps usually draw the unsafe area red
@@ -36,17 +47,40 @@ def state_colour(q: int, sinks: np.ndarray) -> tuple[int, int, int]:
     return PALETTE[q % len(PALETTE)]
 
 
-def map_canvas(lmap: LabelledMap, min_width: int = 800) -> tuple[np.ndarray, float]:
-    """The map image (BGR, upscaled to at least ``min_width``) and pixels per metre."""
+def label_colour(lmap: LabelledMap, k: int) -> tuple[int, int, int]:
+    """RGB colour of label class k ≥ 1: its legend colour, or a stock one when unbound."""
+    for b in lmap.bindings:
+        if b.name == lmap.propositions[k - 1] and b.colours:
+            red, green, blue = b.colours[0]
+            return (int(red), int(green), int(blue))
+    blue, green, red = LABEL_COLOURS[(k - 1) % len(LABEL_COLOURS)]
+    return (red, green, blue)
+
+
+def _readable_image(lmap: LabelledMap) -> np.ndarray | None:
+    """The map's RGB image when it can be read and matches the label grid, else None."""
     try:
         rgb = read_rgb(lmap.image_path)
-        img = np.ascontiguousarray(rgb[:, :, ::-1])
-        if img.shape[:2] != lmap.labels.shape:
-            raise LtlsynthError("image/label shape mismatch")
     except LtlsynthError:
-        img = np.full((*lmap.labels.shape, 3), 235, np.uint8)
-        for k in range(1, len(lmap.propositions) + 1):
-            img[lmap.labels == k] = LABEL_COLOURS[(k - 1) % len(LABEL_COLOURS)]
+        return None
+    return rgb if rgb.shape[:2] == lmap.labels.shape else None
+
+
+def map_image(lmap: LabelledMap) -> np.ndarray:
+    """The map's image (RGB, one pixel per label cell); when it cannot be read or its size is not
+    the label grid's, the label classes painted in their colours on grey instead."""
+    rgb = _readable_image(lmap)
+    if rgb is not None:
+        return rgb
+    img = np.full((*lmap.labels.shape, 3), 235, np.uint8)
+    for k in range(1, len(lmap.propositions) + 1):
+        img[lmap.labels == k] = label_colour(lmap, k)
+    return img
+
+
+def map_canvas(lmap: LabelledMap, min_width: int = 800) -> tuple[np.ndarray, float]:
+    """The map image (BGR, upscaled to at least ``min_width``) and pixels per metre."""
+    img = np.ascontiguousarray(map_image(lmap)[:, :, ::-1])
     # outline the labelled areas so targets and unsafe regions stay visible under the paths
     scale = max(1, int(np.ceil(min_width / img.shape[1])))
     big = cv2.resize(
@@ -88,17 +122,6 @@ def draw_paths(
         cv2.circle(img, _pix(positions[0, n], ppm), 6, (0, 0, 0), 2)
         end = positions[t_end - 1, n]
         cv2.drawMarker(img, _pix(end, ppm), (0, 0, 0), cv2.MARKER_CROSS, 12, 2)
-    return img
-
-
-def legend(img: np.ndarray, num_states: int, sinks: np.ndarray) -> np.ndarray:
-    """A key of the automaton-state colours in the top-left corner."""
-    y = 18
-    for q in range(num_states):
-        cv2.rectangle(img, (8, y - 10), (22, y + 2), state_colour(q, sinks), -1)
-        text = f"q{q}" + (" (sink)" if sinks[q] else "")
-        cv2.putText(img, text, (28, y), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (0, 0, 0), 1, cv2.LINE_AA)
-        y += 18
     return img
 
 
