@@ -19,7 +19,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from learn_fixtures import SPEC, reach_avoid_labels, train_reach_avoid, write_map_files
 
-from ltlsynth.cli.outputs import IMAGE_FORMATS, output_dir, output_file
+from ltlsynth.cli.outputs import FIGURE_FORMATS, IMAGE_FORMATS, output_dir, output_file
 from ltlsynth.errors import LtlsynthError
 
 
@@ -114,8 +114,9 @@ def test_video_needs_mp4(tmp_path, capsys, trained) -> None:
 
 
 def test_output_helpers_accept_good_paths(tmp_path) -> None:
-    for ext in IMAGE_FORMATS:
-        assert output_file(tmp_path / f"x.{ext.upper()}", IMAGE_FORMATS, "-o").parent == tmp_path
+    for formats in (IMAGE_FORMATS, FIGURE_FORMATS):
+        for ext in formats:
+            assert output_file(tmp_path / f"x.{ext.upper()}", formats, "-o").parent == tmp_path
     assert output_dir(tmp_path / "new" / "run", "--out") == tmp_path / "new" / "run"
     with pytest.raises(LtlsynthError, match="not a directory"):
         output_dir(Path("/dev/null/run"), "--out")

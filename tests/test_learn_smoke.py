@@ -7,6 +7,7 @@ import json
 import os
 import signal
 
+import cv2
 import pytest
 import torch
 from learn_fixtures import (
@@ -73,10 +74,15 @@ def test_synthesize_then_evaluate_render_plot(legend, tmp_path, capsys):
         )
         == 0
     )
-    assert png.stat().st_size > 1000 and mp4.stat().st_size > 1000
+    picture = cv2.imread(str(png))
+    assert picture is not None and picture.shape[1] > 800 and picture.std() > 20
+    assert mp4.stat().st_size > 1000
     curves = tmp_path / "curves.png"
     assert main(["plot", str(out), "-o", str(curves)]) == 0
-    assert curves.stat().st_size > 1000
+    picture = cv2.imread(str(curves))
+    assert picture is not None and picture.shape[1] > 800 and picture.std() > 20
+    assert main(["plot", str(out), "-o", str(tmp_path / "curves.pdf")]) == 0
+    assert (tmp_path / "curves.pdf").read_bytes().startswith(b"%PDF")
 
 
 def interrupted_then_resumed(legend, out, monkeypatch, config=TINY) -> dict:
