@@ -2,7 +2,7 @@
 
 Each subcommand lives in its own module of this package, which defines
 ``add_parser(subparsers)``; the parser it adds sets ``handler`` to a function
-``(args) -> int``. Heavy imports (torch, opencv) happen inside handlers, so
+``(args) -> int``. Heavy imports (torch, opencv, matplotlib) happen inside handlers, so
 ``ltlsynth parse`` and ``ltlsynth compile`` start without the learning stack.
 
 Exit codes (docs/failure.md): 0 success, 1 user error, 2 usage error, 3 internal error,
