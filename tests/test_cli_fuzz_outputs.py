@@ -186,12 +186,12 @@ def test_hand_edited_run_json(capsys, trained: Path, edit: Any) -> None:
         (b'{"map": "m.toml", "env_config": {"speed": 1}}', "unknown key 'speed'"),
     ],
 )
-@pytest.mark.parametrize("command", ["evaluate", "render"])
+@pytest.mark.parametrize("command", ["evaluate", "render", "plot"])
 def test_run_json_errors_name_the_file(tmp_path, capsys, trained, text, needle, command) -> None:
     run_dir = _copy_run(trained, str(tmp_path))
     (run_dir / "run.json").write_bytes(text)
     before = snapshot(tmp_path)
-    extra = ["-o", str(tmp_path / "p.png")] if command == "render" else []
+    extra = ["-o", str(tmp_path / "p.png")] if command != "evaluate" else []
     code, _, err = run(capsys, command, run_dir, *extra)
     assert_refused(code, err, str(run_dir / "run.json"), needle)
     assert_unchanged(before, tmp_path)
