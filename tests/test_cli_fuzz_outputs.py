@@ -19,7 +19,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from learn_fixtures import SPEC, reach_avoid_labels, train_reach_avoid, write_map_files
 
-from ltlsynth.cli.outputs import IMAGE_FORMATS, output_dir, output_file
+from ltlsynth.cli.outputs import FIGURE_FORMATS, IMAGE_FORMATS, output_dir, output_file
 from ltlsynth.errors import LtlsynthError
 
 
@@ -114,8 +114,9 @@ def test_video_needs_mp4(tmp_path, capsys, trained) -> None:
 
 
 def test_output_helpers_accept_good_paths(tmp_path) -> None:
-    for ext in IMAGE_FORMATS:
-        assert output_file(tmp_path / f"x.{ext.upper()}", IMAGE_FORMATS, "-o").parent == tmp_path
+    for formats in (IMAGE_FORMATS, FIGURE_FORMATS):
+        for ext in formats:
+            assert output_file(tmp_path / f"x.{ext.upper()}", formats, "-o").parent == tmp_path
     assert output_dir(tmp_path / "new" / "run", "--out") == tmp_path / "new" / "run"
     with pytest.raises(LtlsynthError, match="not a directory"):
         output_dir(Path("/dev/null/run"), "--out")
@@ -185,12 +186,12 @@ def test_hand_edited_run_json(capsys, trained: Path, edit: Any) -> None:
         (b'{"map": "m.toml", "env_config": {"speed": 1}}', "unknown config key 'env_config.speed'"),
     ],
 )
-@pytest.mark.parametrize("command", ["evaluate", "render"])
+@pytest.mark.parametrize("command", ["evaluate", "render", "plot"])
 def test_run_json_errors_name_the_file(tmp_path, capsys, trained, text, needle, command) -> None:
     run_dir = _copy_run(trained, str(tmp_path))
     (run_dir / "run.json").write_bytes(text)
     before = snapshot(tmp_path)
-    extra = ["-o", str(tmp_path / "p.png")] if command == "render" else []
+    extra = ["-o", str(tmp_path / "p.png")] if command != "evaluate" else []
     code, _, err = run(capsys, command, run_dir, *extra)
     assert_refused(code, err, str(run_dir / "run.json"), needle)
     assert_unchanged(before, tmp_path)
