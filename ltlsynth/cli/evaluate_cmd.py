@@ -58,31 +58,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def run(args: argparse.Namespace) -> int:
     """Evaluate and write eval.json."""
-    import torch
-
     from ltlsynth.cli.numbers import check_count, check_seed
-    from ltlsynth.learn.evaluate import MAX_TRIALS, evaluate
-    from ltlsynth.learn.run import load_policy
-    from ltlsynth.learn.run_info import check_run_info
+    from ltlsynth.learn.evaluate import MAX_TRIALS
+    from ltlsynth.learn.run_eval import evaluate_run
 
     check_count(args.grid_size, "--grid-size", MAX_TRIALS)
     check_count(args.runs, "--runs", MAX_TRIALS)
     check_seed(args.seed)
-    check_run_info(args.run_dir)
-    torch.set_num_threads(1)
-    loaded = load_policy(args.run_dir, args.checkpoint, args.device)
-    lmap = loaded.load_map()
-    result = evaluate(
-        loaded.policy,
-        loaded.ldba,
-        lmap,
+    loaded, lmap, result = evaluate_run(
+        args.run_dir,
+        args.checkpoint,
         starts=args.starts,
         runs=args.runs,
-        env_config=loaded.env_config,
+        grid_size=args.grid_size,
         seed=args.seed,
-        max_grid=args.grid_size,
+        device=args.device,
     )
-    result["checkpoint"] = args.checkpoint
     ceiling = _ceiling(args, loaded, lmap)
     if ceiling is not None:
         result["ceiling"] = ceiling

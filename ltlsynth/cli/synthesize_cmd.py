@@ -104,10 +104,8 @@ def parse_rate(text: str) -> float:
 
 def run(args: argparse.Namespace) -> int:
     """Compile the spec, build the environment, train, print a summary."""
-    from ltlsynth.automata.translate import translate
+    from ltlsynth.cli.missions import load_mission
     from ltlsynth.cli.outputs import output_dir, writing
-    from ltlsynth.cli.specs import read_spec, universal_newlines
-    from ltlsynth.env.maps import load_map
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.config import DDPGConfig, load_config, preset
     from ltlsynth.learn.memory import check_memory
@@ -122,12 +120,8 @@ def run(args: argparse.Namespace) -> int:
     until = parse_rate(args.until) if args.until is not None else None
     spec = Path(args.spec)
     out = output_dir(args.out if args.out is not None else Path("runs") / spec.stem, "--out")
-    formula = read_spec(spec)
-    lmap = load_map(args.map)
-    atoms = set(formula.atoms)
-    lmap.check_propositions(sorted(atoms))  # MapError naming a proposition the map lacks
-    exclusive = tuple(name for name in lmap.propositions if name in atoms)
-    ldba = translate(formula, exclusive=exclusive, max_states=args.max_states).ldba
+    mission = load_mission(spec, args.map, args.max_states)
+    ldba, lmap = mission.ldba, mission.lmap
     base = preset(args.preset) if args.preset else DDPGConfig()
     cfg = load_config(args.config, base) if args.config else base
     hidden = None
@@ -159,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         with writing(out):
             summary = synthesize(
-                spec_text=universal_newlines(spec.read_bytes().decode("utf-8")),
+                spec_text=mission.spec_text,
                 ldba=ldba,
                 lmap=lmap,
                 map_path=args.map,
