@@ -35,7 +35,7 @@ if ! .venv/bin/python -c "import torch" >/dev/null 2>&1; then
     echo "setup: installing torch (CPU build)"
     "${PIP[@]}" "torch>=2.2,<2.14"
 fi
-if ! .venv/bin/python -c "import ltlsynth, lark, cv2, gymnasium, hypothesis" >/dev/null 2>&1 \
+if ! .venv/bin/python -c "import ltlsynth, lark, cv2, gymnasium, hypothesis, ray" >/dev/null 2>&1 \
    || [ pyproject.toml -nt .venv/.ltlsynth-installed ]; then
     echo "setup: installing ltlsynth and its dependencies"
     "${PIP[@]}" -e ".[dev]"

@@ -33,6 +33,7 @@ COMMANDS: tuple[str, ...] = (
     "compile",
     "map",
     "synthesize",
+    "sweep",
     "bound",
     "evaluate",
     "render",
