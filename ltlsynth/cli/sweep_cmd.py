@@ -30,14 +30,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "sweep",
         help="train every combination of seeds and settings on Ray, evaluate each, one table",
         description="Train SPEC on --map (or every cell of a SUITE file) once per seed and per "
-        "combination of --set values, each as a Ray task with one torch thread writing an "
-        "ordinary run folder OUT/NAME, evaluate each run's deployed policy, and print and write "
-        "one table (OUT/sweep.md, OUT/sweep.json): per run its success, fail and time-out "
-        "shares and time / gradient steps to the target; per group of seeds the median, worst "
-        "and best, the best run marked. Without --address it starts a local Ray with one "
-        "worker per core and shuts it down. Rerun the same command to resume: finished runs "
-        "are skipped, stopped ones resume from their checkpoints. Needs Ray: "
-        "pip install 'ltlsynth[ray]'.",
+        "combination of --set values, each as a Ray task with as many CPUs as torch threads "
+        "(threads, default 1) writing an ordinary run folder OUT/NAME, evaluate each run's "
+        "deployed policy, and print and write one table (OUT/sweep.md, OUT/sweep.json): per "
+        "run its success, fail and time-out shares and time / gradient steps to the target; "
+        "per group of seeds the median, worst and best, the best run marked. Without "
+        "--address it starts a local Ray with one worker per core and shuts it down. Rerun "
+        "the same command to resume: finished runs are skipped, stopped ones resume from "
+        "their checkpoints. Needs Ray: pip install 'ltlsynth[ray]'.",
     )
     p.add_argument("source", metavar="SPEC|SUITE", help="a mission (.ltl) or a suite (.toml)")
     p.add_argument("--map", metavar="MAP.toml", help="the map legend (with a SPEC)")
@@ -54,7 +54,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         help="a DDPGConfig field and its values (repeatable: every combination runs; widths "
         "of hidden as 64x64)",
     )
-    p.add_argument("--config", metavar="FILE.toml", help="settings under --set (every cell's)")
+    p.add_argument(
+        "--config",
+        metavar="FILE.toml",
+        help="DDPGConfig settings under --set (with a SUITE: instead of each cell's)",
+    )
     p.add_argument("--preset", metavar="NAME", help="named settings under --config ('paper')")
     budget = p.add_mutually_exclusive_group()
     budget.add_argument(

@@ -15,7 +15,16 @@ import statistics
 from collections.abc import Sequence
 from typing import Any
 
-__all__ = ["EVALUATED", "best_runs", "document", "finite", "group_stats", "markdown", "rank"]
+__all__ = [
+    "EVALUATED",
+    "best_runs",
+    "document",
+    "finite",
+    "fmt",
+    "group_stats",
+    "markdown",
+    "rank",
+]
 
 EVALUATED = ("ok", "skipped")
 """Statuses of runs whose deployed policy was evaluated (now or by an earlier sweep)."""
@@ -94,8 +103,9 @@ def group_stats(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-def _fmt(value: Any, kind: str) -> str:
-    """A table cell: '—' for a missing, NaN or infinite (never reached) value."""
+def fmt(value: Any, kind: str) -> str:
+    """A table cell ('%' a share, 's' seconds, else a count): '—' for a missing, NaN or
+    infinite (never reached) value."""
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "—"
     if kind == "%":
@@ -137,12 +147,12 @@ def markdown(records: Sequence[dict[str, Any]], target: float | None) -> str:
                 r["name"],
                 str(r.get("seed", "")),
                 _status(r),
-                _fmt(r.get("success_rate") if done else None, "%"),
-                _fmt(r.get("fail_rate") if done else None, "%"),
-                _fmt(r.get("timeout_rate") if done else None, "%"),
-                _fmt(t.get("wall_s") if t.get("reached") else None, "s"),
-                _fmt(t.get("grad_steps") if t.get("reached") else None, "n"),
-                _fmt(r.get("grad_steps_per_s"), "n"),
+                fmt(r.get("success_rate") if done else None, "%"),
+                fmt(r.get("fail_rate") if done else None, "%"),
+                fmt(r.get("timeout_rate") if done else None, "%"),
+                fmt(t.get("wall_s") if t.get("reached") else None, "s"),
+                fmt(t.get("grad_steps") if t.get("reached") else None, "n"),
+                fmt(r.get("grad_steps_per_s"), "n"),
                 "★" if r["name"] in best else "",
             ]
         )
@@ -167,16 +177,16 @@ def markdown(records: Sequence[dict[str, Any]], target: float | None) -> str:
             [
                 g["group"],
                 f"{g['evaluated']}/{g['runs']}",
-                _fmt(g["success_median"], "%"),
-                _fmt(g["success_worst"], "%"),
-                _fmt(g["success_best"], "%"),
+                fmt(g["success_median"], "%"),
+                fmt(g["success_worst"], "%"),
+                fmt(g["success_best"], "%"),
                 f"{g['reached']}/{g['evaluated']}",
-                _fmt(g["time_to_target_median"], "s"),
-                _fmt(g["time_to_target_worst"], "s"),
-                _fmt(g["time_to_target_best"], "s"),
-                _fmt(g["grad_steps_to_target_median"], "n"),
-                _fmt(g["fail_median"], "%"),
-                _fmt(g["timeout_median"], "%"),
+                fmt(g["time_to_target_median"], "s"),
+                fmt(g["time_to_target_worst"], "s"),
+                fmt(g["time_to_target_best"], "s"),
+                fmt(g["grad_steps_to_target_median"], "n"),
+                fmt(g["fail_median"], "%"),
+                fmt(g["timeout_median"], "%"),
                 g["best_run"] or "—",
             ]
         )
