@@ -1,67 +1,55 @@
 """Benchmark suite: every cell of bench/suite.toml (a mission on a map) trained for each seed
 until a greedy check reaches a success rate (or the time cap), then its deployed (best) policy
-evaluated from the map's safe starts.
+evaluated from the map's safe starts — one ``ltlsynth sweep`` over the suite.
 
     .venv/bin/python bench/suite.py                                # every cell, seeds 0,1,2
     .venv/bin/python bench/suite.py --cells reach-avoid,seq4 --seeds 0-4 --time 5m --until 0.95
     .venv/bin/python bench/suite.py --dry-run                      # print the commands only
 
-Each run is a subprocess, ``ltlsynth synthesize SPEC --map MAP --out bench/results/suite/CELL-sSEED
---seed SEED --until RATE --time CAP [--config CONFIG] --threads 1 --no-progress``, then
-``ltlsynth evaluate RUN --checkpoint best --json``, and per mission and map ``ltlsynth bound``
-for the ceiling (the best success any policy can reach from the same grid starts, docs/bound.md;
-``--no-ceiling`` skips it); at most ``--jobs`` of them at once (one torch
-thread each: the shared machine has 2 cores). Prints one markdown table (per cell: success of
-the best checkpoint, median and worst over seeds; the ceiling and the median's share of it;
-time, gradient steps and rover-steps until a
-greedy check first reached ``--target`` (from metrics.csv's ``best_check``), medians — a seed
-that never reached it counts as infinite,
-shown as "—"; fail and time-out shares) and writes ``bench/results/suite.json`` with every run's
-numbers. Re-running skips runs whose folder already holds an evaluation of the best checkpoint
-(a finished training without one is only evaluated; ``--fresh`` trains everything again); a run
-that fails (nonzero exit) is a note in its cell's row, not a crash.
+The runs are the sweep's (``ltlsynth.cli.sweep_cmd``): each a Ray task with one torch thread on
+a local Ray of ``--jobs`` CPUs (the shared machine has 2 cores), writing the run folder
+bench/results/suite/CELL-sSEED and its log beside it, evaluated with ``--checkpoint best``; the
+same as ``ltlsynth sweep bench/suite.toml --seeds … --workers JOBS --out bench/results/suite``
+from the repository root, which ``--dry-run`` prints. Where Ray is not installed the runs go one
+after another in this process, and the script says so. Per mission and map ``ltlsynth bound``
+gives the ceiling (the best success any policy can reach from the same grid starts,
+docs/bound.md; ``--no-ceiling`` skips it). Prints one markdown table (per cell: success of the
+best checkpoint, median and worst over seeds; the ceiling and the median's share of it; time,
+gradient steps and rover-steps until a greedy check first reached ``--target`` (from
+metrics.csv's ``best_check``, over every resume), medians — a seed that never reached it counts
+as infinite, shown as "—"; fail and time-out shares) and writes ``bench/results/suite.json``
+with every run's numbers (the sweep's own table is in bench/results/suite/sweep.md). Re-running
+skips finished runs and resumes stopped ones (``--fresh`` trains everything again); a run that
+fails is a note in its cell's row, not a crash.
 """
 
 from __future__ import annotations
 
 import argparse
-import csv
-import functools
+import importlib.util
 import json
 import math
 import os
 import platform
-import queue
 import shutil
 import statistics
 import subprocess
 import sys
-import threading
 import time
-import tomllib
-from concurrent.futures import ThreadPoolExecutor, as_completed
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+
+from ltlsynth.errors import LtlsynthError  # noqa: E402
+from ltlsynth.learn.sweep_plan import Cell, RunOptions, load_suite, parse_seeds, plan  # noqa: E402
+from ltlsynth.learn.sweep_table import EVALUATED, finite, fmt  # noqa: E402
+
 LTLSYNTH = ROOT / ".venv" / "bin" / "ltlsynth"
 
-_RUNNING: set[subprocess.Popen[bytes]] = set()
-_CORES: queue.SimpleQueue[int] | None = None
-"""Free CPU cores when there are no more jobs than cores: each subprocess gets one to itself
-(the kernel otherwise may let a low-priority process take a core and crowd two runs on one)."""
-_LOCK = threading.Lock()
-
-
-@dataclass(frozen=True)
-class Cell:
-    """One suite cell: a mission on a map, with the DDPG settings to train it with."""
-
-    name: str
-    spec: str
-    map: str
-    config: str | None
+__all__ = ["Cell", "cell_ceiling", "main", "summarize", "table"]
 
 
 def parse_budget(text: str) -> float:
@@ -71,62 +59,18 @@ def parse_budget(text: str) -> float:
     return float(text[:-1]) * unit if unit else float(text)
 
 
-def parse_seeds(text: str) -> list[int]:
-    """'0,1,2', '0-2' or a mix like '0-2,5' → sorted distinct seeds."""
-    seeds: set[int] = set()
-    for part in text.split(","):
-        part = part.strip()
-        if not part:
-            continue
-        lo, sep, hi = part.partition("-")
-        try:
-            seeds.update(range(int(lo), int(hi) + 1) if sep else [int(lo)])
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"bad seeds {text!r}: expected 0,1,2 or 0-2") from None
-    if not seeds:
-        raise argparse.ArgumentTypeError(f"bad seeds {text!r}: no seed")
-    return sorted(seeds)
+def seeds_arg(text: str) -> list[int]:
+    """--seeds as the sweep reads it ('0,1,2', '0-2', '0-2,5')."""
+    try:
+        return list(parse_seeds(text))
+    except LtlsynthError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
-def load_suite(path: Path, config: str | None) -> list[Cell]:
-    """The cells of a suite file; ``config`` (if given) overrides every cell's settings."""
-    raw = tomllib.loads(path.read_text(encoding="utf-8"))
-    default = raw.get("config")
-    cells = []
-    for entry in raw.get("cells", []):
-        missing = {"name", "spec", "map"} - entry.keys()
-        if missing:
-            raise SystemExit(f"{path}: a cell lacks {', '.join(sorted(missing))}: {entry}")
-        cells.append(
-            Cell(entry["name"], entry["spec"], entry["map"], config or entry.get("config", default))
-        )
-    names = [c.name for c in cells]
-    if len(set(names)) != len(names):
-        raise SystemExit(f"{path}: duplicate cell names in {names}")
-    return cells
-
-
-# ----- one run -----------------------------------------------------------------------------------
-def synthesize_command(cell: Cell, seed: int, run_dir: Path, args: argparse.Namespace) -> list[str]:
-    """The ``ltlsynth synthesize`` command line of one run."""
-    cmd = [str(args.ltlsynth), "synthesize", cell.spec, "--map", cell.map]
-    cmd += ["--out", rel(run_dir), "--seed", str(seed)]
-    cmd += ["--until", str(args.until), "--time", args.time]
-    if cell.config:
-        cmd += ["--config", cell.config]
-    return [*cmd, "--threads", "1", "--no-progress"]
-
-
-def evaluate_command(run_dir: Path, args: argparse.Namespace) -> list[str]:
-    """The ``ltlsynth evaluate`` command line of one run."""
-    return [str(args.ltlsynth), "evaluate", rel(run_dir), "--checkpoint", "best", "--json"] + (
-        ["--grid-size", str(args.grid_size)] if args.grid_size else []
-    )
-
-
+# ----- the ceiling (ltlsynth bound per mission and map) -----------------------------------------
 def bound_command(cell: Cell, args: argparse.Namespace) -> list[str]:
     """The ``ltlsynth bound`` command line of a cell's ceiling (one per mission and map)."""
-    cmd = [str(args.ltlsynth), "bound", cell.spec, "--map", cell.map]
+    cmd = [str(args.ltlsynth), "bound", rel(cell.spec), "--map", rel(cell.map)]
     cmd += ["--out", rel(bound_dir(cell, args)), "--json"]
     return cmd + (["--grid-size", str(args.grid_size)] if args.grid_size else [])
 
@@ -143,7 +87,7 @@ def cell_ceiling(cell: Cell, args: argparse.Namespace) -> dict[str, Any]:
     if info is None:
         log = args.out / f"bound-{Path(cell.spec).stem}-{Path(cell.map).stem}.log"
         args.out.mkdir(parents=True, exist_ok=True)
-        rc, out, _ = call(bound_command(cell, args), log, args.timeout)
+        rc, out = call(bound_command(cell, args), log, args.timeout)
         try:
             info = json.loads(out) if rc == 0 else None
         except ValueError:
@@ -156,47 +100,30 @@ def cell_ceiling(cell: Cell, args: argparse.Namespace) -> dict[str, Any]:
 def rel(path: Path) -> str:
     """``path`` relative to the repository root when it lies inside it."""
     try:
-        return str(path.resolve().relative_to(ROOT))
+        return str(Path(path).resolve().relative_to(ROOT))
     except ValueError:
         return str(path)
 
 
-def call(cmd: list[str], log: Path, timeout: float) -> tuple[int, str, float]:
-    """Run ``cmd`` from the repository root, appending its stderr to ``log``; returns the exit
-    code (124: killed at ``timeout``, 127: not found), its stdout and the wall time."""
+def call(cmd: list[str], log: Path, timeout: float) -> tuple[int, str]:
+    """Run ``cmd`` from the repository root with one thread, appending its stderr to ``log``;
+    its exit code (124: killed at ``timeout``, 127: not found) and stdout."""
     env = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-    t0 = time.monotonic()
-    core = _CORES.get() if _CORES is not None else None
-    pin = None if core is None else functools.partial(os.sched_setaffinity, 0, {core})
     with log.open("ab") as err:
         err.write(f"$ {' '.join(cmd)}\n".encode())
         err.flush()
         try:
-            proc = subprocess.Popen(
-                cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=err, preexec_fn=pin
+            done = subprocess.run(
+                cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=err, timeout=timeout
             )
+        except subprocess.TimeoutExpired:
+            return 124, ""
         except OSError as exc:
             err.write(f"{exc}\n".encode())
-            if core is not None and _CORES is not None:
-                _CORES.put(core)
-            return 127, "", 0.0
-        with _LOCK:
-            _RUNNING.add(proc)
-        try:
-            out, _ = proc.communicate(timeout=timeout)
-            rc = proc.returncode
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            out, _ = proc.communicate()
-            rc = 124
-        finally:
-            with _LOCK:
-                _RUNNING.discard(proc)
-            if core is not None and _CORES is not None:
-                _CORES.put(core)
-        text = out.decode(errors="replace")
+            return 127, ""
+        text = done.stdout.decode(errors="replace")
         err.write(text.encode())
-    return rc, text, time.monotonic() - t0
+    return done.returncode, text
 
 
 def last_error(log: Path) -> str:
@@ -216,80 +143,65 @@ def read_json(path: Path) -> dict[str, Any] | None:
         return None
 
 
-def cached_eval(run_dir: Path) -> dict[str, Any] | None:
-    """The run's evaluation of its best checkpoint, if ``ltlsynth evaluate`` already wrote one."""
-    result = read_json(run_dir / "eval.json")
-    return result if result and result.get("checkpoint") == "best" else None
+# ----- the sweep ---------------------------------------------------------------------------------
+def sweep_command(cells: list[Cell], args: argparse.Namespace) -> list[str]:
+    """The ``ltlsynth sweep`` command line that runs the same trainings (from the root)."""
+    cmd = [rel(args.ltlsynth), "sweep", rel(args.suite), "--cells", ",".join(c.name for c in cells)]
+    cmd += ["--seeds", ",".join(map(str, args.seeds)), "--time", args.time]
+    cmd += ["--until", str(args.until), "--target", str(args.target)]
+    cmd += ["--workers", str(args.jobs), "--out", rel(args.out)]
+    if args.config:
+        cmd += ["--config", args.config]
+    return cmd + (["--grid-size", str(args.grid_size)] if args.grid_size else [])
 
 
-def first_check(metrics: Path, rate: float) -> dict[str, Any]:
-    """When a greedy check first reached ``rate``: the metrics.csv row's wall time, gradient
-    steps and rover-steps (``best_check`` is the best check so far)."""
+def engine(jobs: int) -> Any:
+    """The sweep's Ray engine with ``jobs`` local workers, or, where Ray is not installed, the
+    runs one after another in this process (said on stderr)."""
+    from ltlsynth.cli.sweep_ray import INSTALL, RayEngine
+    from ltlsynth.cli.sweep_task import run_sequentially
+
+    if importlib.util.find_spec("ray") is not None:
+        return RayEngine(None, jobs, retries=3).run
+    print(
+        f"bench/suite.py: Ray is not installed ({INSTALL}): running the trainings one after "
+        "another in this process instead of --jobs at once",
+        file=sys.stderr,
+        flush=True,
+    )
+    return run_sequentially
+
+
+def run_sweep(cells: list[Cell], args: argparse.Namespace) -> tuple[dict[str, list], bool]:
+    """Every cell × seed through the sweep; (records per cell, whether it was interrupted)."""
+    from ltlsynth.cli.sweep_cmd import execute, machine
+    from ltlsynth.cli.synthesize_cmd import parse_duration, parse_rate
+
+    jobs = plan(cells, [], args.seeds)
+    if args.fresh:
+        for job in jobs:
+            shutil.rmtree(args.out / job.name, ignore_errors=True)
+            (args.out / f"{job.name}.log").unlink(missing_ok=True)
+    options = RunOptions(
+        episodes=None,
+        steps=None,
+        seconds=parse_duration(args.time),
+        until=parse_rate(str(args.until)),
+        target=args.target,
+        grid_size=args.grid_size or 4000,
+        max_states=1000,
+    )
+    settings = {"source": rel(args.suite), "seeds": args.seeds, "machine": machine()}
+    results: dict[str, list[dict[str, Any]]] = {c.name: [] for c in cells}
     try:
-        with metrics.open(encoding="utf-8") as fh:
-            for row in csv.DictReader(fh):
-                best = float(row.get("best_check") or "nan")
-                if best >= rate:
-                    return {
-                        "reached": True,
-                        "rate": rate,
-                        "wall_s": float(row["wall_s"]),
-                        "grad_steps": int(float(row["grad_steps"])),
-                        "env_steps": int(float(row["env_steps"])),
-                    }
-    except (OSError, KeyError, ValueError):
-        pass
-    return {"reached": False, "rate": rate}
-
-
-def run_one(cell: Cell, seed: int, args: argparse.Namespace) -> dict[str, Any]:
-    """Train (unless done) and evaluate one (cell, seed); never raises for a failed subprocess."""
-    run_dir = args.out / f"{cell.name}-s{seed}"
-    log = args.out / f"{cell.name}-s{seed}.log"
-    rec: dict[str, Any] = {"cell": cell.name, "seed": seed, "run_dir": rel(run_dir)}
-    result = None if args.fresh else cached_eval(run_dir)
-    if result is not None:
-        rec["status"] = "cached"
-    else:
-        trained = not args.fresh and "until" in (read_json(run_dir / "run.json") or {})
-        if not trained:  # --fresh, or a run that never finished: train it again
-            if run_dir.exists():
-                shutil.rmtree(run_dir)
-            args.out.mkdir(parents=True, exist_ok=True)
-            log.write_bytes(b"")
-            cmd = synthesize_command(cell, seed, run_dir, args)
-            rec["command"] = cmd
-            rc, _, wall = call(cmd, log, args.timeout)
-            rec["train_wall_s"] = wall
-            if rc != 0:
-                return {
-                    **rec,
-                    "status": "failed",
-                    "stage": "synthesize",
-                    "rc": rc,
-                    "error": last_error(log),
-                }
-        rc, out, wall = call(evaluate_command(run_dir, args), log, args.timeout)
-        rec["eval_wall_s"] = wall
-        try:
-            result = json.loads(out) if rc == 0 else None
-        except ValueError:
-            result = None
-        if result is None:
-            return {
-                **rec,
-                "status": "failed",
-                "stage": "evaluate",
-                "rc": rc,
-                "error": last_error(log),
-            }
-        rec["status"] = "ok"
-    info = read_json(run_dir / "run.json") or {}
-    rec["until"] = info.get("until") or {"reached": False}
-    rec["target"] = first_check(run_dir / "metrics.csv", args.target)
-    for key in ("success_rate", "fail_rate", "timeout_rate", "trials", "mean_steps", "cycles"):
-        rec[key] = result.get(key)
-    return rec
+        records, _ = execute(jobs, options, args.out, engine(args.jobs), settings)
+        interrupted = False
+    except KeyboardInterrupt:
+        records = list((read_json(args.out / "sweep.json") or {}).get("runs", []))
+        interrupted = True
+    for rec in records:
+        results[rec["cell"]].append(rec)
+    return results, interrupted
 
 
 # ----- table -------------------------------------------------------------------------------------
@@ -300,7 +212,7 @@ def median(values: list[float]) -> float:
 
 def summarize(runs: list[dict[str, Any]]) -> dict[str, Any]:
     """Per-cell medians and worsts over the seeds that trained and evaluated."""
-    done = [r for r in runs if r["status"] != "failed"]
+    done = [r for r in runs if r["status"] in EVALUATED]
 
     def target(key: str) -> list[float]:
         return [r["target"][key] if r["target"].get("reached") else math.inf for r in done]
@@ -319,17 +231,6 @@ def summarize(runs: list[dict[str, Any]]) -> dict[str, Any]:
         "fail_median": median([r["fail_rate"] for r in done]),
         "timeout_median": median([r["timeout_rate"] for r in done]),
     }
-
-
-def fmt(value: float, kind: str) -> str:
-    """A table cell: '—' for infinite (never reached) or missing values."""
-    if value is None or math.isnan(value) or math.isinf(value):
-        return "—"
-    if kind == "%":
-        return f"{value:.1%}"
-    if kind == "s":
-        return f"{value:.0f} s"
-    return f"{value:,.0f}"
 
 
 def table(
@@ -364,9 +265,9 @@ def table(
         runs = results.get(cell.name, [])
         s = summarize(runs)
         notes = [
-            f"s{r['seed']}: {r['stage']} failed (exit {r['rc']}): {r['error']}".replace("|", "/")
+            f"s{r['seed']}: {r['status']}: {r.get('error', '')}".replace("|", "/")
             for r in runs
-            if r["status"] == "failed"
+            if r["status"] not in EVALUATED
         ]
         c = ceilings.get(cell.name, {})
         if "error" in c:
@@ -401,10 +302,10 @@ def draw_pictures(
     """Paths and learning curves of each cell's first seed that trained."""
     args.pictures.mkdir(parents=True, exist_ok=True)
     for cell in cells:
-        done = [r for r in results[cell.name] if r["status"] != "failed"]
+        done = [r for r in results[cell.name] if r["status"] in EVALUATED]
         if not done:
             continue
-        run_dir = ROOT / done[0]["run_dir"]
+        run_dir = Path(done[0]["run_dir"])
         log = args.out / f"{cell.name}-pictures.log"
         for verb, extra, name in (
             ("render", ["--checkpoint", "best"], "paths"),
@@ -412,19 +313,8 @@ def draw_pictures(
         ):
             dest = args.pictures / f"suite-{cell.name}-{name}.png"
             cmd = [str(args.ltlsynth), verb, rel(run_dir), *extra, "-o", rel(dest)]
-            rc, _, _ = call(cmd, log, args.timeout)
+            rc, _ = call(cmd, log, args.timeout)
             print(f"{cell.name}: {'wrote ' + rel(dest) if rc == 0 else verb + ' failed'}")
-
-
-def finite(obj: Any) -> Any:
-    """``obj`` with NaN and infinite floats as None, so the JSON is strict."""
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, dict):
-        return {k: finite(v) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [finite(v) for v in obj]
-    return obj
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -432,7 +322,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--suite", type=Path, default=ROOT / "bench" / "suite.toml")
     p.add_argument("--cells", help="comma-separated cell names (default: every cell)")
-    p.add_argument("--seeds", type=parse_seeds, default=[0, 1, 2], help="e.g. 0,1,2 or 0-4")
+    p.add_argument("--seeds", type=seeds_arg, default=[0, 1, 2], help="e.g. 0,1,2 or 0-4")
     p.add_argument("--time", default="10m", help="training wall-time cap per run (default 10m)")
     p.add_argument(
         "--until", default="0.98", help="stop at this greedy-check success rate (default 0.98)"
@@ -470,80 +360,36 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, IndexError):
         p.error(f"--time {args.time!r}: expected e.g. 90s, 10m, 1h")
     args.out = args.out.resolve()
-    cells = load_suite(args.suite, args.config)
+    try:
+        cells = load_suite(args.suite, base=ROOT)
+    except LtlsynthError as exc:
+        p.error(str(exc))
+    if args.config:
+        cells = [Cell(c.name, c.spec, c.map, ROOT / args.config) for c in cells]
     if args.cells:
         wanted = [c.strip() for c in args.cells.split(",") if c.strip()]
         unknown = sorted(set(wanted) - {c.name for c in cells})
         if unknown:
             p.error(f"unknown cells {unknown}; the suite has {[c.name for c in cells]}")
         cells = [c for c in cells if c.name in wanted]
-    jobs = [(c, s) for c in cells for s in args.seeds]
     if args.dry_run:
-        for c, s in jobs:
-            run_dir = args.out / f"{c.name}-s{s}"
-            print(" ".join(synthesize_command(c, s, run_dir, args)))
-            print(" ".join(evaluate_command(run_dir, args)))
+        print(" ".join(sweep_command(cells, args)))
         if not args.no_ceiling:
             for c in cells:
                 print(" ".join(bound_command(c, args)))
         return 0
 
-    results: dict[str, list[dict[str, Any]]] = {c.name: [] for c in cells}
-    interrupted = False
-    global _CORES
-    cores = sorted(os.sched_getaffinity(0))
-    if args.jobs <= len(cores):
-        _CORES = queue.SimpleQueue()
-        for c in cores[: args.jobs]:
-            _CORES.put(c)
-    pool = ThreadPoolExecutor(max_workers=args.jobs)
-    futures = {pool.submit(run_one, c, s, args): (c, s) for c, s in jobs}
     t0 = time.monotonic()
     try:
-        for n, fut in enumerate(as_completed(futures), start=1):
-            c, s = futures[fut]
-            try:
-                rec = fut.result()
-            except Exception as exc:  # a bug here must not lose the other runs
-                rec = {
-                    "cell": c.name,
-                    "seed": s,
-                    "status": "failed",
-                    "stage": "bench",
-                    "rc": None,
-                    "error": repr(exc),
-                }
-            results[c.name].append(rec)
-            if rec["status"] == "failed":
-                what = f"{rec['stage']} failed (exit {rec['rc']}): {rec['error']}"
-            else:
-                u = rec["target"]
-                reached = (
-                    f"{args.target:.0%} after {u['wall_s']:.0f} s"
-                    if u.get("reached")
-                    else f"{args.target:.0%} not reached"
-                )
-                what = f"{rec['status']}, {reached}, success {rec['success_rate']:.1%}"
-            print(
-                f"[{n}/{len(jobs)} {time.monotonic() - t0:6.0f} s] {c.name} s{s}: {what}",
-                file=sys.stderr,
-                flush=True,
-            )
-    except KeyboardInterrupt:
-        interrupted = True
-        pool.shutdown(wait=False, cancel_futures=True)
-        with _LOCK:
-            for proc in list(_RUNNING):
-                proc.terminate()
-    pool.shutdown(wait=True)
-    for runs in results.values():
-        runs.sort(key=lambda r: r["seed"])
-
+        results, interrupted = run_sweep(cells, args)
+    except LtlsynthError as exc:  # a bad config file, Ray that does not start
+        print(f"bench/suite.py: error: {exc}", file=sys.stderr)
+        return 1
     rate = f"{args.target:.0%}"
     print(
         f"\nSuite ({len(cells)} cells, seeds {','.join(map(str, args.seeds))}, cap {args.time} "
         f"per training, until {args.until}, target {rate}, {args.jobs} at once, 1 torch thread "
-        "each)\n"
+        f"each; {time.monotonic() - t0:.0f} s)\n"
     )
     ceilings = (
         {} if args.no_ceiling or interrupted else {c.name: cell_ceiling(c, args) for c in cells}
@@ -564,15 +410,16 @@ def main(argv: list[str] | None = None) -> int:
             "jobs": args.jobs,
             "grid_size": args.grid_size,
             "interrupted": interrupted,
+            "command": sweep_command(cells, args),
         },
         "note": "shared 2-core machine: times are noisy; a seed that never reached the rate "
         "counts as infinite time/steps (null here) in the medians",
         "cells": [
             {
                 "name": c.name,
-                "spec": c.spec,
-                "map": c.map,
-                "config": c.config,
+                "spec": rel(c.spec),
+                "map": rel(c.map),
+                "config": None if c.config is None else rel(c.config),
                 "summary": summarize(results[c.name]),
                 "ceiling": ceilings.get(c.name),
                 "runs": results[c.name],

@@ -84,6 +84,7 @@ class RayEngine:
         term = signal.getsignal(signal.SIGTERM)
         try:
             if self.address is None:
+                os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no report of its own
                 ray.init(
                     num_cpus=self.workers,
                     include_dashboard=False,
