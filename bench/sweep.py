@@ -12,7 +12,9 @@ Both modes run the sweep's own code (``ltlsynth.cli.sweep_cmd.execute``): sequen
 ``run_sequentially``, on Ray through ``RayEngine`` (its wall time includes starting and stopping
 the local Ray). Training runs its whole budget (no ``--until``), so with a time budget both modes
 train equally long per run and the ideal ratio is 1 / workers; the rest is the engine's
-overhead. Prints a table and writes ``bench/results/sweep.json``; the run folders go to
+overhead. A run's gradient steps/s are its gradient steps over its training seconds, the first
+seconds before ``learning_starts`` included: budgets of a minute or more make them comparable.
+Prints a table and writes ``bench/results/sweep.json``; the run folders go to
 ``bench/results/sweep/{sequential,ray}`` (replaced on every run).
 """
 

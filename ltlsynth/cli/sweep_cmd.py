@@ -18,6 +18,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from ltlsynth.learn.sweep_plan import Cell, Job, RunOptions
+
 __all__ = ["Engine", "add_parser", "execute", "run", "write_results"]
 
 Engine = Callable[..., None]
@@ -127,10 +129,10 @@ def _rate(text: str | None, option: str) -> float | None:
         raise ConfigError(str(exc).replace("--until", option, 1)) from None
 
 
-def _cells(args: argparse.Namespace) -> list[Any]:
+def _cells(args: argparse.Namespace) -> list[Cell]:
     """The cells: every (or each --cells) cell of a SUITE, or the SPEC on --map."""
     from ltlsynth.errors import ConfigError
-    from ltlsynth.learn.sweep_plan import Cell, check_name, load_suite
+    from ltlsynth.learn.sweep_plan import check_name, load_suite
 
     source = Path(args.source)
     config = Path(args.config).absolute() if args.config else None
@@ -159,14 +161,13 @@ def _cells(args: argparse.Namespace) -> list[Any]:
     return [Cell(name, source.absolute(), Path(args.map).absolute(), config)]
 
 
-def _options(args: argparse.Namespace, jobs: Sequence[Any]) -> Any:
+def _options(args: argparse.Namespace, jobs: Sequence[Job]) -> RunOptions:
     """The shared run options, checked: budget, --until (and that every job has greedy checks
     for it), --target, grid size and state cap."""
     from ltlsynth.cli.numbers import check_count
     from ltlsynth.cli.synthesize_cmd import DEFAULT_TIME, DEFAULT_UNTIL, parse_duration
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.evaluate import MAX_TRIALS
-    from ltlsynth.learn.sweep_plan import RunOptions
 
     for name in ("steps", "episodes"):
         value = getattr(args, name)
@@ -200,7 +201,7 @@ def _options(args: argparse.Namespace, jobs: Sequence[Any]) -> Any:
     )
 
 
-def _check_jobs(jobs: Sequence[Any], max_states: int, concurrent: int) -> None:
+def _check_jobs(jobs: Sequence[Job], max_states: int, concurrent: int) -> None:
     """Every cell's mission readable and translatable, and every group's config fitting in
     memory with ``concurrent`` runs at once (ConfigError naming the setting)."""
     from ltlsynth.cli.missions import load_mission
@@ -220,7 +221,7 @@ def _check_jobs(jobs: Sequence[Any], max_states: int, concurrent: int) -> None:
 
 
 def write_results(
-    out: Path, jobs: Sequence[Any], records: dict[str, dict[str, Any]], settings: dict[str, Any]
+    out: Path, jobs: Sequence[Job], records: dict[str, dict[str, Any]], settings: dict[str, Any]
 ) -> str:
     """Write OUT/sweep.json and OUT/sweep.md (a job without a record: "not started"); the
     markdown."""
@@ -239,8 +240,8 @@ def write_results(
 
 
 def execute(
-    jobs: Sequence[Any],
-    options: Any,
+    jobs: Sequence[Job],
+    options: RunOptions,
     out: Path,
     engine: Engine,
     settings: dict[str, Any],
