@@ -12,7 +12,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ltlsynth.automata.files import write_atomic
+from ltlsynth.automata.io.files import write_atomic
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
