@@ -212,7 +212,10 @@ def run(args: argparse.Namespace) -> int:
             f"{target['rate']:.1%} (best check {target['check']:.1%}); continue with --resume "
             "and a larger budget"
         )
-    if summary["greedy_checks"]:
+    if summary["greedy_checks"] and summary["best_score"] < 0:
+        print("no greedy check ran within the budget: checkpoints/best.pt holds the final weights")
+        print(f"run folder: {out}  (next: ltlsynth evaluate {out} --checkpoint best)")
+    elif summary["greedy_checks"]:
         print(
             f"best greedy check: {summary['best_score']:.1%} success from "
             f"{summary['eval_starts']} starts, {summary['best_source']} "
