@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 from env_automata import melas_ldba
 
+from ltlsynth.env.config import EnvConfig
 from ltlsynth.errors import GraphvizMissingError, WriteError
 from ltlsynth.learn import run as run_module
 from ltlsynth.learn.checkpoint import RunDir
@@ -17,7 +18,7 @@ def _write_with_render_failing(tmp_path, monkeypatch, error: Exception) -> RunDi
 
     monkeypatch.setattr(run_module, "render", broken)
     folder = RunDir(tmp_path / "run")
-    run_module._write_static_files(folder, "F t1\n", melas_ldba(), DDPGConfig(), {})
+    run_module._write_static_files(folder, "F t1\n", melas_ldba(), DDPGConfig(), EnvConfig(), {})
     return folder
 
 
