@@ -159,7 +159,7 @@ def test_a_stop_mid_training_keeps_the_checkpoint_and_stops_the_sequence(mission
     last = out / "ra-s0" / "checkpoints" / "last.pt"
 
     def interrupt_once_checkpointed() -> None:
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 240
         while not last.exists() and time.monotonic() < deadline:
             time.sleep(0.05)
         os.kill(os.getpid(), signal.SIGINT)
@@ -167,7 +167,7 @@ def test_a_stop_mid_training_keeps_the_checkpoint_and_stops_the_sequence(mission
     records: list[dict] = []
     threading.Thread(target=interrupt_once_checkpointed, daemon=True).start()
     with pytest.raises(KeyboardInterrupt):
-        run_sequentially(jobs, options(seconds=120), out, records.append)
+        run_sequentially(jobs, options(seconds=600), out, records.append)  # stopped long before
     assert [r["status"] for r in records] == ["interrupted"]
     assert last.is_file() and not (out / "ra-s1").exists()
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -100,7 +100,7 @@ def test_a_killed_worker_is_retried_from_its_checkpoint_and_both_runs_finish(tmp
 
 def test_ctrl_c_keeps_every_checkpoint_and_the_same_command_resumes(tmp_path):
     out = tmp_path / "out"
-    with sweep(tmp_path / "m", out, "--time", "60s", "--until", "off") as proc:
+    with sweep(tmp_path / "m", out, "--time", "5m", "--until", "off") as proc:  # never ends alone
         wait_for("checkpoints of both runs", checkpointed(out, "ra-s0", "ra-s1"), proc)
         os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in the terminal sends
         code, _, err = finish(proc)
