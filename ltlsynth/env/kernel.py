@@ -121,10 +121,11 @@ def _segment_cells(
     mid = (t[:, :-1] + t[:, 1:]) / 2
     col = np.floor(starts[:, :1] + mid * span[0]).astype(np.int64)
     row = np.floor(starts[:, 1:] + mid * span[1]).astype(np.int64)
-    mass = length * weights[:, None]
-    pairs, where = np.unique(
-        np.stack([row.ravel(), col.ravel()], axis=1), axis=0, return_inverse=True
-    )
-    total = np.zeros(len(pairs))
-    np.add.at(total, where.ravel(), mass.ravel())
-    return pairs, total
+    mass = (length * weights[:, None]).ravel()
+    row, col = row.ravel(), col.ravel()
+    r0, c0 = row.min(), col.min()
+    width = col.max() - c0 + 1
+    key = (row - r0) * width + (col - c0)  # (row, col) in lexicographic order, as one integer
+    seen = np.flatnonzero(np.bincount(key))
+    total = np.bincount(key, weights=mass)[seen]
+    return np.stack([seen // width + r0, seen % width + c0], axis=1), total
