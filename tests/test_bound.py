@@ -4,11 +4,12 @@ DP policy's rollouts in the real environment with the computed probabilities."""
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
-from env_automata import fga_ldba, gfa_gfb_ldba
+from env_automata import fga_ldba
 from learn_fixtures import make_map
 
 from ltlsynth.automata.translate import translate
@@ -79,25 +80,108 @@ def test_a_target_behind_a_wall_has_ceiling_zero_and_a_start_on_a_sink_label_too
     assert np.isnan(start_map(b.value, 1, ldba, lmap)[12, 12])
 
 
-def open_labels() -> np.ndarray:
-    """A 20 × 20 m field with a (class 1) and b (class 2), 5 × 5 m each, far apart."""
-    labels = np.zeros((20, 20), np.int64)
-    labels[2:7, 2:7] = 1
-    labels[13:18, 13:18] = 2
-    return labels
+def strip(max_steps: int, *, walled: bool):
+    """``F G a & G !u`` on a 5 × 30 m field whose middle row (1 m) is a, between u rows when
+    ``walled`` (else plain ground), D = 1 m, a disturbance of 0.2 D."""
+    props = ("a", "u")
+    labels = np.full((5, 30), 2 if walled else 0, np.int64)
+    labels[2] = 1
+    ldba = translate(parse("F G a & G !u"), exclusive=props).ldba
+    lmap = make_map(labels.astype(np.int16), props, width=30.0, step=1.0, max_steps=max_steps)
+    return ldba, lmap, EnvConfig(disturbance=0.2, max_steps=max_steps)
 
 
-def test_a_recurrence_mission_on_open_ground_is_won_from_everywhere() -> None:
-    ldba = gfa_gfb_ldba()
-    lmap = make_map(open_labels().astype(np.int16), ("a", "b"), width=20.0, step=1.5)
-    g = bound_grid(ldba, lmap)
+def stay_chance(kernel) -> float:
+    """p: the best heading's chance of keeping a rover in its row (the strip's)."""
+    keep = [w[dr == 0].sum() for w, dr in zip(kernel.w, kernel.dr, strict=True)]
+    return float(max(keep))
+
+
+@pytest.fixture(scope="module")
+def walled_strip():
+    """(LDBA, map, grid) of the strip between u rows (the kernel's quadrature takes seconds)."""
+    ldba, lmap, config = strip(60, walled=True)
+    return ldba, lmap, bound_grid(ldba, lmap, config)
+
+
+@pytest.mark.parametrize("max_steps", [2, 3, 10, 23, 60])
+def test_f_g_home_on_a_narrow_strip_under_a_disturbance_stays_with_the_known_chance(
+    walled_strip, max_steps: int
+) -> None:
+    # a rover on the strip jumps (the first cycle), then each move must land on the strip: two
+    # more cycles and the dwell of 20 make 22 moves, fewer when the step limit comes first (it
+    # counts once the 3 cycles are made; waiting costs moves on the strip too). Along the strip
+    # a move keeps its row with probability p = 1 - E|push_y| = 1 - 4r/(3π) from a uniform point
+    # of the cell (r = βD = 0.2 cells), so the ceiling is p^(min(T, 23) - 1) for T ≥ 3, else 0.
+    # The push can always carry the rover off the strip: the almost-sure (Büchi) region, the
+    # old objective, is empty
+    ldba, lmap, grid = walled_strip
+    b = solve(dataclasses.replace(grid, horizon=max_steps))
+    p = stay_chance(grid.kernel)
+    assert p == pytest.approx(1 - 4 * 0.2 / (3 * np.pi), abs=2e-3)  # the kernel's quadrature
+    want = p ** (min(max_steps, 23) - 1) if max_steps >= 3 else 0.0
+    on_strip = start_values(b.value, 1, ldba, lmap, np.array([[0.5, 2.5], [15.2, 2.7]]))
+    assert on_strip == pytest.approx([want, want], rel=1e-4, abs=1e-7)
+    assert not b.safe.any()
+
+
+def test_the_ceiling_counts_a_rover_that_times_its_cycles_to_the_step_limit() -> None:
+    # on plain ground the rover may wander before it jumps: the env counts a path whose third
+    # cycle falls on the last step, so the best policy reads the clock, waits near the strip and
+    # jumps two moves before the limit, and beats staying 22 moves (docs/bound.md)
+    ldba, lmap, config = strip(60, walled=False)
+    g = bound_grid(ldba, lmap, config)
     b = solve(g)
-    assert b.winning.all()  # no sink: every cell, every state can visit a and b forever
-    assert np.all(b.value == 1.0)
-    # the in-region policy heads for the set the state is not in: from state 1 (saw a) to b
-    row, col = 10, 10
-    heading = g.kernel.headings[b.heading[1, row, col]]  # (sin, cos)
-    assert heading[0] > 0 and heading[1] > 0  # towards b, south-east
+    p = stay_chance(g.kernel)
+    ceiling = start_values(b.value, 1, ldba, lmap, np.array([[15.5, 2.5]]))[0]
+    assert p**22 < 0.2 < 0.6 < ceiling <= p**2
+
+
+def corridor_ab(max_steps: int):
+    """``G F a & G F b & G !u`` on a 1 × 80 m corridor, a = columns 0-3, b = 6-9, D = 2 m."""
+    props = ("a", "b", "u")
+    ldba = translate(parse("G F a & G F b & G !u"), exclusive=props).ldba
+    labels = np.zeros((1, 80), np.int64)
+    labels[0, 0:4], labels[0, 6:10] = 1, 2
+    lmap = make_map(labels.astype(np.int16), props, width=80.0, step=2.0, max_steps=max_steps)
+    return ldba, lmap
+
+
+def corridor_reference(max_steps: int) -> np.ndarray:
+    """The chance from each column of making the 3 cycles (a, b, a: the automaton waits for a
+    first) within the limit: legs west to a (column ≤ 3), east to b (≥ 6), west to a, each move
+    0, 1 or 2 columns on with probability 1/4, 1/2, 1/4 (the cell model of D = 2 m, clamped)."""
+    cols = np.arange(80)
+    legs = [(-1, cols <= 3), (1, cols >= 6), (-1, cols <= 3)]
+    value = np.zeros((4, 80))
+    value[3] = 1.0  # no sink on the corridor: three cycles made is a success
+    for _ in range(max_steps):
+        new = value.copy()
+        for leg, (sign, target) in enumerate(legs):
+            new[leg] = 0.0
+            for step, w in ((0, 0.25), (1, 0.5), (2, 0.25)):
+                to = np.clip(cols + sign * step, 0, 79)
+                new[leg] += w * np.where(target[to], value[leg + 1, to], value[leg, to])
+        value = new
+    return value[0]
+
+
+def test_a_recurrence_mission_makes_its_three_cycles_only_where_the_limit_allows() -> None:
+    # from column s ≥ 12 the rover walks to a, b and a again: s + 4 columns at the least, at
+    # most 2 a move, so with 30 moves no start beyond column 56 can make it (ceiling 0) while
+    # the near ones make it almost surely (the old Büchi ceiling was 1 everywhere). Headings
+    # E/S/W/N: the rover cannot shorten its steps to land on the near edge of a target
+    ldba, lmap = corridor_ab(30)
+    g = bound_grid(ldba, lmap, headings=4)
+    b = solve(g)
+    s = np.arange(12, 80)
+    got = start_values(b.value, 1, ldba, lmap, np.stack([s + 0.5, np.full(s.size, 0.5)], 1))
+    want = corridor_reference(30)[s]
+    assert got == pytest.approx(want, abs=1e-4)
+    assert np.all(got[s > 56] == 0.0) and np.all(got[s <= 14] > 0.99)
+    assert 0.1 < got[s == 26][0] < 0.9
+    west, east = g.kernel.headings[[b.heading[0, 0, 20], b.heading[1, 0, 2]], 1]  # cos θ
+    assert west == -1.0 and east == 1.0  # q0 (waits for a) heads west, q1 on a east to b
 
 
 def test_a_recurrence_mission_with_one_target_walled_off_has_ceiling_zero() -> None:
@@ -120,7 +204,7 @@ def test_f_g_a_jumps_on_a_and_stays() -> None:
     assert np.all(b.value[0] > 0.999)  # walk onto a, jump, stay: from anywhere
     assert b.epsilon[0, 10, 10] == 1  # in a's middle the jump is taken
     assert b.epsilon[0, 0, 0] == 0  # far off a the rover moves first
-    assert b.winning[1, 8:12, 8:12].all() and not b.winning[1, 0, 0]
+    assert b.safe[1, 8:12, 8:12].all() and not b.safe[1, 0, 0]  # sure to stay on a forever
 
 
 def test_the_dp_policy_in_the_real_environment_scores_its_ceiling(tmp_path: Path) -> None:
@@ -145,4 +229,31 @@ def test_the_dp_policy_in_the_real_environment_scores_its_ceiling(tmp_path: Path
     sigma = np.sqrt(ceiling * (1 - ceiling) / n)
     assert ceiling == pytest.approx(2 / 3, abs=2e-3)
     assert abs(success - (np.exp(0.5) - 1)) < 3 * sigma
+    assert abs(success - ceiling) < 3 * sigma + 0.02
+
+
+def test_the_dp_policy_stays_on_a_small_target_under_a_disturbance_as_often_as_computed() -> None:
+    # F G a & G !u on a disc of radius 1.5 m (u around it), D = 1 m, a push of up to 1 m, cells
+    # of 0.25 m: no heading is sure to stay (the Büchi value is 0), the rover must jump and then
+    # land 22 times on the disc. The table's rollouts in ProductEnv (continuous positions, the
+    # env's rule) from uniform starts near the centre score the computed chance within sampling
+    # error plus the cell model's gap (docs/bound.md: 0.400 computed, 0.407 rolled out)
+    props = ("a", "u")
+    ldba = translate(parse("F G a & G !u"), exclusive=props).ldba
+    yy, xx = (np.mgrid[0:32, 0:32] + 0.5) / 4
+    labels = np.where((xx - 4) ** 2 + (yy - 4) ** 2 <= 1.5**2, 1, 2)
+    lmap = make_map(labels.astype(np.int16), props, width=8.0, step=1.0, max_steps=40)
+    config = EnvConfig(disturbance=1.0, max_steps=40)
+    g = bound_grid(ldba, lmap, config)
+    b = solve(g)
+    assert not b.safe.any()
+    policy = TablePolicy(g.kernel.headings, b.heading, b.epsilon, 1, (8.0, 8.0), (32, 32))
+    rng = np.random.default_rng(0)
+    n = 20_000
+    starts = rng.uniform(3.5, 4.5, (n, 2))
+    ceiling = start_values(b.value, 1, ldba, lmap, starts).mean()
+    res = rollout(policy, ldba, lmap, starts, env_config=config, seed=1)  # type: ignore[arg-type]
+    success = float((res.outcome == 0).mean())
+    sigma = np.sqrt(ceiling * (1 - ceiling) / n)
+    assert 0.3 < ceiling < 0.5
     assert abs(success - ceiling) < 3 * sigma + 0.02

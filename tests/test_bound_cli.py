@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import shutil
 import stat
 import sys
 from pathlib import Path
@@ -15,6 +16,9 @@ import pytest
 from learn_fixtures import reach_avoid_labels, train_reach_avoid, write_map_files
 
 from ltlsynth.cli.main import main
+from ltlsynth.env.config import EnvConfig
+from ltlsynth.learn.ceiling import cached_values
+from ltlsynth.learn.checkpoint import RunDir
 
 ROOT = Path(__file__).parents[1]
 
@@ -66,6 +70,20 @@ def test_evaluate_ceiling_computes_and_caches_it_in_a_learnt_run(bound_run, tmp_
     assert (run / "bound.npz").is_file()
     assert main(["evaluate", str(run), "--json"]) == 0  # now from the cache, without the flag
     assert json.loads(capsys.readouterr().out)["ceiling"] == first["ceiling"]
+
+
+def test_a_value_table_of_another_objective_is_not_reused(bound_run, tmp_path) -> None:
+    _, legend, bound = bound_run
+    run = RunDir(tmp_path / "old")
+    run.root.mkdir()
+    shutil.copy(bound / "bound.npz", run.bound_values)
+    info = json.loads((bound / "bound.json").read_text())
+    config = EnvConfig(**info["env_config"])
+    run.bound_info.write_text(json.dumps(info))
+    assert cached_values(run, legend, config) is not None
+    del info["objective"]  # a table of the almost-sure region, before the success rule
+    run.bound_info.write_text(json.dumps(info))
+    assert cached_values(run, legend, config) is None
 
 
 def test_bound_on_a_missing_map_is_one_line_and_exit_1(bound_run, capsys) -> None:

@@ -1,5 +1,5 @@
 """``ltlsynth bound``: the ceiling — the best success any policy can reach on a map — by dynamic
-programming over the discretised rover and the LDBA (docs/bound.md)."""
+programming over the discretised rover, the LDBA and the success rule (docs/bound.md)."""
 
 from __future__ import annotations
 
@@ -14,10 +14,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p = subparsers.add_parser(
         "bound",
         help="the ceiling: the best success probability any policy can reach, per start",
-        description="Compute the maximal probability of satisfying SPEC from every start on the "
-        "map by value iteration over grid cells × automaton states (the rover's real step "
-        "distribution, the episode limit), print it for evaluate's start protocols, and write a "
-        "run folder whose policy is the DP's table (evaluate and render accept it), with "
+        description="Compute the maximal probability of meeting the environment's success rule "
+        "for SPEC (its accepting cycles and the dwell, within the episode limit) from every start "
+        "on the map by value iteration over grid cells × automaton states × the rule's phases "
+        "(the rover's real step distribution), print it for evaluate's start protocols, and write "
+        "a run folder whose policy is the DP's table (evaluate and render accept it), with "
         "bound.json and the picture bound.png.",
     )
     p.add_argument("spec", metavar="SPEC", help="the mission, a .ltl file")
@@ -98,8 +99,8 @@ def run(args: argparse.Namespace) -> int:
     how = "converged" if b.converged else "stopped at the horizon"
     print(
         f"{rows} × {cols} cells of {g.factor} px ({side:.3g} {lmap.unit}), "
-        f"{ldba.num_states} automaton states, {g.kernel.num_headings} headings: "
-        f"{b.iterations} iterations ({how}; horizon "
+        f"{ldba.num_states} automaton states ({g.layers.count} with the success rule's phases), "
+        f"{g.kernel.num_headings} headings: {b.iterations} iterations ({how}; horizon "
         f"{g.horizon}) in {ceiling.wall_s:.1f} s, peak {ceiling.peak_mib:.0f} MiB"
     )
     for kind, c in ceilings.items():

@@ -31,7 +31,19 @@ from ltlsynth.learn.checkpoint import RunDir
 from ltlsynth.learn.evaluate import start_positions
 from ltlsynth.learn.render import draw_values, write_image
 
-__all__ = ["Ceiling", "cached_values", "compute", "protocol_ceilings", "save_values", "write_run"]
+__all__ = [
+    "OBJECTIVE",
+    "Ceiling",
+    "cached_values",
+    "compute",
+    "protocol_ceilings",
+    "save_values",
+    "write_run",
+]
+
+OBJECTIVE = "success-rule"
+"""What bound.npz holds the probability of (bound.json's ``objective``): the environment's success
+rule within the episode limit. A table computed for another objective is not reused."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,15 +59,17 @@ class Ceiling:
         """What the value table depends on (the cache key), plus how the DP ran."""
         k = self.grid.kernel
         return {
+            "objective": OBJECTIVE,
             "map": str(Path(map_path).resolve()),
             "env_config": dataclasses.asdict(env_config),
             "headings": k.num_headings,
             "factor": self.grid.factor,
             "cells": list(self.grid.shape),
             "horizon": self.grid.horizon,
+            "layers": self.grid.layers.count,
             "iterations": self.bound.iterations,
             "converged": self.bound.converged,
-            "winning_cells": int(self.bound.winning.sum()),
+            "safe_cells": int(self.bound.safe.sum()),
             "wall_s": self.wall_s,
             "peak_mib": self.peak_mib,
         }
@@ -116,8 +130,8 @@ def save_values(run: RunDir, value: np.ndarray, factor: int, info: dict[str, Any
 def cached_values(
     run: RunDir, map_path: str | Path, env_config: EnvConfig, headings: int | None = None
 ) -> tuple[np.ndarray, int] | None:
-    """The run folder's value table when it was computed for this map and these environment
-    settings (and ``headings``, when given); None otherwise."""
+    """The run folder's value table when it was computed for this objective, this map and these
+    environment settings (and ``headings``, when given); None otherwise."""
     if not (run.bound_values.is_file() and run.bound_info.is_file()):
         return None
     try:
@@ -126,9 +140,11 @@ def cached_values(
             value, factor = data["value"], int(data["factor"])
     except (OSError, ValueError, KeyError):
         return None
-    same = info.get("map") == str(Path(map_path).resolve()) and info.get(
-        "env_config"
-    ) == dataclasses.asdict(env_config)
+    same = (
+        info.get("objective") == OBJECTIVE
+        and info.get("map") == str(Path(map_path).resolve())
+        and info.get("env_config") == dataclasses.asdict(env_config)
+    )
     if not same or (headings is not None and info.get("headings") != headings):
         return None
     return value, factor
