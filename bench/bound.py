@@ -7,9 +7,11 @@ bench/suite.toml, each in its own process, timed (wall and CPU seconds) with its
 
 Each pair writes its run folder under bench/results/bound/CELL (the DP's table policy, bound.json,
 bound.png); ``--evaluate`` then runs ``ltlsynth evaluate`` on it (grid starts) and reports the
-table policy's success beside its own ceiling. Prints one markdown table and writes
+table policy's success beside its own ceiling. Prints one markdown table (the ceiling of each
+start protocol ``ltlsynth bound`` reports, the success rule's layers the DP ran over) and writes
 ``bench/results/bound.json``. Peak memory is the process's maximum resident set (it includes
-the interpreter and numpy, about 60 MiB); ``peak traced`` is numpy's own allocations in the DP.
+the interpreter, numpy and torch, about 290 MiB); ``peak traced`` is numpy's own allocations in
+the DP.
 """
 
 from __future__ import annotations
@@ -66,7 +68,8 @@ def measure(pair: dict[str, str], evaluate: bool) -> dict[str, Any]:
     if rc != 0:
         return rec
     info = json.loads(text)
-    rec.update({k: info[k] for k in ("cells", "factor", "iterations", "converged", "peak_mib")})
+    keys = ("cells", "factor", "layers", "iterations", "converged", "peak_mib")
+    rec.update({k: info[k] for k in keys})
     rec["dp_s"] = info["wall_s"]
     rec["ceilings"] = info["ceilings"]
     if evaluate:
@@ -84,6 +87,7 @@ def table(rows: list[dict[str, Any]]) -> str:
     columns = (
         "cell",
         "cells",
+        "layers",
         "iterations",
         "DP s",
         "wall s",
@@ -91,23 +95,28 @@ def table(rows: list[dict[str, Any]]) -> str:
         "peak RSS MiB",
         "peak traced MiB",
         "ceiling (grid)",
+        "ceiling (random)",
+        "ceiling (point)",
         "DP policy (grid)",
     )
     lines = ["| " + " | ".join(columns) + " |", "|" + " --- |" * len(columns)]
     for r in rows:
         if r["exit"] != 0:
-            lines.append(f"| {r['name']} | failed (exit {r['exit']}) |" + " |" * 8)
+            lines.append(f"| {r['name']} | failed (exit {r['exit']}) |" + " |" * 11)
             continue
         cells = "×".join(str(v) for v in r["cells"]) + (
             f" ({r['factor']} px)" if r["factor"] > 1 else ""
         )
         conv = "" if r["converged"] else " (horizon)"
         policy = f"{r['policy_success']:.1%}" if "policy_success" in r else "—"
+        ceilings = {k.split(":")[0]: v["ceiling"] for k, v in r["ceilings"].items()}
+        shares = " | ".join(
+            f"{ceilings[k]:.2%}" if k in ceilings else "—" for k in ("grid", "random", "point")
+        )
         lines.append(
-            f"| {r['name']} | {cells} | {r['iterations']}{conv} | {r['dp_s']:.1f} "
-            f"| {r['wall_s']:.1f} | {r['cpu_s']:.1f} | {r['peak_rss_mib']:.0f} "
-            f"| {r['peak_mib']:.0f} "
-            f"| {r['ceilings']['grid']['ceiling']:.1%} | {policy} |"
+            f"| {r['name']} | {cells} | {r['layers']} | {r['iterations']}{conv} "
+            f"| {r['dp_s']:.1f} | {r['wall_s']:.1f} | {r['cpu_s']:.1f} "
+            f"| {r['peak_rss_mib']:.0f} | {r['peak_mib']:.0f} | {shares} | {policy} |"
         )
     return "\n".join(lines)
 
