@@ -45,6 +45,7 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
 LTLSYNTH = ROOT / ".venv" / "bin" / "ltlsynth"
 
 _RUNNING: set[subprocess.Popen[bytes]] = set()
@@ -138,8 +139,13 @@ def bound_dir(cell: Cell, args: argparse.Namespace) -> Path:
 
 def cell_ceiling(cell: Cell, args: argparse.Namespace) -> dict[str, Any]:
     """The cell's ceiling over evaluate's grid starts (``ltlsynth bound``; cached in its run
-    folder unless ``--fresh``): {"ceiling", "wall_s"} or {"error"}; never raises."""
+    folder unless ``--fresh`` or computed for another objective): {"ceiling", "wall_s"} or
+    {"error"}; never raises."""
+    from ltlsynth.env.bound import OBJECTIVE
+
     info = None if args.fresh else read_json(bound_dir(cell, args) / "bound.json")
+    if info is not None and info.get("objective") != OBJECTIVE:
+        info = None  # computed for an earlier objective (the almost-sure region)
     if info is None:
         log = args.out / f"bound-{Path(cell.spec).stem}-{Path(cell.map).stem}.log"
         args.out.mkdir(parents=True, exist_ok=True)

@@ -112,6 +112,11 @@ def test_the_suite_table_has_the_ceiling_of_each_cell(bound_run, tmp_path) -> No
     got = suite.cell_ceiling(cell, args)
     assert 0.9 < got["ceiling"] <= 1.0, got
     assert suite.cell_ceiling(cell, args) == got  # the second time from bound.json
+    cached = suite.bound_dir(cell, args) / "bound.json"
+    info = json.loads(cached.read_text())
+    cached.write_text(json.dumps({**info, "objective": "almost-sure-region"}))
+    assert suite.cell_ceiling(cell, args)["wall_s"] != got["wall_s"]  # another objective: anew
+    assert json.loads(cached.read_text())["objective"] == info["objective"]
     run = {"cell": "ra", "seed": 0, "status": "ok", "success_rate": got["ceiling"] / 2}
     run |= {"fail_rate": 0.5, "timeout_rate": 0.0, "target": {"reached": False}}
     row = suite.table([cell], {"ra": [run]}, "95%", {"ra": got}).splitlines()[-1]

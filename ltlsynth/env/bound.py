@@ -9,12 +9,14 @@ probability that a path from each cell meets the rule within the episode limit �
 accepting region), V_b(cell, layer) = max over headings of the stencil's expectation of
 V_{b-1}(cell', move(layer, L(cell'))), or an ε-edge's V_{b-1}(cell, jump(layer)); sinks 0,
 success 1. Vectorised over the cells (each stencil offset is one shifted slice of an edge-padded
-array); a layer is recomputed only while one of the layers it leads to changed in the previous
-iteration, so the rule's short tail (the last cycles, the dwell) costs a few iterations and the
-iteration stops once nothing moves.
+array); a layer is swept only over the box of cells whose successors changed in the previous
+iteration, so the rule's short tail (the last cycles, the dwell) costs a few iterations, a wave
+of values is swept where it is, and the iteration stops once nothing moves.
 
-The table policy (cell, q) → heading, ε-choice is stationary: each state takes the actions of its
-first layer, and keeps to a sure heading where ``safe`` says one exists (docs/bound.md).
+The table policy (cell, q) → heading, ε-choice is stationary, so it takes its actions from a
+second value function swept alongside (success only at the dwell's end: the exact optimum may
+time its last cycles to the step limit, which no table can), from each state's first layer, and
+keeps to a sure heading where ``safe_region`` has one (docs/bound.md).
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from ltlsynth.env.product import build_tables
 from ltlsynth.env.success_rule import Layers, success_layers
 
 __all__ = [
+    "OBJECTIVE",
     "Bound",
     "BoundGrid",
     "auto_factor",
@@ -42,6 +45,9 @@ __all__ = [
     "start_values",
 ]
 
+OBJECTIVE = "success-rule"
+"""What the value table is the probability of (bound.json's ``objective``): the environment's
+success rule within the episode limit. A cached table of another objective is not reused."""
 MAX_CELLS = 160_000
 """``auto_factor`` coarsens a map with more pixels than this (Victoria: 2 × 2 px cells)."""
 PROGRESS = 1e-3

@@ -147,28 +147,26 @@ def success_layers(
         if not tables.sinks[q]:
             index[q, START] = len(order)
             order.append((q, START))
-    edges: list[tuple[list[tuple[int, Phase | str]], list[tuple[int, Phase | str]]]] = []
+    Edge = tuple[int, Phase | str]
+    edges: list[tuple[list[Edge], list[Edge]]] = []
     i = 0
     while i < len(order):
         q, phase = order[i]
-        landed = [int(tables.delta[q, c]) for c in present]
-        moves = [(t, rule.step(phase, t)) for t in landed]
-        jumps = [(t, rule.step(phase, t)) for t in epsilon[q]]
-        for target in moves + jumps:
-            if isinstance(target[1], Phase) and target not in index:
-                index[target] = len(order)  # type: ignore[index]
-                order.append(target)  # type: ignore[arg-type]
+        moves: list[Edge] = [(t, rule.step(phase, t)) for t in tables.delta[q, present].tolist()]
+        jumps: list[Edge] = [(t, rule.step(phase, t)) for t in epsilon[q]]
+        for t, then in moves + jumps:
+            if isinstance(then, Phase) and (t, then) not in index:
+                index[t, then] = len(order)
+                order.append((t, then))
         edges.append((moves, jumps))
         i += 1
     count = len(order)
 
-    def row(target: tuple[int, Phase | str]) -> int:
-        kind = target[1]
-        if kind == LOSE:
-            return count
-        if kind == WIN:
-            return count + 1
-        return index[target]  # type: ignore[index]
+    def row(edge: Edge) -> int:
+        t, then = edge
+        if isinstance(then, Phase):
+            return index[t, then]
+        return count + 1 if then == WIN else count
 
     move = np.full((count, tables.num_classes), count, np.int64)
     for layer, (moves, _) in enumerate(edges):

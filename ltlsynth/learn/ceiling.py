@@ -23,7 +23,15 @@ import numpy as np
 
 from ltlsynth.automata.files import write_atomic
 from ltlsynth.automata.ldba import LDBA
-from ltlsynth.env.bound import Bound, BoundGrid, bound_grid, solve, start_map, start_values
+from ltlsynth.env.bound import (
+    OBJECTIVE,
+    Bound,
+    BoundGrid,
+    bound_grid,
+    solve,
+    start_map,
+    start_values,
+)
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.table_policy import TablePolicy
@@ -32,7 +40,6 @@ from ltlsynth.learn.evaluate import start_positions
 from ltlsynth.learn.render import draw_values, write_image
 
 __all__ = [
-    "OBJECTIVE",
     "Ceiling",
     "cached_values",
     "compute",
@@ -40,10 +47,6 @@ __all__ = [
     "save_values",
     "write_run",
 ]
-
-OBJECTIVE = "success-rule"
-"""What bound.npz holds the probability of (bound.json's ``objective``): the environment's success
-rule within the episode limit. A table computed for another objective is not reused."""
 
 
 @dataclass(frozen=True, eq=False)
