@@ -7,6 +7,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import shutil
 import stat
 import sys
 from pathlib import Path
@@ -15,6 +16,9 @@ import pytest
 from learn_fixtures import reach_avoid_labels, train_reach_avoid, write_map_files
 
 from ltlsynth.cli.main import main
+from ltlsynth.env.config import EnvConfig
+from ltlsynth.learn.ceiling import cached_values
+from ltlsynth.learn.checkpoint import RunDir
 
 ROOT = Path(__file__).parents[1]
 
@@ -68,6 +72,20 @@ def test_evaluate_ceiling_computes_and_caches_it_in_a_learnt_run(bound_run, tmp_
     assert json.loads(capsys.readouterr().out)["ceiling"] == first["ceiling"]
 
 
+def test_a_value_table_of_another_objective_is_not_reused(bound_run, tmp_path) -> None:
+    _, legend, bound = bound_run
+    run = RunDir(tmp_path / "old")
+    run.root.mkdir()
+    shutil.copy(bound / "bound.npz", run.bound_values)
+    info = json.loads((bound / "bound.json").read_text())
+    config = EnvConfig(**info["env_config"])
+    run.bound_info.write_text(json.dumps(info))
+    assert cached_values(run, legend, config) is not None
+    del info["objective"]  # a table of the almost-sure region, before the success rule
+    run.bound_info.write_text(json.dumps(info))
+    assert cached_values(run, legend, config) is None
+
+
 def test_bound_on_a_missing_map_is_one_line_and_exit_1(bound_run, capsys) -> None:
     spec, _, out = bound_run
     assert main(["bound", str(spec), "--map", str(out / "nope.toml")]) == 1
@@ -94,6 +112,11 @@ def test_the_suite_table_has_the_ceiling_of_each_cell(bound_run, tmp_path) -> No
     got = suite.cell_ceiling(cell, args)
     assert 0.9 < got["ceiling"] <= 1.0, got
     assert suite.cell_ceiling(cell, args) == got  # the second time from bound.json
+    cached = suite.bound_dir(cell, args) / "bound.json"
+    info = json.loads(cached.read_text())
+    cached.write_text(json.dumps({**info, "objective": "almost-sure-region"}))
+    assert suite.cell_ceiling(cell, args)["wall_s"] != got["wall_s"]  # another objective: anew
+    assert json.loads(cached.read_text())["objective"] == info["objective"]
     run = {"cell": "ra", "seed": 0, "status": "ok", "success_rate": got["ceiling"] / 2}
     run |= {"fail_rate": 0.5, "timeout_rate": 0.0, "target": {"reached": False}}
     row = suite.table([cell], {"ra": [run]}, "95%", {"ra": got}).splitlines()[-1]
