@@ -19,6 +19,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from ltlsynth.automata.ltl_to_gba.tableau import tableau  # noqa: E402
+from ltlsynth.automata.model.alphabet import Alphabet  # noqa: E402
 from ltlsynth.logic.formula import (  # noqa: E402
     And,
     Atom,
@@ -124,9 +126,7 @@ def compile_share() -> list[dict]:
         row["reference"] = "ltlsynth compile"
         if reference is None:
             reference = _tableau_time(formula)
-            row["reference"] = "automata.tableau.tableau"
-        if reference is None:
-            continue
+            row["reference"] = "automata.ltl_to_gba.tableau.tableau"
         row["reference_s"] = reference
         row["parse_share"] = row["parse_s"] / reference
         row["parse_simplify_share"] = (row["parse_s"] + row["normalize_s"]) / reference
@@ -134,15 +134,10 @@ def compile_share() -> list[dict]:
     return rows
 
 
-def _tableau_time(formula: Formula) -> float | None:
-    try:
-        from ltlsynth.automata.ltl_to_gba.tableau import tableau
-        from ltlsynth.automata.model.alphabet import Alphabet
-
-        alphabet = Alphabet.of(sorted(formula.atoms), exclusive=sorted(formula.atoms))
-        return best_of(lambda: tableau(formula, alphabet), repeats=3)
-    except Exception:  # the automata layer may not be there yet, or still in progress
-        return None
+def _tableau_time(formula: Formula) -> float:
+    """Best-of-3 time of the tableau alone, over the formula's propositions made exclusive."""
+    alphabet = Alphabet.of(sorted(formula.atoms), exclusive=sorted(formula.atoms))
+    return best_of(lambda: tableau(formula, alphabet), repeats=3)
 
 
 def main() -> int:
