@@ -165,9 +165,13 @@ def test_a_stop_mid_training_keeps_the_checkpoint_and_stops_the_sequence(mission
         os.kill(os.getpid(), signal.SIGINT)
 
     records: list[dict] = []
-    threading.Thread(target=interrupt_once_checkpointed, daemon=True).start()
-    with pytest.raises(KeyboardInterrupt):
-        run_sequentially(jobs, options(seconds=120), out, records.append)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)  # as a fresh process has
+    try:
+        threading.Thread(target=interrupt_once_checkpointed, daemon=True).start()
+        with pytest.raises(KeyboardInterrupt):
+            run_sequentially(jobs, options(seconds=120), out, records.append)
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # put back
+    finally:
+        signal.signal(signal.SIGINT, before)
     assert [r["status"] for r in records] == ["interrupted"]
     assert last.is_file() and not (out / "ra-s1").exists()
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
