@@ -29,6 +29,12 @@ WAIT_S = 300.0
 on a shared, loaded one starting Ray and torch can take minutes."""
 
 
+def _default_sigint() -> None:
+    """In the child: Ctrl-C as in a terminal (a test process may ignore SIGINT, and an ignored
+    signal stays ignored in the programs it starts)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @contextmanager
 def sweep(folder: Path, out: Path, *extra: str) -> Iterator[subprocess.Popen[str]]:
     """``ltlsynth sweep`` of the tiny mission, seeds 0 and 1, on two local workers; killed (its
@@ -40,7 +46,7 @@ def sweep(folder: Path, out: Path, *extra: str) -> Iterator[subprocess.Popen[str
     env = {**os.environ, "PYTHONPATH": str(ROOT), "RAY_USAGE_STATS_ENABLED": "0"}
     proc = subprocess.Popen(
         cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True,
+        start_new_session=True, preexec_fn=_default_sigint,
     )  # fmt: skip
     try:
         yield proc
