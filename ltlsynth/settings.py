@@ -9,15 +9,30 @@ Errors are ``ConfigError`` naming the key (``where`` prefixes it, e.g. ``env.``)
 from __future__ import annotations
 
 import dataclasses
+import tomllib
 import types
 from collections.abc import Mapping
+from pathlib import Path
 from typing import Any, TypeVar, Union, get_args, get_origin, get_type_hints
 
 from ltlsynth.errors import ConfigError
 
-__all__ = ["replace_from_mapping", "to_toml_lines"]
+__all__ = ["read_toml", "replace_from_mapping", "to_toml_lines"]
 
 T = TypeVar("T")
+
+
+def read_toml(path: str | Path, what: str) -> dict[str, Any]:
+    """The parsed TOML file ``path``; ConfigError naming it (``what``: "config file", "suite
+    file") when it is missing, unreadable or not TOML."""
+    try:
+        return tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such {what}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{path}: cannot read the {what}: {exc}") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
 
 
 def _optional(typ: Any) -> tuple[Any, bool]:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -21,7 +20,7 @@ from ltlsynth.env.config import EnvConfig
 from ltlsynth.errors import ConfigError
 from ltlsynth.learn.config_ranges import DDPG_RANGES, MAX_HIDDEN_LAYERS, MAX_WIDTH
 from ltlsynth.ranges import check_fields
-from ltlsynth.settings import replace_from_mapping, to_toml_lines
+from ltlsynth.settings import read_toml, replace_from_mapping, to_toml_lines
 
 __all__ = [
     "MAX_HORIZON",
@@ -308,14 +307,7 @@ def load_settings(
     a ``[ddpg]`` table, EnvConfig keys under an ``[env]`` table (reward constants, episode
     limit, disturbance, success rule). Any other table is a ConfigError naming it."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such config file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read config: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    data = read_toml(path, "config file")
     tables = {k: v for k, v in data.items() if isinstance(v, dict)}
     flat = {k: v for k, v in data.items() if k not in tables}
     for name in tables:

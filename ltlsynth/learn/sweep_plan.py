@@ -12,7 +12,6 @@ import dataclasses
 import hashlib
 import itertools
 import re
-import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +21,7 @@ from ltlsynth.env.config import EnvConfig
 from ltlsynth.errors import ConfigError
 from ltlsynth.learn.config import DDPGConfig, load_settings
 from ltlsynth.learn.config_ranges import DDPG_RANGES, SEED_MAX
+from ltlsynth.settings import read_toml
 
 __all__ = [
     "MAX_RUNS",
@@ -214,14 +214,7 @@ def load_suite(path: Path, base: Path | None = None) -> list[Cell]:
     optional config; a top-level ``config`` for every cell); relative paths are taken from
     ``base`` (default: the current folder). ConfigError naming the file otherwise."""
     base = base or Path.cwd()
-    try:
-        raw = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such suite file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{path}: cannot read the suite: {exc}") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{path}: invalid TOML: {exc}") from None
+    raw = read_toml(path, "suite file")
     entries = raw.get("cells")
     if not isinstance(entries, list) or not entries:
         raise ConfigError(f"{path}: a suite lists its cells as cells = [{{ name, spec, map }}, …]")
