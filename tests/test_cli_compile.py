@@ -137,6 +137,23 @@ def test_ctrl_c_during_translation(capsys, tmp_path: Path, monkeypatch) -> None:
     assert not list(tmp_path.iterdir())
 
 
+def test_an_interrupted_command_gives_ctrl_c_back(capsys, tmp_path: Path, monkeypatch) -> None:
+    """After an interrupted in-process command, SIGINT and SIGTERM have their old handlers
+    again: a program (or test) that runs several commands can still be stopped."""
+    import signal
+
+    mod = translate_module()
+
+    def interrupted(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(mod, "translate", interrupted)
+    before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    code, _, _ = run(capsys, "-e", "F a")
+    assert code == 130
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+
+
 def test_files_already_written_survive_a_later_error(capsys, tmp_path: Path, monkeypatch) -> None:
     translate_module()
     import ltlsynth.automata.io.dot as dot

@@ -21,6 +21,7 @@ import signal
 import sys
 import traceback
 from collections.abc import Sequence
+from typing import Any
 
 from ltlsynth import __version__
 from ltlsynth.cli.messages import one_line, one_line_warnings
@@ -59,6 +60,17 @@ def _quiet() -> None:
             signal.signal(s, signal.SIG_IGN)
 
 
+def _restore(old_int: Any, old_term: Any) -> None:
+    """Give SIGINT/SIGTERM back the handlers they had before the command (``_quiet`` and
+    ``_terminate`` belong to this command only: a caller running several keeps Ctrl-C)."""
+    with contextlib.suppress(ValueError):  # not the main thread: nothing was changed
+        if old_int is not None and signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+            signal.signal(signal.SIGINT, old_int)
+        ours = (_terminate, signal.SIG_IGN)
+        if old_term is not None and signal.getsignal(signal.SIGTERM) in ours:
+            signal.signal(signal.SIGTERM, old_term)
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The top-level parser with every subcommand registered."""
     parser = argparse.ArgumentParser(
@@ -80,6 +92,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse exits 2 on usage errors and 0 on --help/--version
         return int(exc.code or 0)
+    old_int = signal.getsignal(signal.SIGINT)
     try:
         old_term = signal.signal(signal.SIGTERM, _terminate)
     except ValueError:  # not the main thread: leave SIGTERM alone
@@ -116,8 +129,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         )
         return EXIT_INTERNAL
     finally:
-        if old_term is not None and signal.getsignal(signal.SIGTERM) is _terminate:
-            signal.signal(signal.SIGTERM, old_term)
+        _restore(old_int, old_term)
 
 
 if __name__ == "__main__":
