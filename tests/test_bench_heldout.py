@@ -1,0 +1,62 @@
+"""bench/heldout.py: the held-out formulas are deterministic and new, and its bounds are sound
+(a fooling set never exceeds a known automaton's size, and comes near the known minimum on
+small languages)."""
+
+from __future__ import annotations
+
+import importlib.util
+import random
+import sys
+from pathlib import Path
+
+import pytest
+
+from ltlsynth.automata.translate import translate
+from ltlsynth.logic.parser import parse
+
+BENCH = Path(__file__).parents[1] / "bench"
+REF = Path(__file__).parents[2] / "shared" / "ref"
+
+
+def _load(name: str):
+    sys.path.insert(0, str(BENCH))
+    spec = importlib.util.spec_from_file_location(name, BENCH / f"{name}.py")
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_randltl_draws_trees_of_the_asked_size_over_the_given_propositions():
+    gen = _load("heldout_formulas")
+    rng = random.Random(7)
+    for size in (1, 2, 3, 15, 25):
+        f = gen.randltl(rng, ["p0", "p1", "p2"], size)
+        assert f.size == size
+        assert f.atoms <= {"p0", "p1", "p2"}
+
+
+def test_canonical_text_is_equal_exactly_up_to_renaming():
+    gen = _load("heldout_formulas")
+    assert gen.canonical(parse("G(a -> F b)")) == gen.canonical(parse("G(x -> F y)"))
+    assert gen.canonical(parse("G(a -> F b)")) != gen.canonical(parse("G(a -> F a)"))
+
+
+@pytest.mark.skipif(not (REF / "index.tsv").is_file(), reason="../shared/ref is not available")
+def test_heldout_formulas_are_fixed_and_none_is_in_the_reference_set():
+    gen = _load("heldout_formulas")
+    formulas = gen.heldout(REF)
+    assert len(formulas) > 300
+    assert formulas[:20] == gen.heldout(REF)[:20]
+    ref = {gen.canonical(parse(line.split("\t")[3])) for line in (REF / "index.tsv").open()}
+    assert not any(gen.canonical(f) in ref for _, f in formulas)
+
+
+def test_fooling_set_bounds_are_sound_and_near_the_minimum_on_small_languages():
+    bench = _load("heldout")
+    for text, minimum in (("F(a & F(b & F c))", 4), ("G a", 1), ("a U b", 2), ("G F a", 2)):
+        f = parse(text)
+        rows = bench.membership(f, seed=1)
+        lb = bench.fooling_set(rows, seed=1)
+        assert minimum - 1 <= lb <= minimum
+        assert lb <= bench.core_states(translate(f).ldba)
