@@ -6,8 +6,13 @@ our reduced GBA and LDBA state counts and translation time beside Spot's ``ba_st
 (``../shared/ref/hoa/ID.hoa``, read with ``ltlsynth.automata.io.hoa.from_hoa``) on random
 lassos; then the sequential family F(t1 & F(t2 & … F tn)) with exclusive propositions.
 
-Run: ``.venv/bin/python bench/automata.py [--lassos N] [--limit K]``. Writes
-``bench/results/automata.json``. Timings are wall-clock on a shared machine: noisy.
+Then the held-out report of ``bench/heldout.py`` (formulas absent from ``../shared/ref``, our
+LDBA against a fooling-set lower bound and the plain breakpoint construction), unless
+``--no-heldout``.
+
+Run: ``.venv/bin/python bench/automata.py [--lassos N] [--limit K] [--no-heldout]``. Writes
+``bench/results/automata.json`` (and ``bench/results/heldout.json``). Timings are wall-clock
+on a shared machine: noisy.
 """
 
 from __future__ import annotations
@@ -23,6 +28,9 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "bench"))
+
+from heldout import main as heldout_main  # noqa: E402
 
 from ltlsynth.automata.analysis.lasso import accepts  # noqa: E402
 from ltlsynth.automata.translate import translate  # noqa: E402
@@ -65,6 +73,7 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lassos", type=int, default=100, help="random lassos per formula")
     ap.add_argument("--limit", type=int, default=0, help="only the first K formulas")
+    ap.add_argument("--no-heldout", action="store_true", help="skip bench/heldout.py")
     args = ap.parse_args(argv)
 
     sizes = {}
@@ -202,6 +211,9 @@ def main(argv: list[str] | None = None) -> int:
         )
     )
     print(f"\nwrote {OUT.relative_to(ROOT)}")
+    if not args.no_heldout:
+        print("\nheld-out formulas (bench/heldout.py)")
+        heldout_main(["--quiet"] + (["--limit", str(args.limit)] if args.limit else []))
     return 0
 
 
