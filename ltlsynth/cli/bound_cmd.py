@@ -21,7 +21,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "a run folder whose policy is the DP's table (evaluate and render accept it), with "
         "bound.json and the picture bound.png.",
     )
-    p.add_argument("spec", metavar="SPEC", help="the mission, a .ltl file")
+    p.add_argument("spec", metavar="SPEC", help="the mission, a .ltl file or an HOA automaton")
     p.add_argument("--map", required=True, metavar="MAP.toml", help="the labelled map's legend")
     p.add_argument("--out", metavar="RUN_DIR", help="run folder (default runs/<spec name>-bound)")
     p.add_argument(
@@ -51,11 +51,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def run(args: argparse.Namespace) -> int:
     """Translate, solve, write the run folder, print the ceilings."""
-    from ltlsynth.automata.translate import translate
+    from ltlsynth.cli.missions import load_mission
     from ltlsynth.cli.outputs import output_dir, writing
-    from ltlsynth.cli.specs import read_spec, universal_newlines
     from ltlsynth.env.config import EnvConfig
-    from ltlsynth.env.maps import UNITS, load_map
+    from ltlsynth.env.maps import UNITS
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.ceiling import compute, protocol_ceilings, write_run
 
@@ -69,11 +68,8 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError(f"{name} must be at least {least}, got {value}")
     spec = Path(args.spec)
     out = output_dir(args.out if args.out else Path("runs") / f"{spec.stem}-bound", "--out")
-    formula = read_spec(spec)
-    lmap = load_map(args.map)
-    lmap.check_propositions(formula.atoms)
-    exclusive = tuple(name for name in lmap.propositions if name in formula.atoms)
-    ldba = translate(formula, exclusive=exclusive).ldba
+    mission = load_mission(spec, args.map, max_states=10_000)
+    ldba, lmap = mission.ldba, mission.lmap
     env_config = EnvConfig(disturbance=args.disturbance, max_steps=args.max_steps)
     ceiling = compute(ldba, lmap, env_config, headings=args.headings, factor=args.cell)
     ceilings = protocol_ceilings(
@@ -82,7 +78,7 @@ def run(args: argparse.Namespace) -> int:
     with writing(out):
         run_dir = write_run(
             out,
-            spec_text=universal_newlines(spec.read_bytes().decode("utf-8")),
+            spec_text=mission.spec_text,
             ldba=ldba,
             lmap=lmap,
             map_path=args.map,

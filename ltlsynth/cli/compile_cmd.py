@@ -1,4 +1,5 @@
-"""``ltlsynth compile``: an LTL mission to its LDBA, with a summary, pictures, HOA and JSON.
+"""``ltlsynth compile``: a mission (an LTL formula, or an HOA automaton) to its LDBA, with a
+summary, pictures, HOA and JSON.
 
 Prints the summary table (or one JSON object with ``--json``) and writes each ``-o``
 file as soon as it is ready, atomically (temporary file + rename), so an error later
@@ -32,12 +33,16 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "compile",
         help="translate an LTL mission to an LDBA; print its summary, write pictures/HOA/JSON",
         description="Translate an LTL mission (a .ltl file or -e FORMULA, Spot syntax) to a "
-        "limit-deterministic Büchi automaton and print a summary: states, edges, accepting "
+        "limit-deterministic Büchi automaton, or check and complete one given as an HOA file "
+        "(.hoa, or text starting with 'HOA:'), and print a summary: states, edges, accepting "
         "sets, Q_N/Q_D, ε-edges, sink states, the sub-tasks the learner trains, and timings.",
     )
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument(
-        "spec", nargs="?", metavar="SPEC", help="a .ltl mission file ('-' reads stdin)"
+        "spec",
+        nargs="?",
+        metavar="SPEC",
+        help="a .ltl mission file or an HOA automaton ('-' reads stdin)",
     )
     src.add_argument("-e", "--formula", metavar="FORMULA", help="the formula itself")
     p.add_argument(
@@ -77,21 +82,30 @@ def run(args: argparse.Namespace) -> int:
     from ltlsynth.automata.io.files import write_atomic
     from ltlsynth.automata.io.hoa import to_hoa
     from ltlsynth.automata.io.summary import summarize
-    from ltlsynth.automata.translate import translate
+    from ltlsynth.cli.missions import compile_text
     from ltlsynth.cli.outputs import output_file, writing
-    from ltlsynth.cli.specs import read_spec
-    from ltlsynth.logic.parser import parse
+    from ltlsynth.cli.specs import is_hoa, read_source
     from ltlsynth.logic.printer import to_string
 
     args.output = [output_file(path, OUTPUT_FORMATS, "-o") for path in args.output]
-    formula = parse(args.formula, "<-e>") if args.formula is not None else read_spec(args.spec)
-    exclusive = args.exclusive if args.exclusive is not None else ()
-    translation = translate(
-        formula, exclusive=exclusive, max_states=args.max_states, simplify=not args.no_simplify
+    if args.formula is not None:
+        text, where, hoa = args.formula, "<-e>", False
+    else:
+        text, where = read_source(args.spec)
+        hoa = is_hoa(args.spec, text)
+    translation = compile_text(
+        text,
+        where,
+        hoa=hoa,
+        exclusive=args.exclusive if args.exclusive is not None else (),
+        max_states=args.max_states,
+        simplify=not args.no_simplify,
     )
     style = "unicode" if args.unicode else "spot"
     summary = summarize(translation, style=style)
-    title = to_string(formula, unicode=args.unicode)
+    formula = translation.formula
+    name = formula if isinstance(formula, str) else to_string(formula)
+    title = formula if isinstance(formula, str) else to_string(formula, unicode=args.unicode)
     dot_text: str | None = None
     written = []
     for path in args.output:
@@ -100,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
             dot_text = to_dot(translation.ldba, style=style, name=title)
         with writing(path):
             if ext == "hoa":
-                write_atomic(path, to_hoa(translation.ldba, name=to_string(formula)).encode())
+                write_atomic(path, to_hoa(translation.ldba, name=name).encode())
             elif ext == "json":
                 write_atomic(path, (summary.to_json() + "\n").encode())
             elif ext == "dot":

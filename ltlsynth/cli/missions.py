@@ -1,17 +1,21 @@
-"""A mission ready to train: the spec file read, the map loaded and checked against the spec's
-propositions, and the spec translated to an LDBA over the map's mutually exclusive labels."""
+"""A mission ready to train: the spec file read (a formula or an HOA automaton), the map loaded
+and checked against the spec's propositions, and the spec made into an LDBA over the map's
+mutually exclusive labels."""
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
+from ltlsynth.automata.hoa_mission import HoaMission, hoa_mission, hoa_propositions
 from ltlsynth.automata.model.ldba import LDBA
-from ltlsynth.automata.translate import translate
-from ltlsynth.cli.specs import read_spec, universal_newlines
+from ltlsynth.automata.translate import Translation
+from ltlsynth.cli.specs import is_hoa, read_source
 from ltlsynth.env.maps import LabelledMap, load_map
+from ltlsynth.logic.parser import parse
 
-__all__ = ["Mission", "load_mission"]
+__all__ = ["Mission", "compile_text", "load_mission"]
 
 
 @dataclass(frozen=True)
@@ -23,14 +27,33 @@ class Mission:
     lmap: LabelledMap
 
 
+def compile_text(
+    text: str,
+    where: str,
+    *,
+    hoa: bool,
+    exclusive: str | Iterable[str] = (),
+    max_states: int = 10_000,
+    simplify: bool = True,
+) -> Translation | HoaMission:
+    """The LDBA of a mission's text: an HOA automaton checked and completed, or a formula
+    translated; SpecError, AutomatonError or TooManyStatesError naming ``where``."""
+    from ltlsynth.automata.translate import translate  # looked up per call (tests replace it)
+
+    if hoa:
+        return hoa_mission(text, where, exclusive=exclusive, max_states=max_states)
+    formula = parse(text, where)
+    return translate(formula, exclusive=exclusive, max_states=max_states, simplify=simplify)
+
+
 def load_mission(spec: str | Path, map_path: str | Path, max_states: int) -> Mission:
-    """Read and translate ``spec`` for the map at ``map_path``; SpecError, MapError (a
-    proposition the map lacks) or TooManyStatesError naming the file or the limit."""
-    formula = read_spec(spec)
+    """Read and translate ``spec`` for the map at ``map_path``; SpecError, AutomatonError,
+    MapError (a proposition the map lacks) or TooManyStatesError naming the file or the limit."""
+    text, where = read_source(spec)
+    hoa = is_hoa(spec, text)
+    atoms = set(hoa_propositions(text, where) if hoa else parse(text, where).atoms)
     lmap = load_map(map_path)
-    atoms = set(formula.atoms)
     lmap.check_propositions(sorted(atoms))
     exclusive = tuple(name for name in lmap.propositions if name in atoms)
-    ldba = translate(formula, exclusive=exclusive, max_states=max_states).ldba
-    text = universal_newlines(Path(spec).read_bytes().decode("utf-8"))
+    ldba = compile_text(text, where, hoa=hoa, exclusive=exclusive, max_states=max_states).ldba
     return Mission(text, ldba, lmap)

@@ -41,7 +41,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "the same command to resume: finished runs are skipped, stopped ones resume from "
         "their checkpoints. Needs Ray: pip install 'ltlsynth[ray]'.",
     )
-    p.add_argument("source", metavar="SPEC|SUITE", help="a mission (.ltl) or a suite (.toml)")
+    p.add_argument(
+        "source",
+        metavar="SPEC|SUITE",
+        help="a mission (.ltl, or an HOA automaton) or a suite (.toml)",
+    )
     p.add_argument("--map", metavar="MAP.toml", help="the map legend (with a SPEC)")
     p.add_argument("--cells", metavar="A,B", help="only these cells of a SUITE")
     p.add_argument(

@@ -33,13 +33,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     """Register ``synthesize`` with its options."""
     p = subparsers.add_parser(
         "synthesize",
-        help="train a policy that satisfies an LTL mission on a labelled map",
+        help="train a policy that satisfies an LTL mission (or an HOA automaton) on a labelled map",
         description="Translate SPEC to an LDBA (the map's labels are mutually exclusive), then "
         "train modular DDPG (Algorithm 1: one actor/critic per automaton state) or the "
         "standard DDPG baseline on the product of the rover and the automaton. Writes a run "
         "folder with the spec, LDBA, resolved config, metrics.csv and checkpoints.",
     )
-    p.add_argument("spec", metavar="SPEC", help="the mission, a .ltl file")
+    p.add_argument(
+        "spec", metavar="SPEC", help="the mission, a .ltl file or an HOA automaton (.hoa)"
+    )
     p.add_argument("--map", required=True, metavar="MAP.toml", help="the map legend")
     p.add_argument("--out", metavar="RUN_DIR", help="run folder (default runs/<spec name>)")
     budget = p.add_mutually_exclusive_group()

@@ -169,7 +169,7 @@ def write_run(
 
     run = RunDir(out)
     run.root.mkdir(parents=True, exist_ok=True)
-    run.write_text(run.spec, spec_text)
+    run.write_text(run.spec_for(spec_text), spec_text)
     run.write_text(run.hoa, to_hoa(ldba))
     b, g = ceiling.bound, ceiling.grid
     policy = TablePolicy(

@@ -3,7 +3,7 @@
 Layout of a run folder::
 
     RUN_DIR/
-      spec.ltl           the mission as given
+      spec.ltl           the mission as given (spec.hoa when it is an HOA automaton)
       ldba.hoa, ldba.svg the automaton
       config.toml        the resolved DDPGConfig
       run.json           map path, env settings, algo, seed, module names, format, digests
@@ -43,6 +43,7 @@ import numpy as np
 import torch
 
 from ltlsynth.automata.io.files import TEMP_GLOB, write_atomic
+from ltlsynth.automata.io.hoa import looks_like_hoa
 from ltlsynth.errors import CheckpointError
 
 __all__ = [
@@ -170,6 +171,7 @@ class RunDir:
         self.root = Path(root)
 
     spec = property(lambda self: self.root / "spec.ltl")
+    spec_hoa = property(lambda self: self.root / "spec.hoa")
     hoa = property(lambda self: self.root / "ldba.hoa")
     svg = property(lambda self: self.root / "ldba.svg")
     config = property(lambda self: self.root / "config.toml")
@@ -183,6 +185,10 @@ class RunDir:
     bound_info = property(lambda self: self.root / "bound.json")
     bound_picture = property(lambda self: self.root / "bound.png")
 
+    def spec_for(self, spec_text: str) -> Path:
+        """Where the mission ``spec_text`` is kept: spec.hoa for an HOA automaton, else spec.ltl."""
+        return self.spec_hoa if looks_like_hoa(spec_text) else self.spec
+
     def write_text(self, path: Path, text: str) -> None:
         """Atomically write a text file of the run."""
         write_atomic(path, text.encode("utf-8"))
@@ -194,7 +200,7 @@ class RunDir:
     def remove_stale_temps(self) -> list[Path]:
         """Delete the temporary files an interrupted write (SIGKILL, power loss) left behind in
         checkpoints/ and of the run's own files; returns them."""
-        own = [self.spec, self.hoa, self.svg, self.config, self.info, self.metrics]
+        own = [self.spec, self.spec_hoa, self.hoa, self.svg, self.config, self.info, self.metrics]
         stale = list((self.root / "checkpoints").glob(TEMP_GLOB))
         stale += [p for f in own for p in self.root.glob(f".{f.name}.*.tmp")]
         for p in stale:

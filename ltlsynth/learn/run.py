@@ -107,7 +107,7 @@ def _write_static_files(
     """spec, LDBA (HOA, and SVG unless Graphviz is missing: then a warning), resolved
     settings and run.json."""
     run.root.mkdir(parents=True, exist_ok=True)
-    run.write_text(run.spec, spec_text)
+    run.write_text(run.spec_for(spec_text), spec_text)
     run.write_text(run.hoa, to_hoa(ldba))
     try:
         render(to_dot(ldba), run.svg)
@@ -440,8 +440,9 @@ def _resumable(
     state = load_checkpoint(run.last)
     stored = info.get("digests", {})
     if stored.get("spec") != sha256(spec_text.encode("utf-8")):
+        kept = run.spec_hoa if run.spec_hoa.exists() else run.spec
         raise CheckpointError(
-            f"--resume: the spec differs from the one {run.root} was trained on ({run.spec}); "
+            f"--resume: the spec differs from the one {run.root} was trained on ({kept}); "
             "resume with that spec or start a new run"
         )
     what = changed_map_part(stored, lmap)

@@ -1,19 +1,21 @@
 """The parts of an LDBA in a given automaton: Q_N / Q_D (paper, Def. 4) and the sink set N (Def. 5).
 
 ``is_limit_deterministic`` finds the largest deterministic part closed under successors and
-says whether every accepting set lies in it (or names the state and letter that prevent it);
+says whether every accepting set lies in it (or names the states and letters that prevent it);
 ``sink_components`` is the union N of the non-accepting components that cannot be left.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 import networkx as nx
 
 from ltlsynth.automata.analysis.graph import graph, has_internal_letter_edge
+from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.guards import format_guard
 
 __all__ = ["LimitDeterminism", "is_limit_deterministic", "sink_components"]
 
@@ -38,27 +40,33 @@ class LimitDeterminism:
         return self.ok
 
 
-def _first_conflict(aut: Automaton, q: int) -> int | None:
-    """A letter on which q has two labelled successors, or None."""
-    seen = 0
+def _first_conflict(aut: Automaton, q: int) -> tuple[Guard, int, int] | None:
+    """Letters on which q has two labelled successors, and those two successors, or None."""
+    earlier = []
     for e in aut.out(q):
-        clash = seen & e.guard
-        if clash:
-            return (clash & -clash).bit_length() - 1
-        seen |= e.guard
+        for other in earlier:
+            clash = other.guard & e.guard
+            if clash:
+                return clash, other.dst, e.dst
+        earlier.append(e)
     return None
 
 
-def is_limit_deterministic(aut: Automaton) -> LimitDeterminism:
-    """Find the partition Q_N / Q_D of Def. 4, or name the state and letter that prevent it."""
+def is_limit_deterministic(
+    aut: Automaton, describe: Callable[[int], str] = "state {}".format
+) -> LimitDeterminism:
+    """Find the partition Q_N / Q_D of Def. 4, or say which accepting state reaches which
+    state that has two successors on which letters (``describe`` names a state)."""
     eps_out = {s for s, _ in aut.epsilon}
     why: dict[int, str] = {}
     for q in range(aut.num_states):
-        k = _first_conflict(aut, q)
-        if k is not None:
-            why[q] = f"state {q} has two moves on letter {sorted(aut.alphabet.letter_aps(k))}"
+        conflict = _first_conflict(aut, q)
+        if conflict is not None:
+            clash, a, b = conflict
+            letters = format_guard(clash, aut.alphabet)
+            why[q] = f"has two successors on {letters} ({describe(a)} and {describe(b)})"
         elif q in eps_out:
-            why[q] = f"state {q} has an ε-edge"
+            why[q] = "has an ε-edge"
     bad = set(why)
     g = graph(aut)
     rev = g.reverse(copy=False)
@@ -82,9 +90,9 @@ def is_limit_deterministic(aut: Automaton) -> LimitDeterminism:
             path = [q]
             while path[-1] in parent:
                 path.append(parent[path[-1]])
-            reason = f"accepting state {q} (in F{j + 1})"
+            reason = f"accepting {describe(q)} (in F{j + 1})"
             if len(path) > 1:
-                reason += " reaches " + " -> ".join(map(str, path[1:])) + ", and"
+                reason += " reaches " + " -> ".join(map(describe, path[1:])) + ", which"
             reason += " " + why[path[-1]]
             return LimitDeterminism(False, q_n, q_d, complete, reason)
     return LimitDeterminism(True, q_n, q_d, complete)

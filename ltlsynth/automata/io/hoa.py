@@ -14,7 +14,8 @@ optional lower-case headers let ``from_hoa`` restore the exact automaton or LDBA
 ``from_hoa`` also reads other tools' output: transition- or state-based acceptance,
 generalized Büchi ``Inf(0)&Inf(1)``, ``t``/``f``, aliases, implicit labels, state labels,
 several ``Start:`` lines, comments. Transition-based acceptance is made state-based by
-splitting each state by the marks of the edge that enters it.
+splitting each state by the marks of the edge that enters it; ``read_hoa`` also says which
+HOA state each state comes from, and the ``name:`` header.
 """
 
 from __future__ import annotations
@@ -38,7 +39,16 @@ from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.errors import AutomatonError
 
-__all__ = ["MAX_STATES", "from_hoa", "parse_hoa_label", "rejecting_sink", "to_hoa"]
+__all__ = [
+    "MAX_STATES",
+    "HoaFile",
+    "from_hoa",
+    "looks_like_hoa",
+    "parse_hoa_label",
+    "read_hoa",
+    "rejecting_sink",
+    "to_hoa",
+]
 
 MAX_STATES = 1_000_000
 """``from_hoa`` refuses more states than this (a typo in ``States:`` must not exhaust memory)."""
@@ -297,6 +307,7 @@ class _Header:
     ap_token: Token | None = None
     aliases: dict[str, tuple[int, int]] = field(default_factory=dict)
     acceptance: list[int] | None = None  # set index of each F_j; [-1] for "f"
+    name: str | None = None
     ours: dict[str, tuple[Token, list[Token]]] = field(default_factory=dict)
 
 
@@ -373,6 +384,8 @@ class _Parser:
                 h.aliases[alias.text] = (start, self.i)
             elif name == "Acceptance":
                 h.acceptance = self.acceptance()
+            elif name == "name":
+                h.name = self.expect("STRING", "the automaton's name, a quoted string").text
             elif name in _OURS:
                 values = []
                 while self.peek().kind in ("INT", "STRING", "IDENT"):
@@ -492,21 +505,46 @@ def _show(tok: Token) -> str:
     return f"{tok.text!r}"
 
 
+@dataclass(frozen=True)
+class HoaFile:
+    """What ``read_hoa`` found: the automaton (an ``LDBA`` with our headers), the HOA state
+    each of its states comes from (transition marks split states), and the ``name:``."""
+
+    automaton: Automaton | LDBA
+    origin: tuple[int, ...]
+    name: str | None
+
+
+_HOA_START = re.compile(r"\A\s*(?:/\*.*?\*/\s*)*HOA:", re.DOTALL)
+
+
+def looks_like_hoa(text: str) -> bool:
+    """Does ``text`` start (after blanks and ``/* comments */``) with the ``HOA:`` header?"""
+    return _HOA_START.match(text) is not None
+
+
 def from_hoa(text: str, source: str = "<hoa>") -> Automaton | LDBA:
     """Read one HOA v1 automaton with (generalized) Büchi acceptance.
 
     Returns an ``LDBA`` when the text carries our ``ltlsynth-q_n`` header, else an
     ``Automaton``. Malformed input raises ``AutomatonError`` with ``SOURCE:LINE:COL``.
     """
+    return read_hoa(text, source).automaton
+
+
+def read_hoa(text: str, source: str = "<hoa>", exclusive: Iterable[str] = ()) -> HoaFile:
+    """``from_hoa`` with the origin of each state and the name; ``exclusive`` (propositions of
+    ``AP:``) are read as mutually exclusive, besides those of ``ltlsynth-exclusive:``, so the
+    letters with two of them are dropped from every label."""
     try:
-        return _read(text)
+        return _read(text, frozenset(exclusive))
     except _HoaError as exc:
         raise AutomatonError(f"{source}:{exc.line}:{exc.col}: {exc.message}") from None
     except LabelError as exc:
         raise AutomatonError(f"{source}:{exc.token.line}:{exc.token.col}: {exc.message}") from None
 
 
-def _read(text: str) -> Automaton | LDBA:
+def _read(text: str, extra_exclusive: frozenset[str]) -> HoaFile:
     tokens = _tokenize(text)
     p = _Parser(tokens)
     h = p.header()
@@ -523,7 +561,7 @@ def _read(text: str) -> Automaton | LDBA:
     ours = {k: [t.text for t in v] for k, (_, v) in h.ours.items()}
     exclusive = ours.get("ltlsynth-exclusive", [])
     try:
-        alphabet = Alphabet(tuple(h.aps), frozenset(exclusive))
+        alphabet = Alphabet(tuple(h.aps), frozenset(exclusive) | extra_exclusive)
     except AutomatonError as exc:
         tok = h.ours["ltlsynth-exclusive"][0] if exclusive else (h.ap_token or body_tok)
         raise p.fail(tok, str(exc)) from None
@@ -591,7 +629,8 @@ def _read(text: str) -> Automaton | LDBA:
     if transition_marks and acc_sets not in ([], [-1]):
         if h.ours:
             raise p.fail(body_tok, "ltlsynth-* headers on an automaton with transition marks")
-        return _split(alphabet, n, initial, raw, acc_sets)
+        split, origin = _split(alphabet, n, initial, raw, acc_sets, states)
+        return HoaFile(split, origin, h.name)
 
     acceptance = [
         frozenset() if j == -1 else frozenset(q for q, s in states.items() if j in s.marks)
@@ -612,10 +651,10 @@ def _read(text: str) -> Automaton | LDBA:
             names=names,
         )
         if "ltlsynth-q_n" not in ours:
-            return aut
+            return HoaFile(aut, tuple(range(n)), h.name)
         q_n = frozenset(_ints(ours["ltlsynth-q_n"], n, h, p, "ltlsynth-q_n"))
         sinks = frozenset(_ints(ours.get("ltlsynth-sinks", []), n, h, p, "ltlsynth-sinks"))
-        return LDBA(aut, q_n, frozenset(range(n)) - q_n, sinks)
+        return HoaFile(LDBA(aut, q_n, frozenset(range(n)) - q_n, sinks), tuple(range(n)), h.name)
     except AutomatonError as exc:
         raise p.fail(body_tok, f"not a valid automaton: {exc}") from None
 
@@ -682,8 +721,10 @@ def _split(
     initial: list[int],
     raw: list[list[tuple[int, Guard, frozenset[int]]]],
     acc_sets: list[int],
-) -> Automaton:
-    """State-based automaton from transition marks: a state per (state, marks entering it)."""
+    states: dict[int, _State],
+) -> tuple[Automaton, tuple[int, ...]]:
+    """State-based automaton from transition marks: a state per (state, marks entering it),
+    named after its HOA state when that has a name; with the HOA state of each."""
     relevant = frozenset(acc_sets)
     index: dict[tuple[int, frozenset[int]], int] = {}
     queue: deque[tuple[int, frozenset[int]]] = deque()
@@ -704,6 +745,16 @@ def _split(
                 queue.append(succ)
             edges.append((index[key], index[succ], g))
     acceptance = [frozenset(i for (_, m), i in index.items() if j in m) for j in acc_sets]
-    return Automaton.build(
-        alphabet, len(index), [index[q, frozenset()] for q in initial], edges, acceptance
+    origin = tuple(q for q, _ in index)
+    names: tuple[str, ...] = ()
+    if any(s.name is not None for s in states.values()):
+        names = tuple((states[q].name or "") if q in states else "" for q in origin)
+    aut = Automaton.build(
+        alphabet,
+        len(index),
+        [index[q, frozenset()] for q in initial],
+        edges,
+        acceptance,
+        names=names,
     )
+    return aut, origin
