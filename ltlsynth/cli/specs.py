@@ -36,8 +36,14 @@ def read_source(source: str | Path) -> tuple[str, str]:
             raise SpecError(f"<stdin>: not UTF-8 text (byte {exc.start})") from None
         return universal_newlines(text), "<stdin>"
     try:
-        text = Path(source).read_bytes().decode("utf-8")
-    except (OSError, UnicodeDecodeError):
+        data = Path(source).read_bytes()
+        text = data.decode("utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        if isinstance(exc, UnicodeDecodeError) and is_hoa(source, ""):
+            line = data.count(b"\n", 0, exc.start) + 1
+            col = exc.start - (data.rfind(b"\n", 0, exc.start) + 1) + 1
+            byte = data[exc.start]
+            raise SpecError(f"{source}:{line}:{col}: not UTF-8 text (byte {byte:#04x})") from None
         parse_file(source)  # its SpecError says what is wrong with the file
         raise SpecError(f"{source}: cannot read") from None
     return universal_newlines(text), str(source)
