@@ -23,7 +23,6 @@ from ltlsynth.automata.analysis.graph import accepting_sccs
 from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic, sink_components
 from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
 from ltlsynth.automata.io.hoa import HoaFile, read_hoa
-from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.automata.translate import exclusive_aps
@@ -39,16 +38,9 @@ class HoaMission:
 
     formula: str
     normalized: str
-    alphabet: Alphabet
     gba: Automaton
     ldba: LDBA
-    sinks: frozenset[int]
     timings: Mapping[str, float]
-
-    @property
-    def total_seconds(self) -> float:
-        """Time of all phases together."""
-        return sum(self.timings.values())
 
 
 def hoa_propositions(text: str, source: str) -> tuple[str, ...]:
@@ -92,10 +84,8 @@ def hoa_mission(
     return HoaMission(
         formula=name,
         normalized=f"(an automaton: HOA {source})",
-        alphabet=aut.alphabet,
         gba=aut,
         ldba=ldba,
-        sinks=ldba.sinks,
         timings=MappingProxyType({"read": parsed - clock, "ldba": done - parsed}),
     )
 
