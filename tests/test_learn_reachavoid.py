@@ -5,11 +5,14 @@ an F G mission, which needs the critic-scored ε-choice."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import torch
 from env_automata import fga_ldba
 from learn_fixtures import make_map, open_reach_avoid_labels, reach_avoid_ldba
 
+from ltlsynth.env.maps import StartSpec
 from ltlsynth.env.product import ProductEnv
 from ltlsynth.learn.config import DDPGConfig
 from ltlsynth.learn.evaluate import evaluate
@@ -33,8 +36,11 @@ def test_modular_ddpg_learns_reach_avoid():
     for _ in range(1500):
         learner.iterate()
     result = evaluate(learner.policy(swa=True), ldba, lmap, starts="grid")
-    assert result["trials"] == 120
+    assert result["trials"] == 120 and result["starts"] == "grid"
     assert result["success_rate"] >= 0.9, result
+    landed = replace(lmap, start=StartSpec("point", point=(3.0, 10.0)))
+    from_point = evaluate(learner.policy(swa=True), ldba, landed, starts="grid", runs=7)
+    assert from_point["trials"] == 7 and from_point["starts"] == "start point"
 
 
 def test_critic_scored_epsilon_choices_learn_f_g():

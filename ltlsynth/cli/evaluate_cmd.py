@@ -83,7 +83,8 @@ def run(args: argparse.Namespace) -> int:
         print(json.dumps(result, indent=2, sort_keys=True))
     else:
         print(
-            f"{result['trials']} trials ({args.starts}): success {result['success_rate']:.1%}, "
+            f"{result['trials']} trials ({result['starts']}): "
+            f"success {result['success_rate']:.1%}, "
             f"fail {result['fail_rate']:.1%}, time-out {result['timeout_rate']:.1%} "
             f"in {result['wall_s']:.1f} s; wrote {loaded.run.eval}"
         )

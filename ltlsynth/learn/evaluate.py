@@ -82,6 +82,11 @@ def parse_point(text: str, lmap: LabelledMap) -> np.ndarray:
     return p
 
 
+def _grid_is_point(kind: str, lmap: LabelledMap) -> bool:
+    """Whether protocol ``kind`` is 'grid' on a map whose start is a point: runs from it."""
+    return kind == "grid" and lmap.start.kind == "point" and lmap.start.point is not None
+
+
 def start_positions(
     kind: str,
     ldba: LDBA,
@@ -94,7 +99,7 @@ def start_positions(
     """Start positions [N, 2] (metres) for a protocol 'grid', 'random:N' or 'X,Y'. 'X,Y' and the
     grid of a map whose start is a point (the rover has landed) give ``runs`` runs from it."""
     spec = lmap.start
-    if kind == "grid" and spec.kind == "point" and spec.point is not None:
+    if _grid_is_point(kind, lmap):
         return np.tile(np.array(spec.point, np.float64), (runs, 1))
     if kind == "grid":
         rows, cols = lmap.shape
@@ -215,7 +220,7 @@ def evaluate(
     res = rollout(policy, ldba, lmap, pts, env_config=env_config, seed=seed)
     n = len(res.outcome)
     return {
-        "starts": starts,
+        "starts": "start point" if _grid_is_point(starts, lmap) else starts,
         "trials": n,
         "success_rate": float((res.outcome == 0).mean()),
         "fail_rate": float((res.outcome == 1).mean()),
