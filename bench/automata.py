@@ -4,9 +4,12 @@ For every formula of ``../shared/ref/index.tsv`` (the formulas.txt set, with siz
 our reduced GBA and LDBA state counts and translation time beside Spot's ``ba_states``
 (``ltl2tgba -B``) and Seminator's ``sdba_states``; language agreement with Spot's automaton
 (``../shared/ref/hoa/ID.hoa``, read with ``ltlsynth.automata.io.hoa.from_hoa``) on random
-lassos; then the sequential family F(t1 & F(t2 & … F tn)) with exclusive propositions.
+lassos; then the sequential family F(t1 & F(t2 & … F tn)) with exclusive propositions; then
+the scale rows (``G F p0 & … & G F p(k-1)``, the Victoria sequence without exclusivity, 30
+propositions), each in a subprocess with a time limit, beside the same rows for another
+checkout (``--baseline DIR``, e.g. the previous version) in the same run.
 
-Run: ``.venv/bin/python bench/automata.py [--lassos N] [--limit K]``. Writes
+Run: ``.venv/bin/python bench/automata.py [--lassos N] [--limit K] [--baseline DIR]``. Writes
 ``bench/results/automata.json``. Timings are wall-clock on a shared machine: noisy.
 """
 
@@ -15,8 +18,10 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import os
 import random
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -60,11 +65,64 @@ def _sequential(n: int) -> str:
     return f"F({text})"
 
 
+def _victoria(n: int) -> str:
+    return f"{_sequential(n)} & G(t{n} -> G t{n}) & G(u -> G u)"
+
+
+SCALE = [
+    ("GF p0 & ... & GF p9", " & ".join(f"G F p{i}" for i in range(10))),
+    ("GF p0 & ... & GF p19", " & ".join(f"G F p{i}" for i in range(20))),
+    ("victoria n=16, not exclusive", _victoria(16)),
+    ("victoria n=40, not exclusive", _victoria(40)),
+    ("30 propositions: F(p0 & ... & p29)", "F(" + " & ".join(f"p{i}" for i in range(30)) + ")"),
+]
+"""The scale rows: (what, formula), translated without ``--exclusive``."""
+
+_RUN_ONE = """
+import sys, time
+from ltlsynth.automata.translate import translate
+from ltlsynth.logic.parser import parse
+f = parse(sys.argv[1])
+t0 = time.perf_counter()
+tr = translate(f)
+print(tr.ldba.num_states, time.perf_counter() - t0)
+"""
+
+
+def _scale_row(root: Path, formula: str, limit: float) -> dict:
+    """Translate ``formula`` with the code of checkout ``root`` in a subprocess (states and
+    seconds, or the reason it gave none: over ``limit`` seconds or an error)."""
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    try:
+        done = subprocess.run(
+            [sys.executable, "-c", _RUN_ONE, formula],
+            capture_output=True,
+            text=True,
+            timeout=limit,
+            env=env,
+            cwd=root,
+        )
+    except subprocess.TimeoutExpired:
+        return {"error": f"over {limit:.0f} s"}
+    if done.returncode != 0:
+        return {"error": (done.stderr.strip().splitlines() or ["failed"])[-1][:80]}
+    states, seconds = done.stdout.split()
+    return {"ldba_states": int(states), "seconds": float(seconds)}
+
+
+def _show(row: dict) -> str:
+    if "error" in row:
+        return row["error"]
+    return f"{row['ldba_states']:>3} states {row['seconds']:7.3f} s"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark, print the table and the summary, write the JSON."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lassos", type=int, default=100, help="random lassos per formula")
     ap.add_argument("--limit", type=int, default=0, help="only the first K formulas")
+    ap.add_argument("--baseline", type=Path, help="a checkout to time the scale rows with too")
+    ap.add_argument("--scale-limit", type=float, default=60.0, help="seconds per scale row")
     args = ap.parse_args(argv)
 
     sizes = {}
@@ -185,6 +243,16 @@ def main(argv: list[str] | None = None) -> int:
         f"  victoria: {vic.ldba.num_states} states in {vic_sec:.3f} s exclusive; "
         f"{vic_free.ldba.num_states} states in {vic_free_sec:.3f} s without exclusivity"
     )
+    scale = []
+    print("\nscale rows (no --exclusive), this checkout" + (" | baseline" if args.baseline else ""))
+    for what, text in SCALE:
+        row = {"what": what, "ours": _scale_row(ROOT, text, args.scale_limit)}
+        line = f"  {what:<36} {_show(row['ours'])}"
+        if args.baseline:
+            row["baseline"] = _scale_row(args.baseline, text, args.scale_limit)
+            line += f" | {_show(row['baseline'])}"
+        scale.append(row)
+        print(line)
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(
         json.dumps(
@@ -196,6 +264,7 @@ def main(argv: list[str] | None = None) -> int:
                     "exclusive": {"states": vic.ldba.num_states, "seconds": vic_sec},
                     "free": {"states": vic_free.ldba.num_states, "seconds": vic_free_sec},
                 },
+                "scale": scale,
                 "note": "wall-clock times on a shared 2-core machine; noisy",
             },
             indent=1,

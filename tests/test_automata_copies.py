@@ -54,7 +54,7 @@ def _dbas(draw):
             low = 0 if alphabet.size == 2 else -1  # -1: no move (the implicit sink)
             d = draw(st.integers(low, n - 1))
             if d >= 0:
-                edges.append((q, d, 1 << k))
+                edges.append((q, d, alphabet.letter(k)))
     sets = [
         draw(st.lists(st.integers(0, n - 1), min_size=1, max_size=n))
         for _ in range(draw(st.integers(1, 2)))
@@ -79,8 +79,8 @@ def test_dropping_copies_keeps_the_language(dba):
 
 
 def test_two_copies_of_gfa_are_both_needed():
-    a, na = 0b10, 0b01
     al = Alphabet.of(("a",), frozenset())
+    a, na = al.ap("a"), al.negate(al.ap("a"))
     dba = Automaton.build(al, 2, [0], [(0, 1, a), (0, 0, na), (1, 1, a), (1, 0, na)], [[1]])
     start = _part(dba)
     assert drop_copies(start) is start
@@ -88,8 +88,8 @@ def test_two_copies_of_gfa_are_both_needed():
 
 def test_a_third_copy_of_gfa_goes():
     # 1 and 2 are both "just saw a" (accepting); 0 moves to 1, 1 to 2, 2 to 1 on a
-    a, na = 0b10, 0b01
     al = Alphabet.of(("a",), frozenset())
+    a, na = al.ap("a"), al.negate(al.ap("a"))
     edges = [(0, 1, a), (0, 0, na), (1, 2, a), (1, 0, na), (2, 1, a), (2, 0, na)]
     dba = Automaton.build(al, 3, [0], edges, [[1, 2]])
     smaller = drop_copies(_part(dba)).automaton
@@ -112,12 +112,12 @@ def test_the_response_chain_keeps_one_spare_copy():
 def _ldbas(draw):
     """Q_N = {0} (a loop on some letters) jumping into a random deterministic part."""
     n = draw(st.integers(3, 6))
-    edges = [(0, 0, draw(st.integers(0, AB.true)))]
+    edges = [(0, 0, AB.from_table(draw(st.integers(0, (1 << AB.size) - 1))))]
     for q in range(1, n):
         for k in range(AB.size):
             d = draw(st.integers(0, n - 1))
             if d >= 1 and draw(st.booleans()):
-                edges.append((q, d, 1 << k))
+                edges.append((q, d, AB.letter(k)))
     targets = draw(st.lists(st.integers(1, n - 1), min_size=2, max_size=n - 1, unique=True))
     accepting = draw(st.lists(st.integers(1, n - 1), min_size=1, max_size=n - 1))
     return Automaton.build(AB, n, [0], edges, [accepting], [(0, t) for t in targets])
@@ -165,7 +165,7 @@ def _fresh_start_dbas(draw):
     edges = []
     for q in range(n):
         for k in range(alphabet.size):
-            edges.append((q, draw(st.integers(1, n - 1)), 1 << k))
+            edges.append((q, draw(st.integers(1, n - 1)), alphabet.letter(k)))
     sets = [draw(st.lists(st.integers(1, n - 1), min_size=1, max_size=n - 1))]
     return Automaton.build(alphabet, n, [0], edges, sets)
 

@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from ltlsynth.automata.io.hoa import parse_hoa_label
 from ltlsynth.automata.io.hoa_labels import excluded_label, hoa_label
-from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.alphabet import BDD, Alphabet
 from ltlsynth.automata.model.guards import format_guard, guard_of_formula, isop
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.formula import Atom, Finally
@@ -23,14 +23,14 @@ def alphabets_and_guards(draw: st.DrawFn) -> tuple[Alphabet, int]:
     aps = APS[:n]
     exclusive = draw(st.sets(st.sampled_from(aps)))
     alphabet = Alphabet(aps, frozenset(exclusive))
-    return alphabet, draw(st.integers(0, alphabet.true))
+    return alphabet, alphabet.from_table(draw(st.integers(0, (1 << alphabet.size) - 1)))
 
 
 MELAS = Alphabet(("t1", "t2", "u"), frozenset({"t1", "t2", "u"}))
 
 
 @pytest.mark.parametrize(
-    ("guard", "spot", "unicode"),
+    ("table", "spot", "unicode"),
     [
         (0b0001, "!t1 & !t2 & !u", "¬t1 ∧ ¬t2 ∧ ¬u"),
         (0b0010, "t1", "t1"),
@@ -40,7 +40,8 @@ MELAS = Alphabet(("t1", "t2", "u"), frozenset({"t1", "t2", "u"}))
         (0, "0", "⊥"),
     ],
 )
-def test_exclusive_group_prints_as_one_variable(guard: int, spot: str, unicode: str) -> None:
+def test_exclusive_group_prints_as_one_variable(table: int, spot: str, unicode: str) -> None:
+    guard = MELAS.from_table(table)
     assert format_guard(guard, MELAS) == spot
     assert format_guard(guard, MELAS, "unicode") == unicode
 
@@ -66,7 +67,7 @@ def test_quoted_proposition_names() -> None:
 
 def test_unknown_style_is_an_error() -> None:
     with pytest.raises(AutomatonError, match="unknown guard style"):
-        format_guard(1, MELAS, "latex")
+        format_guard(MELAS.true, MELAS, "latex")
 
 
 @settings(max_examples=150, deadline=None)
@@ -98,7 +99,9 @@ def test_hoa_label_is_exact_over_all_of_2_to_the_ap(case: tuple[Alphabet, int], 
     full = Alphabet(alphabet.aps)  # every letter of 2^AP; letter k is the AP mask k
     label = hoa_label(guard, alphabet, with_excluded=sink)
     got = parse_hoa_label(label, full)
-    expected = {alphabet.letters[k] for k in alphabet.letters_in(guard)}
+    position = {a: i for i, a in enumerate(alphabet.aps)}
+    masks = [sum(1 << position[a] for a in alphabet.letter_aps(k)) for k in range(alphabet.size)]
+    expected = {masks[k] for k in alphabet.letters_in(guard)}
     if sink and len(alphabet.exclusive) >= 2:
         expected |= {m for m in range(1 << len(alphabet.aps)) if _two_or_more(alphabet, m)}
     assert set(full.letters_in(got)) == expected, label
@@ -140,18 +143,24 @@ def test_excluded_label() -> None:
 
 def test_spot_labels_for_melas_match_autfilt() -> None:
     # The labels of ../shared/ref/paper/melas-exclusive-complete.hoa, state 2.
-    assert hoa_label(0b0100, MELAS) == "!0&1&!2"
-    assert hoa_label(0b0011, MELAS) == "!1&!2"
-    assert hoa_label(0b1000, MELAS, with_excluded=True) == "0&1 | 2"
+    assert hoa_label(MELAS.from_table(0b0100), MELAS) == "!0&1&!2"
+    assert hoa_label(MELAS.from_table(0b0011), MELAS) == "!1&!2"
+    assert hoa_label(MELAS.from_table(0b1000), MELAS, with_excluded=True) == "0&1 | 2"
 
 
 @settings(max_examples=100, deadline=None)
 @given(st.integers(1, 4), st.integers(1, 3), st.data())
 def test_isop_is_an_irredundant_cover(nfree: int, nchoice: int, data: st.DataObject) -> None:
-    size = nchoice << nfree
+    free = [f"f{j}" for j in range(nfree)]
+    excl = [f"e{c}" for c in range(1, nchoice)]
+    alphabet = Alphabet((*free, *excl), frozenset(excl))
+    size = alphabet.size
     upper = data.draw(st.integers(0, (1 << size) - 1))
     lower = upper & data.draw(st.integers(0, (1 << size) - 1))
-    cubes = isop(lower, upper, nfree, nchoice)
+    space = alphabet.space
+    dont_care = BDD.neg(space.care)
+    lo, up = alphabet.from_table(lower).node, alphabet.from_table(upper).node
+    cubes = isop(lo, BDD.disj(up, dont_care), space.free, space.choices)
 
     def cover(cs: list) -> int:
         out = 0
@@ -167,6 +176,16 @@ def test_isop_is_an_irredundant_cover(nfree: int, nchoice: int, data: st.DataObj
     assert lower & ~f == 0 and f & ~upper == 0
     for i in range(len(cubes)):
         assert lower & ~cover(cubes[:i] + cubes[i + 1 :]), "a cube is redundant"
+
+
+def test_thirty_propositions_are_cheap() -> None:
+    a = Alphabet.of(f"p{i}" for i in range(30))
+    g = a.ap("p0") & a.negate(a.ap("p29")) | a.ap("p7")
+    assert a.size == 1 << 30
+    assert format_guard(g, a) == "p0 & !p29 | p7"
+    assert a.count(g) == 5 << 27  # 1/2 + 1/8 of the letters
+    assert a.lowest(g) == 1 and a.holds(g, a.index(["p7"]))
+    assert parse_hoa_label(hoa_label(g, a), a) == g
 
 
 @pytest.mark.parametrize(

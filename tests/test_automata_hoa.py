@@ -95,7 +95,8 @@ def automata(draw: st.DrawFn) -> Automaton:
     alphabet = Alphabet(aps, frozenset(draw(st.sets(st.sampled_from(aps))) if aps else ()))
     n = draw(st.integers(1, 5))
     state = st.integers(0, n - 1)
-    edges = draw(st.lists(st.tuples(state, state, st.integers(1, alphabet.true)), max_size=8))
+    guard = st.integers(1, (1 << alphabet.size) - 1).map(alphabet.from_table)
+    edges = draw(st.lists(st.tuples(state, state, guard), max_size=8))
     acceptance = draw(st.lists(st.sets(state), max_size=3))
     epsilon = draw(st.lists(st.tuples(state, state).filter(lambda e: e[0] != e[1]), max_size=3))
     initial = draw(st.sets(state, min_size=1, max_size=2))
@@ -204,7 +205,8 @@ def test_t_and_f_acceptance() -> None:
     base += "State: 0\n[t] 0\n--END--\n"
     assert from_hoa(base.format("t")).acceptance == ()
     assert from_hoa(base.format("f")).acceptance == (frozenset(),)
-    assert from_hoa(base.format("t")).edges[0].guard == 1
+    aut = from_hoa(base.format("t"))
+    assert aut.edges[0].guard == aut.alphabet.true
 
 
 # ---------------------------------------------------------------------------------------

@@ -176,9 +176,8 @@ def _nbas(draw):
     """Random non-deterministic generalized Büchi automata: 1-4 states over {a, b}."""
     al = Alphabet.of(["a", "b"])
     n = draw(st.integers(1, 4))
-    edges = draw(
-        st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1), st.integers(1, al.true)))
-    )
+    guard = st.integers(1, (1 << al.size) - 1).map(al.from_table)
+    edges = draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1), guard)))
     sets = draw(st.lists(st.frozensets(st.integers(0, n - 1)), min_size=0, max_size=2))
     return Automaton.build(al, n, [0], edges, sets)
 

@@ -150,7 +150,10 @@ def test_gf_fg_chain_matches_seminator():
 
 # ---------------------------------------------------------------- merge_equivalent
 def _dba(n: int, edges, accepting) -> PartialLDBA:
-    aut = Automaton.build(Alphabet.of(("a",), frozenset()), n, [0], edges, [accepting])
+    """A DBA over {a}, its guards given as truth tables (bit 1: a, bit 0: not a)."""
+    al = Alphabet.of(("a",), frozenset())
+    edges = [(s, d, al.from_table(g)) for s, d, g in edges]
+    aut = Automaton.build(al, n, [0], edges, [accepting])
     return PartialLDBA(aut, frozenset(), tuple(str(q) for q in range(n)))
 
 

@@ -36,7 +36,7 @@ class Translation:
     formula: Formula
     normalized: Formula
     alphabet: Alphabet
-    gba: Automaton
+    gba: Automaton  # the reduced GBA; the fragment's automaton when no tableau was built
     ldba: LDBA
     sinks: frozenset[int]
     timings: Mapping[str, float]
@@ -138,7 +138,10 @@ def translate(
         lap("ldba")
     candidates: list[tuple[Formula, Automaton]] = []
     too_big: TooManyStatesError | None = None  # raised only if no form gives a candidate
-    for form in forms:
+    # each G F g of a term is fulfilled now or postponed, so the tableau's first state alone
+    # has 2^k covers for k of them (GF p0 & … & GF p19: 2^20): hopeless beside the fragment
+    skip = fragment is not None and sum(1 << len(gs) for _, gs in terms or ()) > 8 * bound
+    for form in [] if skip else forms:
         expander = Expander(alphabet)  # the covers, shared by the tableaux of one form
         try:
             raw = tableau(form, alphabet, max_states=max_states, expander=expander)
@@ -175,12 +178,12 @@ def translate(
                 lap("reduce")
                 if cyclic.num_states <= counter.num_states:
                     candidates.append((form, cyclic))
-    if not candidates:
+    if not candidates and fragment is None:
         assert too_big is not None
         raise too_big
     if not all(c.is_deterministic for _, c in candidates):
         complement()
-    smallest = min(c.num_states for _, c in candidates)
+    smallest = min((c.num_states for _, c in candidates), default=0)
     results: list[tuple[Formula, Automaton | None, LDBA]] = []
     failure: TooManyStatesError | None = None
     for form, cand in candidates:
@@ -197,7 +200,12 @@ def translate(
         assert failure is not None
         raise failure
     normalized, chosen, ldba = _choose(results)
-    gba = chosen if chosen is not None else candidates[0][1]
+    if chosen is not None:
+        gba = chosen
+    elif candidates:
+        gba = candidates[0][1]
+    else:  # no tableau was built: the fragment's automaton is the only GBA there is
+        gba = ldba.automaton
     return Translation(
         formula=formula,
         normalized=normalized,

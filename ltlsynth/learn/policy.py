@@ -57,7 +57,7 @@ class ModuleLayout:
             module_of[live] = np.arange(len(live))
         num_modules = 1 if algo == "standard" else len(live)
         eps = tuple(tuple(ldba.epsilon_targets(q)) for q in range(n))
-        table = ldba.transition_table()
+        moves = tuple(ldba.targets(q) for q in range(n))
 
         def options(q: int) -> list[int]:
             return [] if sinks[q] else [q, *(t for t in eps[q] if not sinks[t])]
@@ -65,7 +65,7 @@ class ModuleLayout:
         slot_lists: list[list[int]] = []
         for m in range(num_modules):
             states = live if algo == "standard" else [live[m]]
-            succ = sorted({table[q][k] for q in states for k in range(len(table[q]))})
+            succ = sorted({s for q in states for s in moves[q]})
             slot_lists.append(sorted({j for s in succ for j in options(s)}))
         k_max = max(1, max((len(s) for s in slot_lists), default=1))
         slots = np.zeros((num_modules, k_max), np.int64)
@@ -82,7 +82,7 @@ class ModuleLayout:
         frontier = deque([ldba.initial])
         while frontier:
             q = frontier.popleft()
-            for nxt in {*table[q], *eps[q]}:
+            for nxt in {*moves[q], *eps[q]}:
                 if depth[nxt] < 0:
                     depth[nxt] = depth[q] + 1
                     frontier.append(nxt)

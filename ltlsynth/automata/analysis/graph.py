@@ -113,7 +113,9 @@ def bfs_order(aut: Automaton) -> list[int]:
     while todo:
         q = todo.popleft()
         order.append(q)
-        nexts = [e.dst for e in sorted(aut.out(q), key=lambda e: ((e.guard & -e.guard), e.dst))]
+        nexts = [
+            e.dst for e in sorted(aut.out(q), key=lambda e: (aut.alphabet.lowest(e.guard), e.dst))
+        ]
         for d in nexts + sorted(aut.epsilon_targets(q)):
             if d not in seen:
                 seen.add(d)

@@ -21,6 +21,7 @@ import networkx as nx
 
 from ltlsynth.automata.analysis.graph import backward_reachable
 from ltlsynth.automata.analysis.scc import cyclic_sccs
+from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["deterministic_inclusions", "intersection_empty"]
@@ -28,7 +29,7 @@ __all__ = ["deterministic_inclusions", "intersection_empty"]
 _BOTTOM = -1
 
 
-def _moves(aut: Automaton, y: int, guard: int) -> list[tuple[int, int]]:
+def _moves(aut: Automaton, y: int, guard: Guard) -> list[tuple[Guard, int]]:
     """(guard part, successor) of deterministic state y on ``guard``; ⊥ for missing moves."""
     if y == _BOTTOM:
         return [(guard, _BOTTOM)]

@@ -7,7 +7,6 @@ says whether every accepting set lies in it (or names the state and letter that 
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import dataclass
 
 import networkx as nx
@@ -40,11 +39,11 @@ class LimitDeterminism:
 
 def _first_conflict(aut: Automaton, q: int) -> int | None:
     """A letter on which q has two labelled successors, or None."""
-    seen = 0
+    seen = aut.alphabet.false
     for e in aut.out(q):
         clash = seen & e.guard
         if clash:
-            return (clash & -clash).bit_length() - 1
+            return aut.alphabet.lowest(clash)
         seen |= e.guard
     return None
 
@@ -74,7 +73,7 @@ def is_limit_deterministic(aut: Automaton) -> LimitDeterminism:
     q_d = frozenset(range(aut.num_states)) - bad
     q_n = frozenset(bad)
     full = aut.alphabet.true
-    complete = all(_union(e.guard for e in aut.out(q)) == full for q in q_d)
+    complete = all(aut.domain(q) == full for q in q_d)
     for j, f in enumerate(aut.acceptance):
         outside = sorted(f & q_n)
         if outside:
@@ -88,13 +87,6 @@ def is_limit_deterministic(aut: Automaton) -> LimitDeterminism:
             reason += " " + why[path[-1]]
             return LimitDeterminism(False, q_n, q_d, complete, reason)
     return LimitDeterminism(True, q_n, q_d, complete)
-
-
-def _union(guards: Iterable[int]) -> int:
-    g = 0
-    for x in guards:
-        g |= x
-    return g
 
 
 def sink_components(aut: Automaton) -> frozenset[int]:

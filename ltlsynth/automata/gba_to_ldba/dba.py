@@ -104,7 +104,7 @@ def weak_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton | Non
             for d, g in out.get(x, []):
                 if d not in comp:
                     continue
-                k = (g & -g).bit_length() - 1
+                k = g.lowest()
                 if d == s:
                     found = (x, k)
                     break
@@ -191,7 +191,7 @@ def _explore(
                 dst = len(order)
                 index[nxt] = dst
                 order.append(nxt)
-                parent[dst] = (src, (g & -g).bit_length() - 1)
+                parent[dst] = (src, g.lowest())
                 todo.append(nxt)
             edges.append((src, dst, g))
     return order, edges, parent

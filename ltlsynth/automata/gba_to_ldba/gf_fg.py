@@ -63,7 +63,7 @@ def _implies(t: _Term, o: _Term) -> bool:
 def _absorb(terms: set[_Term]) -> set[_Term]:
     """The terms that no other term implies."""
     out: set[_Term] = set()
-    ordered = sorted(terms, key=lambda t: (-bin(t[0]).count("1"), len(t[1]), t[0], sorted(t[1])))
+    ordered = sorted(terms, key=lambda t: (-t[0].count(), len(t[1]), t[0], sorted(t[1])))
     for t in ordered:
         if not any(_implies(t, o) for o in out):
             out = {o for o in out if not _implies(o, t)} | {t}

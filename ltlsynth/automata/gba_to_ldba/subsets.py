@@ -32,7 +32,7 @@ def letter_classes(
             for e in aut.out(q):
                 nxt = []
                 for g, targets in parts:
-                    inside, outside = g & e.guard, g & ~e.guard
+                    inside, outside = g & e.guard, g - e.guard
                     if inside:
                         grown = (*targets[:i], targets[i] | {e.dst}, *targets[i + 1 :])
                         nxt.append((inside, grown))
@@ -41,7 +41,7 @@ def letter_classes(
                 parts = nxt
     merged: dict[tuple[frozenset[int], ...], Guard] = {}
     for g, targets in parts:
-        merged[targets] = merged.get(targets, 0) | g
+        merged[targets] = merged[targets] | g if targets in merged else g
     return sorted(((g, t) for t, g in merged.items()), key=lambda x: [sorted(t) for t in x[1]])
 
 

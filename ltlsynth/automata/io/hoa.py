@@ -65,8 +65,10 @@ def rejecting_sink(aut: Automaton, candidates: Iterable[int] | None = None) -> i
 
 
 def _disjoint(guards: list[Guard]) -> bool:
-    seen = 0
-    for g in guards:
+    if not guards:
+        return True
+    seen = guards[0]
+    for g in guards[1:]:
         if seen & g:
             return False
         seen |= g
@@ -110,7 +112,7 @@ def to_hoa(aut_or_ldba: Automaton | LDBA, name: str | None = None) -> str:
             for e in aut.out(q)
         ]
         if sink is not None and all(e.dst != sink for e in aut.out(q)):
-            lines.append((sink, 0, excluded_label(alph)))
+            lines.append((sink, alph.false, excluded_label(alph)))
         own.append(lines)
         folded.append(
             [(e.dst, e.guard, hoa_label(e.guard, alph)) for p in _jumps(aut, q) for e in aut.out(p)]
@@ -118,7 +120,7 @@ def to_hoa(aut_or_ldba: Automaton | LDBA, name: str | None = None) -> str:
     every = [[(d, g) for d, g, _ in own[q] + folded[q]] for q in range(n)]
     deterministic = len(aut.initial) == 1 and all(_disjoint([g for _, g in es]) for es in every)
     complete = (not has_excluded or sink is not None) and all(
-        _union(g for _, g in es) == alph.true for es in every
+        alph.union(g for _, g in es) == alph.true for es in every
     )
     props = ["trans-labels", "explicit-labels", "state-acc"]
     if deterministic:
@@ -178,13 +180,6 @@ def _jumps(aut: Automaton, q: int) -> list[int]:
             todo.extend(aut.epsilon_targets(p))
     seen.discard(q)
     return sorted(seen)
-
-
-def _union(guards: Iterable[Guard]) -> Guard:
-    g = 0
-    for x in guards:
-        g |= x
-    return g
 
 
 # ---------------------------------------------------------------------------------------
@@ -582,8 +577,7 @@ def _read(text: str) -> Automaton | LDBA:
                     raise p.fail(
                         e.token, f"more implicit edges than the {1 << len(alphabet.aps)} letters"
                     )
-                letter = alphabet.index_of_mask(k)
-                g = 0 if letter is None else 1 << letter
+                g = alphabet.minterm(k)
             raw[q].append((e.dst, g, e.marks | s.marks))
 
     initial = sorted({q for q, _ in h.starts})

@@ -10,11 +10,10 @@ HOA file, and ``io.hoa.parse_hoa_label`` for a bare label, both over the HOA lex
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from functools import lru_cache
 from typing import NamedTuple
 
-from ltlsynth.automata.model.alphabet import Alphabet, Guard
-from ltlsynth.automata.model.guards import cubes, isop, shape
+from ltlsynth.automata.model.alphabet import BDD, Alphabet, Guard, bdd_variable, one_hot
+from ltlsynth.automata.model.guards import cubes, isop
 
 __all__ = [
     "FULL_SPACE_LIMIT",
@@ -47,33 +46,11 @@ def _hoa_sum(terms: Iterable[tuple[tuple[int, bool], ...]]) -> str:
     return " | ".join("&".join(f"!{i}" if neg else str(i) for i, neg in c) for c in items)
 
 
-@lru_cache(maxsize=64)
-def _two_or_more(alphabet: Alphabet) -> int:
-    """Truth table over 2^AP of "at least two exclusive propositions hold"."""
-    excl = 0
-    for i in shape(alphabet).excl:
-        excl |= 1 << i
-    table = 0
-    for mask in range(1 << len(alphabet.aps)):
-        bits = mask & excl
-        if bits & (bits - 1):
-            table |= 1 << mask
-    return table
-
-
-def _full_table(guard: Guard, alphabet: Alphabet) -> int:
-    if not alphabet.exclusive:
-        return guard  # letter k is the AP mask k
-    table = 0
-    letters = alphabet.letters
-    for k in alphabet.letters_in(guard):
-        table |= 1 << letters[k]
-    return table
-
-
-def _full_space_label(table: int, nap: int) -> str:
+def _full_space_label(node: int, alphabet: Alphabet) -> str:
+    """The ISOP of a BDD over all of 2^AP (every proposition free, nothing excluded)."""
+    nap = len(alphabet.aps)
     out = []
-    for c in isop(table, table, nap, 1):
+    for c in isop(node, node, [bdd_variable(a) for a in alphabet.aps]):
         lits = [(i, True) for i in range(nap) if c.pos >> i & 1]
         lits += [(i, False) for i in range(nap) if c.neg >> i & 1]
         out.append(_hoa_cube(lits))
@@ -82,14 +59,14 @@ def _full_space_label(table: int, nap: int) -> str:
 
 def _structured_cubes(guard: Guard, alphabet: Alphabet) -> list[tuple[tuple[int, bool], ...]]:
     """Exact cubes over 2^AP: each ISOP cube with its choice set spelled out."""
-    where = shape(alphabet)
-    nchoice = len(where.excl) + 1
+    free, excl = alphabet.free, alphabet.excl
+    nchoice = len(excl) + 1
     out = []
     for cube in cubes(guard, alphabet):
-        lits = [(i, True) for j, i in enumerate(where.free) if cube.pos >> j & 1]
-        lits += [(i, False) for j, i in enumerate(where.free) if cube.neg >> j & 1]
-        chosen = [where.excl[c - 1] for c in range(1, nchoice) if cube.choices >> c & 1]
-        banned = [(i, False) for i in where.excl if i not in chosen]
+        lits = [(i, True) for j, i in enumerate(free) if cube.pos >> j & 1]
+        lits += [(i, False) for j, i in enumerate(free) if cube.neg >> j & 1]
+        chosen = [excl[c - 1] for c in range(1, nchoice) if cube.choices >> c & 1]
+        banned = [(i, False) for i in excl if i not in chosen]
         if cube.choices & 1:  # at most one of ``chosen``
             if len(chosen) <= 1:
                 out.append(_hoa_cube(lits + banned))
@@ -106,7 +83,7 @@ def _structured_cubes(guard: Guard, alphabet: Alphabet) -> list[tuple[tuple[int,
 
 def excluded_label(alphabet: Alphabet) -> str:
     """HOA label of the letters the exclusivity rules out (two or more exclusive APs true)."""
-    return _hoa_sum(_pairs(shape(alphabet).excl))
+    return _hoa_sum(_pairs(alphabet.excl))
 
 
 def _pairs(excl: Sequence[int]) -> list[tuple[tuple[int, bool], ...]]:
@@ -119,18 +96,17 @@ def hoa_label(guard: Guard, alphabet: Alphabet, *, with_excluded: bool = False) 
     Letters outside an exclusive alphabet are false in the label, or — with
     ``with_excluded`` (an edge into the rejecting sink) — true.
     """
-    nap = len(alphabet.aps)
     excluded = with_excluded and len(alphabet.exclusive) >= 2
     if excluded and guard == alphabet.true:
         return "t"
-    if nap <= FULL_SPACE_LIMIT:
-        table = _full_table(guard, alphabet)
+    if len(alphabet.aps) <= FULL_SPACE_LIMIT:
+        node = one_hot(guard.node, alphabet)
         if excluded:
-            table |= _two_or_more(alphabet)
-        return _full_space_label(table, nap)
+            node = BDD.disj(node, BDD.neg(one_hot(alphabet.true.node, alphabet)))
+        return _full_space_label(node, alphabet)
     exact = _structured_cubes(guard, alphabet)
     if excluded:
-        exact += _pairs(shape(alphabet).excl)
+        exact += _pairs(alphabet.excl)
     return _hoa_sum(exact)
 
 
@@ -211,7 +187,7 @@ class LabelParser:
             self._pos += 1
             return g
         if tok.kind == "IDENT" and tok.text in ("t", "f"):
-            return self.alphabet.true if tok.text == "t" else 0
+            return self.alphabet.true if tok.text == "t" else self.alphabet.false
         if tok.kind == "INT":
             i = int(tok.text)
             if i >= len(self.ap_guards):

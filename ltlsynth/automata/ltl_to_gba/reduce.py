@@ -23,6 +23,7 @@
 from __future__ import annotations
 
 from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
+from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
 
@@ -108,7 +109,8 @@ def direct_simulation(aut: Automaton) -> list[int]:
     n = aut.num_states
     marks = [frozenset(j for j, f in enumerate(aut.acceptance) if q in f) for q in range(n)]
     outs = [[(e.guard, e.dst) for e in aut.out(q)] for q in range(n)]
-    support = [0] * n
+    false = aut.alphabet.false
+    support = [false] * n
     pred: list[set[int]] = [set() for _ in range(n)]
     for q in range(n):
         for g, d in outs[q]:
@@ -117,19 +119,20 @@ def direct_simulation(aut: Automaton) -> list[int]:
     sim = [0] * n
     for q in range(n):
         for p in range(n):
-            if marks[q] <= marks[p] and not support[q] & ~support[p]:
+            if marks[q] <= marks[p] and not support[q] - support[p]:
                 sim[q] |= 1 << p
 
+    reach: dict[tuple[int, int], Guard] = {}  # (p, targets) -> letters p moves into targets
+
+    def covered(p: int, targets: int) -> Guard:
+        hit = reach.get((p, targets))
+        if hit is None:
+            hit = aut.alphabet.union(g2 for g2, p2 in outs[p] if targets >> p2 & 1)
+            reach[p, targets] = hit
+        return hit
+
     def holds(q: int, p: int) -> bool:
-        for g, q2 in outs[q]:
-            targets = sim[q2]
-            covered = 0
-            for g2, p2 in outs[p]:
-                if targets >> p2 & 1:
-                    covered |= g2
-            if g & ~covered:
-                return False
-        return True
+        return all(not g - covered(p, sim[q2]) for g, q2 in outs[q])
 
     todo = [(q, p) for q in range(n) for p in range(n) if p != q and sim[q] >> p & 1]
     while todo:
@@ -176,10 +179,10 @@ def simulation_reduce(aut: Automaton) -> Automaton:
         for d, p in enumerate(reps):
             if d != c and bits >> p & 1:
                 better[c] |= 1 << d
-    merged: dict[tuple[int, int], int] = {}
+    merged: dict[tuple[int, int], Guard] = {}
     for e in aut.edges:
         key = (cls[e.src], cls[e.dst])
-        merged[key] = merged.get(key, 0) | e.guard
+        merged[key] = merged[key] | e.guard if key in merged else e.guard
     by_src: dict[int, list[tuple[int, int]]] = {}
     for (s, d), g in merged.items():
         by_src.setdefault(s, []).append((d, g))
@@ -188,7 +191,7 @@ def simulation_reduce(aut: Automaton) -> Automaton:
         for d, g in outs:
             for d2, g2 in outs:
                 if d2 != d and better[d] >> d2 & 1:
-                    g &= ~g2
+                    g -= g2
             if g:
                 edges.append((s, d, g))
     # members of a class simulate each other, so they lie in the same accepting sets

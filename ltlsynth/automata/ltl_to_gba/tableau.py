@@ -11,8 +11,8 @@ Gastin & Oddoux's LTL2BA (CAV 2001) and Babiak et al. (TACAS 2012):
   and the eventualities (U, F, M subformulas) whose fulfilment this step put off, using
   a U b ≡ b ∨ (a ∧ X(a U b)), a R b ≡ b ∧ (a ∨ X(a R b)), F b ≡ b ∨ X F b,
   G b ≡ b ∧ X G b, a W b ≡ b ∨ (a ∧ X(a W b)), a M b ≡ b ∧ (a ∨ X(a M b)).
-  Guards are letter sets of the alphabet (``alphabet.ap``, ``&``, ``|``, ``negate``), so
-  exclusive propositions prune covers at once.
+  Guards are BDDs over the propositions within the alphabet's care set (``alphabet.ap``,
+  ``&``, ``|``, ``negate``), so exclusive propositions prune covers at once.
 * Acceptance is state-based: one set F_u per eventuality u that is ever postponed,
   F_u = {(N, P) | u ∉ P} — the edge into the state did not put u off (Couvreur's
   transition marks, moved onto the target state). With no eventualities at all there is
@@ -96,7 +96,7 @@ class Implication:
             g: Guard | None
             match node:
                 case Const(value):
-                    g = self.alphabet.true if value else 0
+                    g = self.alphabet.true if value else self.alphabet.false
                 case Atom(name):
                     g = self.alphabet.ap(name)
                 case Not(Atom(name)):
@@ -133,7 +133,7 @@ class Implication:
         """The rules; each ``yield imp(x, y)`` is a sub-question, answered by ``run``."""
         gf, gg = self.guard(f), self.guard(g)
         if gf is not None and gg is not None:
-            return gf & ~gg == 0
+            return not gf - gg
         imp = self._call
         if isinstance(g, And):
             return (yield imp(f, g.left)) and (yield imp(f, g.right))
@@ -295,7 +295,8 @@ class Expander:
             n = self.simplify(n)
             if FALSE in n:
                 continue
-            joined[n, p] = joined.get((n, p), 0) | g
+            before = joined.get((n, p))
+            joined[n, p] = g if before is None else before | g
         return sorted(
             ((g, n, p) for (n, p), g in joined.items() if g),
             key=lambda c: (self.set_key(c[1]), self.set_key(c[2])),
@@ -365,7 +366,7 @@ class Expander:
                     continue
                 if pj == pi and self.set_implies(nj, ni) and j > i:
                     continue
-                guards[i] &= ~gj
+                guards[i] -= gj
                 if not guards[i]:
                     break
         return [(g, n, p) for g, (_, n, p) in zip(guards, covers, strict=True) if g]

@@ -55,8 +55,10 @@ class Automaton:
         pairs = [(e.src, e.dst) for e in self.edges]
         if len(set(pairs)) != len(pairs):
             raise AutomatonError("two edges share a (source, target) pair; merge their guards")
-        if any(e.guard == 0 for e in self.edges):
+        if any(not e.guard for e in self.edges):
             raise AutomatonError("an edge with an unsatisfiable guard")
+        if any(e.guard.space is not self.alphabet.space for e in self.edges):
+            raise AutomatonError("an edge guard over another alphabet")
         out: list[list[Edge]] = [[] for _ in range(n)]
         for e in sorted(self.edges):
             out[e.src].append(e)
@@ -76,7 +78,8 @@ class Automaton:
         """Make an automaton from raw triples, merging parallel edges and dropping empty ones."""
         merged: dict[tuple[int, int], Guard] = {}
         for src, dst, guard in edges:
-            merged[src, dst] = merged.get((src, dst), 0) | guard
+            before = merged.get((src, dst))
+            merged[src, dst] = guard if before is None else before | guard
         return cls(
             alphabet=alphabet,
             num_states=num_states,
@@ -93,7 +96,12 @@ class Automaton:
 
     def successors(self, q: int, letter: int) -> tuple[int, ...]:
         """Targets of the labelled edges of q that letter (an alphabet index) satisfies."""
-        return tuple(e.dst for e in self._out[q] if e.guard >> letter & 1)
+        holds = self.alphabet.holds
+        return tuple(e.dst for e in self._out[q] if holds(e.guard, letter))
+
+    def domain(self, q: int) -> Guard:
+        """The letters on which q has a labelled move."""
+        return self.alphabet.union(e.guard for e in self._out[q])
 
     def epsilon_targets(self, q: int) -> tuple[int, ...]:
         """Targets of the ε-jumps leaving q."""
@@ -105,7 +113,7 @@ class Automaton:
         if len(self.initial) != 1 or self.epsilon:
             return False
         for es in self._out:
-            seen = 0
+            seen = self.alphabet.false
             for e in es:
                 if seen & e.guard:
                     return False
@@ -116,10 +124,4 @@ class Automaton:
     def is_complete(self) -> bool:
         """Every state has a labelled move on every letter."""
         full = self.alphabet.true
-        for es in self._out:
-            g = 0
-            for e in es:
-                g |= e.guard
-            if g != full:
-                return False
-        return True
+        return all(self.domain(q) == full for q in range(self.num_states))

@@ -12,12 +12,12 @@ the HOA labels of ``io.hoa_labels``, exact over all of 2^AP, use the same ``isop
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 from typing import NamedTuple
 
-from ltlsynth.automata.model.alphabet import Alphabet, Guard
+from ltlsynth.automata.model.alphabet import BDD, Alphabet, Guard
+from ltlsynth.automata.model.bdd import FALSE, TRUE
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.formula import (
     And,
@@ -35,13 +35,11 @@ from ltlsynth.logic.formula import (
 __all__ = [
     "STYLES",
     "Cube",
-    "Shape",
     "cubes",
     "equivalent_over",
     "format_guard",
     "guard_of_formula",
     "isop",
-    "shape",
 ]
 
 STYLES = ("spot", "unicode")
@@ -66,99 +64,66 @@ class Cube:
 
 
 # ---------------------------------------------------------------------------------------
-# ISOP over an alphabet: letter k = choice * 2^nfree + bits, free variable j is bit j of k.
+# ISOP on BDDs: free variable j is the j-th of ``free``, the choices are a multi-valued one.
 
 
-@lru_cache(maxsize=64)
-def _space(nfree: int, nchoice: int) -> tuple[int, tuple[int, ...], tuple[int, ...]]:
-    """Full mask and, per free variable j, the masks of the letters with bit j = 0 / 1."""
-    n = nchoice << nfree
-    full = (1 << n) - 1
-    m1 = []
-    for j in range(nfree):
-        block = ((1 << (1 << j)) - 1) << (1 << j)  # 2^j ones after 2^j zeros
-        period = 1 << (j + 1)
-        mask = 0
-        for start in range(0, n, period):
-            mask |= block << start
-        m1.append(mask)
-    return full, tuple(full & ~m for m in m1), tuple(m1)
+def isop(lower: int, upper: int, free: Sequence[int], choices: Sequence[int] = ()) -> list[Cube]:
+    """An irredundant sum of products F with ``lower <= F <= upper`` (Minato–Morreale).
 
-
-def isop(lower: Guard, upper: Guard, nfree: int, nchoice: int) -> list[Cube]:
-    """An irredundant sum of products F with ``lower <= F <= upper`` (Minato–Morreale)."""
-    if lower & ~upper:
+    ``lower`` and ``upper`` are BDD nodes; ``free`` the BDD variables of the free
+    propositions (the last one split first); ``choices`` the constraints of the values of
+    one multi-valued variable (default: none, a single value) on which both may also depend.
+    """
+    if BDD.conj(lower, BDD.neg(upper)) != FALSE:
         raise ValueError("isop needs lower <= upper")
-    full, m0, m1 = _space(nfree, nchoice)
-    all_choices = (1 << nchoice) - 1
+    picks = tuple(choices) or (TRUE,)
+    all_choices = (1 << len(picks)) - 1
+    index = {v: j for j, v in enumerate(free)}
     memo: dict[tuple[int, int, int], tuple[list[Cube], int]] = {}
 
-    def choices_of(f: int) -> int:
-        return sum(1 << c for c in range(nchoice) if f >> (c << nfree) & 1)
-
-    def block_of(choices: int) -> int:
-        ones = (1 << (1 << nfree)) - 1
-        return sum(ones << (c << nfree) for c in range(nchoice) if choices >> c & 1)
-
     def rec(lo: int, up: int, j: int) -> tuple[list[Cube], int]:
-        if lo == 0:
-            return [], 0
-        if up == full:
-            return [Cube(0, 0, all_choices)], full
+        if lo == FALSE:
+            return [], FALSE
+        if up == TRUE:
+            return [Cube(0, 0, all_choices)], TRUE
         key = (lo, up, j)
         hit = memo.get(key)
         if hit is not None:
             return hit
-        while j > 0:
-            x = j - 1
-            s = 1 << x
-            lo0, lo1 = lo & m0[x], lo & m1[x]
-            up0, up1 = up & m0[x], up & m1[x]
-            lo0, lo1 = lo0 | lo0 << s, lo1 | lo1 >> s
-            up0, up1 = up0 | up0 << s, up1 | up1 >> s
-            if lo0 != lo1 or up0 != up1:
-                break
-            j = x
-        if j == 0:
-            ch = choices_of(up)
-            result = ([Cube(0, 0, ch)], block_of(ch))
-            memo[key] = result
-            return result
-        x = j - 1
-        bit = 1 << x
-        c0, cov0 = rec(lo0 & ~up1, up0, x)
-        c1, cov1 = rec(lo1 & ~up0, up1, x)
-        rest = (lo0 & ~cov0) | (lo1 & ~cov1)
-        cd, covd = rec(rest, up0 & up1, x)
+        below = [index[v] for v in BDD.support(lo) | BDD.support(up) if index.get(v, j) < j]
+        if not below:
+            ch = 0
+            block = FALSE
+            for c, pick in enumerate(picks):
+                if BDD.conj(pick, BDD.neg(up)) == FALSE:
+                    ch |= 1 << c
+                    block = BDD.disj(block, pick)
+            memo[key] = ([Cube(0, 0, ch)], block)
+            return memo[key]
+        x = max(below)
+        v, bit = free[x], 1 << x
+        lo0, lo1 = BDD.cofactor(lo, v, False), BDD.cofactor(lo, v, True)
+        up0, up1 = BDD.cofactor(up, v, False), BDD.cofactor(up, v, True)
+        c0, cov0 = rec(BDD.conj(lo0, BDD.neg(up1)), up0, x)
+        c1, cov1 = rec(BDD.conj(lo1, BDD.neg(up0)), up1, x)
+        rest = BDD.disj(BDD.conj(lo0, BDD.neg(cov0)), BDD.conj(lo1, BDD.neg(cov1)))
+        cd, covd = rec(rest, BDD.conj(up0, up1), x)
         cubes = [Cube(c.pos, c.neg | bit, c.choices) for c in c0]
         cubes += [Cube(c.pos | bit, c.neg, c.choices) for c in c1]
         cubes += cd
-        cover = (cov0 & m0[x]) | (cov1 & m1[x]) | covd
+        var = BDD.variable(v)
+        cover = BDD.disj(BDD.disj(BDD.conj(cov0, BDD.neg(var)), BDD.conj(cov1, var)), covd)
         memo[key] = (cubes, cover)
         return cubes, cover
 
-    return rec(lower, upper, nfree)[0]
-
-
-class Shape(NamedTuple):
-    """Where each proposition of an alphabet sits in its letter numbering."""
-
-    free: tuple[int, ...]  # AP index of free variable j
-    excl: tuple[int, ...]  # AP index of exclusive choice c (choice c+1)
-
-
-@lru_cache(maxsize=256)
-def shape(alphabet: Alphabet) -> Shape:
-    """The AP indices of the alphabet's free variables and of its exclusive choices."""
-    free = tuple(i for i, a in enumerate(alphabet.aps) if a not in alphabet.exclusive)
-    excl = tuple(i for i, a in enumerate(alphabet.aps) if a in alphabet.exclusive)
-    return Shape(free, excl)
+    return rec(lower, upper, len(free))[0]
 
 
 def cubes(guard: Guard, alphabet: Alphabet) -> list[Cube]:
-    """An irredundant sum of products equal to ``guard`` over the alphabet's letter numbering."""
-    where = shape(alphabet)
-    return isop(guard, guard, len(where.free), len(where.excl) + 1)
+    """An irredundant sum of products equal to ``guard`` within the alphabet (letters it
+    rules out are don't-cares), over its free propositions and exclusive choices."""
+    space = alphabet.space
+    return isop(guard.node, BDD.disj(guard.node, BDD.neg(space.care)), space.free, space.choices)
 
 
 # ---------------------------------------------------------------------------------------
@@ -197,24 +162,24 @@ def format_guard(guard: Guard, alphabet: Alphabet, style: str = "spot") -> str:
         raise AutomatonError(f"unknown guard style {style!r}; use one of {STYLES}") from None
     if guard == alphabet.true:
         return syn.true
-    if guard == 0:
+    if not guard:
         return syn.false
-    where = shape(alphabet)
-    nchoice = len(where.excl) + 1
+    free, excl = alphabet.free, alphabet.excl
+    nchoice = len(excl) + 1
     all_choices = (1 << nchoice) - 1
     names = [_ap_text(a) for a in alphabet.aps]
     terms: list[tuple[tuple[tuple[int, int], ...], str]] = []
     for cube in cubes(guard, alphabet):
         parts: list[tuple[int, int, str]] = []  # (AP index, negated, text): the print order
-        for j, i in enumerate(where.free):
+        for j, i in enumerate(free):
             if cube.pos >> j & 1:
                 parts.append((i, 0, names[i]))
             elif cube.neg >> j & 1:
                 parts.append((i, 1, syn.neg + names[i]))
         if cube.choices != all_choices:
-            chosen = [where.excl[c - 1] for c in range(1, nchoice) if cube.choices >> c & 1]
+            chosen = [excl[c - 1] for c in range(1, nchoice) if cube.choices >> c & 1]
             if cube.choices & 1:  # "none" allowed: forbid the others
-                parts += [(i, 1, syn.neg + names[i]) for i in where.excl if i not in chosen]
+                parts += [(i, 1, syn.neg + names[i]) for i in excl if i not in chosen]
             elif len(chosen) == 1:
                 parts.append((chosen[0], 0, names[chosen[0]]))
             else:
@@ -235,7 +200,7 @@ def guard_of_formula(formula: Formula, alphabet: Alphabet) -> Guard:
     for f in postorder(formula, _connective_operands):
         match f:
             case Const(value=v):
-                g = alphabet.true if v else 0
+                g = alphabet.true if v else alphabet.false
             case Atom(name=n):
                 g = alphabet.ap(n) if n in alphabet.aps else _unknown(n)
             case Not(arg=a):

@@ -1,10 +1,10 @@
 """Limit-deterministic Büchi automata (paper, Def. 4) in the form the learner needs.
 
 The labelled part is deterministic and complete — every state has exactly one
-successor per letter, ``delta(q, letter)`` — and the only non-determinism left is
-explicit ε-jumps from Q_N into Q_D, which the agent chooses to take. The set N of
-non-accepting sink components (Def. 5) is stored with it, because the reward (eq. 6)
-and episode termination read it on every step.
+successor per letter, ``delta(q, letter)`` (checked on the guards, never letter by
+letter) — and the only non-determinism left is explicit ε-jumps from Q_N into Q_D, which
+the agent chooses to take. The set N of non-accepting sink components (Def. 5) is stored
+with it, because the reward (eq. 6) and episode termination read it on every step.
 """
 
 from __future__ import annotations
@@ -26,7 +26,9 @@ class LDBA:
     q_n: frozenset[int]
     q_d: frozenset[int]
     sinks: frozenset[int]
-    _table: tuple[tuple[int, ...], ...] = field(init=False, repr=False, compare=False)
+    _delta: dict[tuple[int, int], int] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     def __post_init__(self) -> None:
         aut = self.automaton
@@ -40,24 +42,21 @@ class LDBA:
         for src, dst in aut.epsilon:
             if src not in self.q_n or dst not in self.q_d:
                 raise AutomatonError(f"ε-edge {src} -> {dst} does not jump from Q_N into Q_D")
-        table = []
+        alphabet = aut.alphabet
         for q in range(aut.num_states):
-            row = [-1] * aut.alphabet.size
+            seen = alphabet.false
             for e in aut.out(q):
-                for k in aut.alphabet.letters_in(e.guard):
-                    if row[k] != -1:
-                        letter = sorted(aut.alphabet.letter_aps(k))
-                        raise AutomatonError(f"state {q} has two moves on letter {letter}")
-                    row[k] = e.dst
+                clash = seen & e.guard
+                if clash:
+                    letter = sorted(alphabet.letter_aps(alphabet.lowest(clash)))
+                    raise AutomatonError(f"state {q} has two moves on letter {letter}")
+                seen |= e.guard
                 if q in self.q_d and e.dst not in self.q_d:
                     raise AutomatonError(f"edge {q} -> {e.dst} leaves Q_D")
-            if -1 in row:
-                k = row.index(-1)
-                raise AutomatonError(
-                    f"state {q} has no move on letter {sorted(aut.alphabet.letter_aps(k))}"
-                )
-            table.append(tuple(row))
-        object.__setattr__(self, "_table", tuple(table))
+            missing = ~seen
+            if missing:
+                letter = sorted(alphabet.letter_aps(alphabet.lowest(missing)))
+                raise AutomatonError(f"state {q} has no move on letter {letter}")
 
     @property
     def alphabet(self) -> Alphabet:
@@ -81,11 +80,15 @@ class LDBA:
 
     def delta(self, q: int, letter: int) -> int:
         """The unique labelled successor of q on letter (an alphabet index)."""
-        return self._table[q][letter]
+        hit = self._delta.get((q, letter))
+        if hit is None:
+            (hit,) = self.automaton.successors(q, letter)
+            self._delta[q, letter] = hit
+        return hit
 
-    def transition_table(self) -> tuple[tuple[int, ...], ...]:
-        """``table[q][letter]`` = successor: the whole labelled transition function."""
-        return self._table
+    def targets(self, q: int) -> frozenset[int]:
+        """The labelled successors of q over all letters (its edges' targets)."""
+        return frozenset(e.dst for e in self.automaton.out(q))
 
     def epsilon_targets(self, q: int) -> tuple[int, ...]:
         """States that q may jump to without reading a letter, ascending."""

@@ -35,7 +35,8 @@ def minimise(part: PartialLDBA) -> PartialLDBA:
         for q in range(n):
             succ: dict[int, Guard] = {}
             for e in aut.out(q):
-                succ[block[e.dst]] = succ.get(block[e.dst], 0) | e.guard
+                b = block[e.dst]
+                succ[b] = succ[b] | e.guard if b in succ else e.guard
             moves = tuple(sorted(succ.items()))
             jumps = frozenset(block[d] for d in eps[q])
             sigs.append((q in q_n, moves, jumps))

@@ -47,9 +47,7 @@ def _with_sink(aut: Automaton) -> Automaton:
     full = aut.alphabet.true
     missing = {}
     for q in range(aut.num_states):
-        g = 0
-        for e in aut.out(q):
-            g |= e.guard
+        g = aut.domain(q)
         if g != full:
             missing[q] = full & ~g
     if not missing:

@@ -34,6 +34,7 @@ import itertools
 from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.gba_to_ldba.passes.merge_equivalent import det_candidates
+from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["COPIES_LIMIT", "drop_copies"]
@@ -47,7 +48,16 @@ _CHECKS = 30
 _COMBOS = 8
 """At most this many choices of moves are tried for one pair (y, z)."""
 
-Moves = dict[int, list[tuple[int, int]]]
+Moves = dict[int, list[tuple[Guard, int]]]
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _joint(
+    xs: tuple[tuple[Guard, int], ...], ys: tuple[tuple[Guard, int], ...]
+) -> list[tuple[int, int]]:
+    """The target pairs of two move lists on the letters they share (the same lists recur
+    across the many exact checks of one pass, so they are remembered)."""
+    return sorted({(d1, d2) for g1, d1 in xs for g2, d2 in ys if g1 & g2})
 
 
 def _pair_graph(
@@ -60,7 +70,7 @@ def _pair_graph(
         p = todo.pop()
         if p in succ:
             continue
-        nexts = sorted({(d1, d2) for g1, d1 in left[p[0]] for g2, d2 in right[p[1]] if g1 & g2})
+        nexts = list(_joint(tuple(left[p[0]]), tuple(right[p[1]])))
         succ[p] = nexts
         todo.extend(n for n in nexts if n not in succ)
     return succ

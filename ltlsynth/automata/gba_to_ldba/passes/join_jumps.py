@@ -45,10 +45,7 @@ def join_jumps(part: PartialLDBA) -> PartialLDBA:
     aut, q_n, keys = part.automaton, part.q_n, part.names
     domain = {}
     for q in range(aut.num_states):
-        g = 0
-        for e in aut.out(q):
-            g |= e.guard
-        domain[q] = g
+        domain[q] = aut.domain(q)
     jumps: dict[int, list[int]] = {}
     for s, d in aut.epsilon:
         jumps.setdefault(s, []).append(d)

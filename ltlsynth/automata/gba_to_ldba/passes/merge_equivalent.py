@@ -82,7 +82,7 @@ def _close(aut: Automaton, blocks: _Blocks, y: int, z: int) -> list[list[int]] |
         ra, rb = blocks.find(a), blocks.find(b)
         if ra == rb:
             continue
-        if _domain(aut, a) != _domain(aut, b):
+        if aut.domain(a) != aut.domain(b):
             return None
         group = joined.pop(ra, [ra]) + joined.pop(rb, [rb])
         low = min(ra, rb)
@@ -93,13 +93,6 @@ def _close(aut: Automaton, blocks: _Blocks, y: int, z: int) -> list[list[int]] |
                 if e.guard & h.guard:
                     todo.append((e.dst, h.dst))
     return list(joined.values())
-
-
-def _domain(aut: Automaton, q: int) -> int:
-    g = 0
-    for e in aut.out(q):
-        g |= e.guard
-    return g
 
 
 def _sound(
@@ -126,13 +119,14 @@ def candidate_classes(aut: Automaton, det: list[int]) -> list[list[int]]:
     """Classes of the coarsest congruence of Q_D that keeps each state's letter domain (a
     bisimulation that ignores the marks): language equivalence refines it, so only states
     in one class can merge; whether they may is for ``_sound`` to say."""
-    block = {q: _domain(aut, q) for q in det}
+    block = {q: aut.domain(q) for q in det}
     for _ in range(len(det) + 1):
         sigs: dict[int, tuple] = {}
         for q in det:
             moves: dict[Hashable, int] = {}
             for e in aut.out(q):
-                moves[block[e.dst]] = moves.get(block[e.dst], 0) | e.guard
+                b = block[e.dst]
+                moves[b] = moves[b] | e.guard if b in moves else e.guard
             sigs[q] = (block[q], tuple(sorted(moves.items())))
         ids: dict[tuple, int] = {}
         new = {q: ids.setdefault(sigs[q], len(ids)) for q in det}

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
+from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["SPLIT_LIMIT", "split_unions"]
@@ -36,14 +37,21 @@ SPLIT_LIMIT = 40
 _BOTTOM = -1
 
 
-def _step(aut: Automaton, y: int, k: int) -> int:
-    """The successor of deterministic state y on letter k (⊥ for a missing move)."""
+def _moves(aut: Automaton, y: int, within: Guard) -> list[tuple[Guard, int]]:
+    """The letters of ``within`` split by the successor of deterministic state y on them
+    (⊥ for a missing move): symbolic, one part per edge that meets ``within``."""
     if y == _BOTTOM:
-        return _BOTTOM
+        return [(within, _BOTTOM)]
+    out = []
+    rest = within
     for e in aut.out(y):
-        if e.guard >> k & 1:
-            return e.dst
-    return _BOTTOM
+        part = within & e.guard
+        if part:
+            out.append((part, e.dst))
+            rest &= ~e.guard
+    if rest:
+        out.append((rest, _BOTTOM))
+    return out
 
 
 def _covered(aut: Automaton, s: int, t: int, u: int) -> bool:
@@ -57,8 +65,9 @@ def _covered(aut: Automaton, s: int, t: int, u: int) -> bool:
         x, y, z = node
         nexts = set()
         for e in aut.out(x):
-            for k in aut.alphabet.letters_in(e.guard):
-                nexts.add((e.dst, _step(aut, y, k), _step(aut, z, k)))
+            for gy, dy in _moves(aut, y, e.guard):
+                for _, dz in _moves(aut, z, gy):
+                    nexts.add((e.dst, dy, dz))
         succ[node] = sorted(nexts)
         todo.extend(n for n in nexts if n not in succ)
     sets = aut.acceptance
@@ -104,7 +113,7 @@ def split_unions(part: PartialLDBA) -> PartialLDBA:
         for d in inside_p:
             if d == s or d in gone:
                 continue
-            after = {_step(aut, d, k) for k in aut.alphabet.letters_in(g)}
+            after = {dst for _, dst in _moves(aut, d, g)}
             if s in after:
                 continue
             for t in [_BOTTOM, *smaller]:
