@@ -122,7 +122,7 @@ def one_hot(node: int, alphabet: Alphabet) -> int:
         return node
     excl = [BDD.variable(bdd_variable(alphabet.aps[i])) for i in alphabet.excl]
     out = FALSE
-    for c, pick in enumerate(space.choices):
+    for c in range(len(space.choices)):
         part = node
         for b, v in enumerate(space.bits):
             part = BDD.cofactor(part, v, bool(c >> b & 1))
