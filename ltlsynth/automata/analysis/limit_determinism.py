@@ -82,7 +82,7 @@ def is_limit_deterministic(
     q_d = frozenset(range(aut.num_states)) - bad
     q_n = frozenset(bad)
     full = aut.alphabet.true
-    complete = all(_union(e.guard for e in aut.out(q)) == full for q in q_d)
+    complete = all(aut.domain(q) == full for q in q_d)
     for j, f in enumerate(aut.acceptance):
         outside = sorted(f & q_n)
         if outside:
@@ -96,13 +96,6 @@ def is_limit_deterministic(
             reason += " " + why[path[-1]]
             return LimitDeterminism(False, q_n, q_d, complete, reason)
     return LimitDeterminism(True, q_n, q_d, complete)
-
-
-def _union(guards: Iterable[int]) -> int:
-    g = 0
-    for x in guards:
-        g |= x
-    return g
 
 
 def sink_components(aut: Automaton) -> frozenset[int]:
