@@ -17,7 +17,9 @@ each LDBA is measured against two references of its own:
 ``core`` is our LDBA's state count less its rejecting sink (a state whose only move is a
 ``true`` self-loop outside every accepting set), to compare with ``lb``.
 
-Run: ``.venv/bin/python bench/heldout.py [--limit K]`` (``bench/automata.py`` runs it too).
+Run: ``.venv/bin/python bench/heldout.py [--every N] [--limit K]`` (``bench/automata.py``
+runs it too). ``--every N`` samples every N-th formula, ``--limit K`` keeps the first K of
+those; each formula keeps the seed of its place in the full set, so a sample's rows match.
 Prints a per-family table and the outliers, writes ``bench/results/heldout.json``.
 """
 
@@ -221,14 +223,15 @@ def main(argv: list[str] | None = None) -> int:
     """Translate the held-out set, print the report, write the JSON."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--limit", type=int, default=0, help="only the first K formulas")
+    ap.add_argument("--every", type=int, default=1, help="only every N-th formula (a sample)")
     ap.add_argument("--quiet", action="store_true", help="no line per formula")
     args = ap.parse_args(argv)
-    formulas = heldout(REF)
+    numbered = list(enumerate(heldout(REF), start=1))[:: max(1, args.every)]
     if args.limit:
-        formulas = formulas[: args.limit]
+        numbered = numbered[: args.limit]
     rows = []
-    for i, (family, formula) in enumerate(formulas, start=1):
-        row = measure(family, formula, seed=i)
+    for i, (family, formula) in numbered:
+        row = measure(family, formula, seed=i)  # the seed is the formula's place in the full set
         rows.append(row)
         if not args.quiet:
             if "error" in row:
