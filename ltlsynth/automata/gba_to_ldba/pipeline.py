@@ -8,8 +8,10 @@ pass that changed something the result is trimmed and shrunk again; a pass marke
 ``rounds`` > 1 is repeated while it changes something. In order:
 
 1. ``trim`` (``passes.trim``), then ``shrink``: the bisimulation quotient
-   (``passes.bisimulation``), trim, and the verified merging of language-equivalent Q_D
-   states (``passes.merge_equivalent``), to a fixpoint of the state count (6 rounds at most);
+   (``passes.bisimulation``), trim, the direct-simulation quotient with its little brothers
+   pruned (``passes.simulation``, which only acts where Q_N is not empty), trim, and the
+   verified merging of language-equivalent Q_D states (``passes.merge_equivalent``), to a
+   fixpoint of the state count (6 rounds at most);
 2. ``redirect jumps`` (``passes.redirect_jumps``, exact checks against the negation);
 3. ``join jumps`` into union states (``passes.join_jumps``), only if smaller;
 4. ``drop copies`` of a language in Q_D (``passes.drop_copies``);
@@ -34,6 +36,7 @@ from ltlsynth.automata.gba_to_ldba.passes.drop_copies import drop_copies
 from ltlsynth.automata.gba_to_ldba.passes.join_jumps import join_jumps
 from ltlsynth.automata.gba_to_ldba.passes.merge_equivalent import merge_equivalent
 from ltlsynth.automata.gba_to_ldba.passes.redirect_jumps import redirect_jumps
+from ltlsynth.automata.gba_to_ldba.passes.simulation import simulation_reduce
 from ltlsynth.automata.gba_to_ldba.passes.split_unions import split_unions
 from ltlsynth.automata.gba_to_ldba.passes.trim import trim
 from ltlsynth.automata.model.automaton import Automaton
@@ -98,11 +101,15 @@ def _run(step: Pass, part: PartialLDBA) -> PartialLDBA:
 
 
 def shrink(part: PartialLDBA) -> PartialLDBA:
-    """Bisimulation quotient, trim and merging of language-equivalent Q_D states, repeated
-    until the state count stops falling (``SHRINK_ROUNDS`` at most). ``part`` is trimmed."""
+    """Bisimulation and simulation quotients, trim and merging of language-equivalent Q_D
+    states, repeated until the state count stops falling (``SHRINK_ROUNDS`` at most).
+    ``part`` is trimmed."""
     for _ in range(SHRINK_ROUNDS):
         before = part.num_states
         part = trim(minimise(part))
+        reduced = simulation_reduce(part)
+        if reduced is not part:
+            part = trim(reduced)
         merged = merge_equivalent(part)
         if merged is not part:
             part = trim(merged)

@@ -23,6 +23,7 @@
 from __future__ import annotations
 
 from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
+from ltlsynth.automata.analysis.simulation import direct_simulation
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
 
@@ -97,57 +98,6 @@ def clean_acceptance(aut: Automaton) -> Automaton:
         kept,
         names=aut.names,
     )
-
-
-def direct_simulation(aut: Automaton) -> list[int]:
-    """``sim[q]`` = bitset of the states that directly simulate q (q itself included).
-
-    Greatest fixpoint by refinement with a worklist: when a pair (q', p') is dropped, only
-    the pairs (q, p) with edges q → q' and p → p' are checked again.
-    """
-    n = aut.num_states
-    marks = [frozenset(j for j, f in enumerate(aut.acceptance) if q in f) for q in range(n)]
-    outs = [[(e.guard, e.dst) for e in aut.out(q)] for q in range(n)]
-    support = [0] * n
-    pred: list[set[int]] = [set() for _ in range(n)]
-    for q in range(n):
-        for g, d in outs[q]:
-            support[q] |= g
-            pred[d].add(q)
-    sim = [0] * n
-    for q in range(n):
-        for p in range(n):
-            if marks[q] <= marks[p] and not support[q] & ~support[p]:
-                sim[q] |= 1 << p
-
-    def holds(q: int, p: int) -> bool:
-        for g, q2 in outs[q]:
-            targets = sim[q2]
-            covered = 0
-            for g2, p2 in outs[p]:
-                if targets >> p2 & 1:
-                    covered |= g2
-            if g & ~covered:
-                return False
-        return True
-
-    todo = [(q, p) for q in range(n) for p in range(n) if p != q and sim[q] >> p & 1]
-    while todo:
-        removed = []
-        for q, p in todo:
-            if sim[q] >> p & 1 and not holds(q, p):
-                sim[q] &= ~(1 << p)
-                removed.append((q, p))
-        todo = []
-        seen: set[tuple[int, int]] = set()
-        for q2, p2 in removed:
-            for q in pred[q2]:
-                row = sim[q]
-                for p in pred[p2]:
-                    if p != q and row >> p & 1 and (q, p) not in seen:
-                        seen.add((q, p))
-                        todo.append((q, p))
-    return sim
 
 
 def simulation_reduce(aut: Automaton) -> Automaton:
