@@ -137,7 +137,9 @@ def test_breakpoint_construction_on_a_non_limit_deterministic_nba():
     assert not is_limit_deterministic(nba)
     ldba = to_ldba(nba)
     assert is_limit_deterministic(ldba.automaton) and ldba.automaton.is_complete
-    assert ldba.automaton.epsilon
+    # the breakpoint's jump is a little brother of the waiting state's direct moves into Q_D
+    # (passes.simulation prunes it): 3 states, no ε
+    assert ldba.num_states == 3 and not ldba.automaton.epsilon
     for w in _all_lassos(["a"], 5):
         assert accepts(ldba.automaton, w) == accepts(nba, w), w
 
