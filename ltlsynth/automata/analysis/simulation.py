@@ -17,14 +17,11 @@ from ltlsynth.automata.model.automaton import Automaton
 __all__ = ["direct_simulation"]
 
 
-def direct_simulation(aut: Automaton, fixed: dict[int, frozenset[int]] | None = None) -> list[int]:
+def direct_simulation(aut: Automaton) -> list[int]:
     """``sim[q]`` = bitset of the states that directly simulate q (q itself included).
 
     Greatest fixpoint by refinement with a worklist: when a pair (q', p') is dropped, only
-    the pairs (q, p) with edges q → q' and p → p' are checked again. ``fixed`` (optional)
-    gives the relation between the states it names outright, never refined: p "simulates"
-    q, for q and p both in ``fixed``, iff p is in ``fixed[q]`` (the LDBA pass passes the
-    language inclusions of its deterministic part, see ``passes.simulation``).
+    the pairs (q, p) with edges q → q' and p → p' are checked again.
     """
     n, false = aut.num_states, aut.alphabet.false
     marks = [frozenset(j for j, f in enumerate(aut.acceptance) if q in f) for q in range(n)]
@@ -35,15 +32,10 @@ def direct_simulation(aut: Automaton, fixed: dict[int, frozenset[int]] | None = 
         for g, d in outs[q]:
             support[q] |= g
             pred[d].add(q)
-    given = fixed or {}
-    inside = sum(1 << p for p in given)
-    frozen = [inside if q in given else 0 for q in range(n)]  # pairs never refined
     sim = [0] * n
     for q in range(n):
         for p in range(n):
-            if frozen[q] >> p & 1:
-                sim[q] |= (p in given[q] or p == q) << p
-            elif marks[q] <= marks[p] and (support[q] & ~support[p]) == false:
+            if marks[q] <= marks[p] and (support[q] & ~support[p]) == false:
                 sim[q] |= 1 << p
 
     def holds(q: int, p: int) -> bool:
@@ -57,7 +49,7 @@ def direct_simulation(aut: Automaton, fixed: dict[int, frozenset[int]] | None = 
                 return False
         return True
 
-    todo = [(q, p) for q in range(n) for p in range(n) if p != q and (sim[q] & ~frozen[q]) >> p & 1]
+    todo = [(q, p) for q in range(n) for p in range(n) if p != q and sim[q] >> p & 1]
     while todo:
         removed = []
         for q, p in todo:
@@ -68,7 +60,7 @@ def direct_simulation(aut: Automaton, fixed: dict[int, frozenset[int]] | None = 
         seen: set[tuple[int, int]] = set()
         for q2, p2 in removed:
             for q in pred[q2]:
-                row = sim[q] & ~frozen[q]
+                row = sim[q]
                 for p in pred[p2]:
                     if p != q and row >> p & 1 and (q, p) not in seen:
                         seen.add((q, p))

@@ -4,29 +4,20 @@ Pass contract: the result has the same language, Q_D stays deterministic and clo
 ε-jump still leads from Q_N into Q_D, and no move goes missing where one was (letters are
 only dropped where another move covers them); it is the input itself when nothing changes.
 
-The relation is direct simulation (``analysis.simulation``) on the *saturated* automaton (in
-which a Q_N state also gets the moves of the Q_D states it jumps to (a run that jumps to d and
+The simulation is direct simulation (``analysis.simulation``) on the *saturated* automaton:
+a Q_N state also gets the moves of the Q_D states it jumps to (a run that jumps to d and
 reads a from there reads a from the jumping state into δ(d, a); the jump target's own marks
-are seen once, so moot)), with one change: between two Q_D states it is language inclusion
-(exact on the deterministic part, ``analysis.language.deterministic_inclusions``; identity
-above ``INCLUSION_LIMIT`` states). That stays sound because no pass here changes Q_D, and a
-Q_N state is in no accepting set: where the relation pairs a Q_D state x with a Q_N state y,
-y's matching run must leave Q_N before x's run meets an accepting set, and from then on both
-are in Q_D, where inclusion says the rest. The relation is transitive and implies language
-inclusion. The saturated automaton has every state's language, and closing the ε-jumps
-commutes with merging, so:
+are seen once, so moot). The saturated automaton has every state's language, and closing the
+ε-jumps commutes with merging, so:
 
-* **Quotient.** Mutually related states merge, but never two Q_D states (equal languages do
-  not make a Büchi quotient sound; ``merge_equivalent`` verifies those): Q_N states merge
-  with each other (one Q_N state with the union of their moves and jumps) or with one Q_D
-  state (the Q_D state stands for all: moves into the Q_N state go to it; the Q_N state's own
-  moves are matched by the Q_D state's, so dropping them is a pruning of dominated moves).
-  A marked Q_D state never merges with a Q_N state (the marks must match step by step).
+* **Quotient.** Mutually simulating states merge. In Q_D simulation equivalence is
+  bisimilarity (already merged by ``bisimulation``); what is new are Q_N states that merge
+  with each other (one Q_N state with the union of their moves and jumps) or with a Q_D state
+  (the Q_D state stands for all: moves into the Q_N state go to it; the Q_N state's own moves
+  are simulated by the Q_D state's, so dropping them is a pruning of dominated moves).
 * **Little brothers** (Bustan & Grumberg; Clemente & Mayr, *Efficient reduction of
   nondeterministic automata*, LMCS 2019: pruning every move (s, a, x) for which s has a move
-  (s, a, y) with x strictly below y keeps the language, so any subset of them may go; the
-  proof carries over: the run that replaces a pruned move follows maximal moves in Q_N and
-  meets the unchanged Q_D after finitely many steps).
+  (s, a, y) with x strictly simulated by y keeps the language, so any subset of them may go).
   Only Q_N states are non-deterministic: a Q_N state's labelled move loses the letters on
   which another of its moves, labelled or through a jump, reaches a strictly simulating state;
   a jump goes when each of its moves is so dominated or also made by a move that stays.
@@ -36,20 +27,15 @@ Seminator and Spot reduce their automata with the same simulations (transition-b
 
 from __future__ import annotations
 
-from ltlsynth.automata.analysis.language import deterministic_inclusions
 from ltlsynth.automata.analysis.simulation import direct_simulation
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 
-__all__ = ["INCLUSION_LIMIT", "SIMULATION_LIMIT", "saturated", "simulation_reduce"]
+__all__ = ["SIMULATION_LIMIT", "saturated", "simulation_reduce"]
 
 SIMULATION_LIMIT = 600
 """Above this many states nothing is tried (the simulation is quadratic in the states)."""
-
-INCLUSION_LIMIT = 64
-"""Up to this many Q_D states, two of them are related by language inclusion, above it only
-by identity (see the module docstring)."""
 
 
 def saturated(aut: Automaton, q_n: frozenset[int]) -> Automaton:
@@ -69,34 +55,25 @@ def simulation_reduce(part: PartialLDBA) -> PartialLDBA:
     n = aut.num_states
     if not q_n or n > SIMULATION_LIMIT:
         return part  # a deterministic automaton: simulation equivalence is bisimilarity
-    det = frozenset(range(n)) - q_n
-    if len(det) <= INCLUSION_LIMIT:
-        fixed = deterministic_inclusions(aut, det)
-    else:  # only identity between Q_D states: the relation is then computed on Q_N's pairs
-        fixed = {q: frozenset() for q in det}
-    sim = direct_simulation(saturated(aut, q_n), fixed)
+    sim = direct_simulation(saturated(aut, q_n))
     cls = [-1] * n
     reps: list[int] = []
-    for q in range(n):  # a class holds at most one Q_D state (language equivalence is not enough)
+    for q in range(n):
         if cls[q] != -1:
             continue
         cls[q] = len(reps)
-        has_det = q in det
         for p in range(q + 1, n):
             if cls[p] == -1 and sim[q] >> p & 1 and sim[p] >> q & 1:
-                if p in det and has_det:
-                    continue
-                has_det |= p in det
                 cls[p] = len(reps)
         reps.append(q)
-    for q in range(n):  # a class with a Q_D member is represented by it
-        if q in det:
+    for q in range(n):  # a class with a Q_D member is represented by one
+        if q not in q_n and reps[cls[q]] in q_n:
             reps[cls[q]] = q
     m = len(reps)
-    above = [0] * m  # above[c]: the classes strictly above c
+    above = [0] * m  # above[c]: the classes strictly simulating c
     for c, q in enumerate(reps):
         for d, p in enumerate(reps):
-            if sim[q] >> p & 1 and not sim[p] >> q & 1:
+            if d != c and sim[q] >> p & 1:
                 above[c] |= 1 << d
     moves: list[dict[int, Guard]] = [{} for _ in range(m)]
     jumps: list[set[int]] = [set() for _ in range(m)]
