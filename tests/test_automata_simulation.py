@@ -17,8 +17,10 @@ from ltlsynth.automata.ltl_to_gba.reduce import reduce
 from ltlsynth.automata.ltl_to_gba.tableau import tableau
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.translate import translate
 from ltlsynth.errors import TooManyStatesError
 from ltlsynth.logic.nnf import to_nnf
+from ltlsynth.logic.parser import parse
 from ltlsynth.logic.semantics import Lasso, satisfies
 
 ATOMS = ("a", "b", "c")
@@ -117,3 +119,15 @@ def test_simulation_reduce_keeps_the_language_and_limit_determinism(f, words, va
     assert all(not (f_ & reduced.q_n) for f_ in aut.acceptance)
     for w in words:
         assert accepts(aut, w) == satisfies(f, w)
+
+
+def test_a_waiting_state_keeps_the_jump_its_match_needs():
+    # G(Fb | FX(!a <-> (b -> c))): the waiting state's only jump must stay (a relation that
+    # took language inclusion between Q_D states pruned it and left the empty language)
+    f = parse("G(Fb | FX(!a <-> (b -> c)))")
+    aut = translate(f).ldba.automaton
+    letters = [frozenset(s) for s in ([], ["a"], ["b"], ["a", "c"], ["b", "c"])]
+    for x in letters:
+        for y in letters:
+            w = Lasso.of([x], [y, frozenset({"a"})])
+            assert accepts(aut, w) == satisfies(f, w)
