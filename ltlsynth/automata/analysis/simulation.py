@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from ltlsynth.automata.model.automaton import Automaton
 
-__all__ = ["direct_simulation"]
+__all__ = ["direct_simulation", "mutual_classes"]
 
 
 def direct_simulation(aut: Automaton) -> list[int]:
@@ -66,3 +66,20 @@ def direct_simulation(aut: Automaton) -> list[int]:
                         seen.add((q, p))
                         todo.append((q, p))
     return sim
+
+
+def mutual_classes(sim: list[int]) -> tuple[list[int], list[int]]:
+    """The classes of mutual simulation: ``cls[q]`` numbers them in order of their first
+    state, ``reps[c]`` is class c's first state."""
+    n = len(sim)
+    cls = [-1] * n
+    reps: list[int] = []
+    for q in range(n):
+        if cls[q] != -1:
+            continue
+        cls[q] = len(reps)
+        for p in range(q + 1, n):
+            if cls[p] == -1 and sim[q] >> p & 1 and sim[p] >> q & 1:
+                cls[p] = len(reps)
+        reps.append(q)
+    return cls, reps

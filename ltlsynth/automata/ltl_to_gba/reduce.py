@@ -23,7 +23,7 @@
 from __future__ import annotations
 
 from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
-from ltlsynth.automata.analysis.simulation import direct_simulation
+from ltlsynth.automata.analysis.simulation import direct_simulation, mutual_classes
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
 
@@ -108,16 +108,7 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     if n > SIMULATION_LIMIT:
         return aut
     sim = direct_simulation(aut)
-    cls = [-1] * n
-    reps: list[int] = []
-    for q in range(n):
-        if cls[q] != -1:
-            continue
-        cls[q] = len(reps)
-        for p in range(q + 1, n):
-            if cls[p] == -1 and sim[q] >> p & 1 and sim[p] >> q & 1:
-                cls[p] = len(reps)
-        reps.append(q)
+    cls, reps = mutual_classes(sim)
     m = len(reps)
     # strictly-simulates relation on classes, via representatives
     better = [0] * m

@@ -27,7 +27,7 @@ Seminator and Spot reduce their automata with the same simulations (transition-b
 
 from __future__ import annotations
 
-from ltlsynth.automata.analysis.simulation import direct_simulation
+from ltlsynth.automata.analysis.simulation import direct_simulation, mutual_classes
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
@@ -56,16 +56,7 @@ def simulation_reduce(part: PartialLDBA) -> PartialLDBA:
     if not q_n or n > SIMULATION_LIMIT:
         return part  # a deterministic automaton: simulation equivalence is bisimilarity
     sim = direct_simulation(saturated(aut, q_n))
-    cls = [-1] * n
-    reps: list[int] = []
-    for q in range(n):
-        if cls[q] != -1:
-            continue
-        cls[q] = len(reps)
-        for p in range(q + 1, n):
-            if cls[p] == -1 and sim[q] >> p & 1 and sim[p] >> q & 1:
-                cls[p] = len(reps)
-        reps.append(q)
+    cls, reps = mutual_classes(sim)
     for q in range(n):  # a class with a Q_D member is represented by one
         if q not in q_n and reps[cls[q]] in q_n:
             reps[cls[q]] = q
