@@ -7,7 +7,7 @@ says whether every accepting set lies in it (or names the states and letters tha
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import networkx as nx

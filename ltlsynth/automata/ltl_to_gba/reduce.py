@@ -23,6 +23,7 @@
 from __future__ import annotations
 
 from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
+from ltlsynth.automata.analysis.simulation import direct_simulation, mutual_classes
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
@@ -100,59 +101,6 @@ def clean_acceptance(aut: Automaton) -> Automaton:
     )
 
 
-def direct_simulation(aut: Automaton) -> list[int]:
-    """``sim[q]`` = bitset of the states that directly simulate q (q itself included).
-
-    Greatest fixpoint by refinement with a worklist: when a pair (q', p') is dropped, only
-    the pairs (q, p) with edges q → q' and p → p' are checked again.
-    """
-    n = aut.num_states
-    marks = [frozenset(j for j, f in enumerate(aut.acceptance) if q in f) for q in range(n)]
-    outs = [[(e.guard, e.dst) for e in aut.out(q)] for q in range(n)]
-    false = aut.alphabet.false
-    support = [false] * n
-    pred: list[set[int]] = [set() for _ in range(n)]
-    for q in range(n):
-        for g, d in outs[q]:
-            support[q] |= g
-            pred[d].add(q)
-    sim = [0] * n
-    for q in range(n):
-        for p in range(n):
-            if marks[q] <= marks[p] and not support[q] - support[p]:
-                sim[q] |= 1 << p
-
-    reach: dict[tuple[int, int], Guard] = {}  # (p, targets) -> letters p moves into targets
-
-    def covered(p: int, targets: int) -> Guard:
-        hit = reach.get((p, targets))
-        if hit is None:
-            hit = aut.alphabet.union(g2 for g2, p2 in outs[p] if targets >> p2 & 1)
-            reach[p, targets] = hit
-        return hit
-
-    def holds(q: int, p: int) -> bool:
-        return all(not g - covered(p, sim[q2]) for g, q2 in outs[q])
-
-    todo = [(q, p) for q in range(n) for p in range(n) if p != q and sim[q] >> p & 1]
-    while todo:
-        removed = []
-        for q, p in todo:
-            if sim[q] >> p & 1 and not holds(q, p):
-                sim[q] &= ~(1 << p)
-                removed.append((q, p))
-        todo = []
-        seen: set[tuple[int, int]] = set()
-        for q2, p2 in removed:
-            for q in pred[q2]:
-                row = sim[q]
-                for p in pred[p2]:
-                    if p != q and row >> p & 1 and (q, p) not in seen:
-                        seen.add((q, p))
-                        todo.append((q, p))
-    return sim
-
-
 def simulation_reduce(aut: Automaton) -> Automaton:
     """Quotient by mutual direct simulation, then prune edges to strictly simulated targets."""
     if aut.epsilon:
@@ -161,16 +109,7 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     if n > SIMULATION_LIMIT:
         return aut
     sim = direct_simulation(aut)
-    cls = [-1] * n
-    reps: list[int] = []
-    for q in range(n):
-        if cls[q] != -1:
-            continue
-        cls[q] = len(reps)
-        for p in range(q + 1, n):
-            if cls[p] == -1 and sim[q] >> p & 1 and sim[p] >> q & 1:
-                cls[p] = len(reps)
-        reps.append(q)
+    cls, reps = mutual_classes(sim)
     m = len(reps)
     # strictly-simulates relation on classes, via representatives
     better = [0] * m
