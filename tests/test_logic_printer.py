@@ -29,7 +29,7 @@ from ltlsynth.logic.formula import (
     Xor,
 )
 from ltlsynth.logic.parser import parse
-from ltlsynth.logic.printer import quote_atom, to_string
+from ltlsynth.logic.printer import Abbreviator, quote_atom, to_string
 
 a, b, c = Atom("a"), Atom("b"), Atom("c")
 
@@ -154,3 +154,20 @@ def spelled(draw: st.DrawFn, max_nodes: int = 20) -> tuple[object, str]:
 def test_every_spelling_and_redundant_parentheses_parse_the_same(case) -> None:
     f, text = case
     assert parse(text) is f
+
+
+@settings(max_examples=200, deadline=None)
+@given(formulas(atoms=("a", "b", "p_1"), max_nodes=20), st.integers(1, 40))
+def test_abbreviation_is_a_prefix_of_the_text(f, limit: int) -> None:
+    text, short = to_string(f), Abbreviator(limit)
+    assert short(f) == (text if len(text) <= limit else text[:limit] + "…")
+    for g in f.subformulas():  # the shared prefixes give the same answers
+        full = to_string(g)
+        assert short(g) == (full if len(full) <= limit else full[:limit] + "…")
+
+
+def test_abbreviating_a_deep_chain_is_linear() -> None:
+    short = Abbreviator(50, unicode=True)
+    f = parse("X " * 10_000 + "a")
+    assert short(f) == "◯ " * 25 + "…"
+    assert short(f.arg) == short(f)

@@ -32,9 +32,10 @@ from ltlsynth.logic.formula import (
     Until,
     WeakUntil,
     Xor,
+    postorder,
 )
 
-__all__ = ["quote_atom", "to_string"]
+__all__ = ["Abbreviator", "quote_atom", "to_string"]
 
 _PLAIN_NAME = re.compile(r"[a-z_][a-zA-Z0-9_.]*\Z")
 _KEYWORDS = frozenset({"true", "false", "xor"})
@@ -102,6 +103,38 @@ def _level(node: Formula) -> int:
     return _LEVEL_ATOM
 
 
+def _template(node: Formula, symbols: dict[type, str], unicode: bool) -> list[str | Formula]:
+    """What ``node`` prints as, left to right: texts, and the operands printed in their places
+    (parenthesised only where the parser would group them otherwise)."""
+    match node:
+        case Const(value):
+            return [("⊤" if value else "⊥") if unicode else ("true" if value else "false")]
+        case Atom(name):
+            return [quote_atom(name)]
+        case Unary(arg):
+            if _level(arg) < _LEVEL_UNARY:
+                return [symbols[type(node)], "(", arg, ")"]
+            if unicode and type(node) is not Not:
+                return [symbols[type(node)], " ", arg]
+            return [symbols[type(node)], arg]
+        case Binary(left, right):
+            level = _BINARY_LEVEL[type(node)]
+            right_assoc = level in _RIGHT_ASSOCIATIVE
+            left_level, right_level = _level(left), _level(right)
+            out: list[str | Formula] = []
+            if left_level < level or (right_assoc and left_level == level):
+                out += ["(", left, ")"]
+            else:
+                out.append(left)
+            out.append(symbols[type(node)])
+            if right_level < level or (not right_assoc and right_level == level):
+                out += ["(", right, ")"]
+            else:
+                out.append(right)
+            return out
+    raise TypeError(f"not a formula node: {node!r}")
+
+
 def to_string(formula: Formula, unicode: bool = False) -> str:
     """Spot syntax for ``formula`` (``parse(to_string(f)) is f``); ``unicode`` for docs only."""
     symbols = _UNICODE if unicode else _ASCII
@@ -113,35 +146,37 @@ def to_string(formula: Formula, unicode: bool = False) -> str:
         node = stack.pop()
         if isinstance(node, str):
             pieces.append(node)
-            continue
-        match node:
-            case Const(value):
-                pieces.append(
-                    ("⊤" if value else "⊥") if unicode else ("true" if value else "false")
-                )
-            case Atom(name):
-                pieces.append(quote_atom(name))
-            case Unary(arg):
-                pieces.append(symbols[type(node)])
-                if _level(arg) < _LEVEL_UNARY:
-                    stack += [")", arg, "("]
-                elif unicode and type(node) is not Not:
-                    stack += [arg, " "]
-                else:
-                    stack.append(arg)
-            case Binary(left, right):
-                level = _BINARY_LEVEL[type(node)]
-                right_assoc = level in _RIGHT_ASSOCIATIVE
-                left_level, right_level = _level(left), _level(right)
-                if right_level < level or (not right_assoc and right_level == level):
-                    stack += [")", right, "("]
-                else:
-                    stack.append(right)
-                stack.append(symbols[type(node)])
-                if left_level < level or (right_assoc and left_level == level):
-                    stack += [")", left, "("]
-                else:
-                    stack.append(left)
-            case _:
-                raise TypeError(f"not a formula node: {node!r}")
+        else:
+            stack += reversed(_template(node, symbols, unicode))
     return "".join(pieces)
+
+
+class Abbreviator:
+    """``to_string`` cut to ``limit`` characters (then ``…``), for labels such as state names.
+
+    The prefixes of every subformula are kept between calls, so naming the n states of a
+    chain (``X X … X a``, ``a U b U …``) costs O(n · limit), not the O(n²) of full texts.
+    """
+
+    def __init__(self, limit: int, unicode: bool = False) -> None:
+        self.limit = limit
+        self.unicode = unicode
+        self._symbols = _UNICODE if unicode else _ASCII
+        self._prefix: dict[Formula, str] = {}  # at most limit + 1 characters: longer = cut
+
+    def __call__(self, formula: Formula) -> str:
+        """The text of ``formula``, or its first ``limit`` characters and ``…``."""
+        prefix, cap = self._prefix, self.limit + 1
+        if formula not in prefix:
+            for node in postorder(formula, lambda n: () if n in prefix else n.children):
+                if node in prefix:
+                    continue
+                text = ""
+                for piece in _template(node, self._symbols, self.unicode):
+                    text += piece if isinstance(piece, str) else prefix[piece]
+                    if len(text) >= cap:
+                        text = text[:cap]
+                        break
+                prefix[node] = text
+        text = prefix[formula]
+        return text if len(text) <= self.limit else text[: self.limit] + "…"

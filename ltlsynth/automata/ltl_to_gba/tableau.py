@@ -63,10 +63,10 @@ from ltlsynth.logic.formula import (
 )
 from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.order import ReprKey
-from ltlsynth.logic.printer import to_string
+from ltlsynth.logic.printer import Abbreviator
 from ltlsynth.logic.stackless import Step, run
 
-__all__ = ["EVENTUALITIES", "Expander", "Implication", "tableau"]
+__all__ = ["EVENTUALITIES", "NAME_LIMIT", "Expander", "Implication", "tableau"]
 
 Cover = tuple[Guard, frozenset[Formula], frozenset[Formula]]
 
@@ -74,6 +74,10 @@ Cover = tuple[Guard, frozenset[Formula], frozenset[Formula]]
 _TEMPORAL = (Next, Finally, Globally, Until, Release, WeakUntil, StrongRelease)
 EVENTUALITIES = (Until, Finally, StrongRelease)
 _COMBINED = (And, Or, Finally, Globally, Until, WeakUntil, Release, StrongRelease)  # expand
+
+NAME_LIMIT = 1000
+"""A state's name (its obligations as a formula) is cut to this many characters and ``…``:
+the states of a chain 10,000 deep would otherwise carry 10⁸ characters of names."""
 
 
 class Implication:
@@ -212,6 +216,7 @@ class Expander:
         self._eventual: dict[Formula, bool] = {}
         self._covers: dict[frozenset[Formula], list[Cover]] = {}
         self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
+        self.text = Abbreviator(NAME_LIMIT)
 
     def order(self, f: Formula) -> tuple[int, ReprKey]:
         """A total, deterministic order on formulas (size, then ``repr`` order)."""
@@ -480,7 +485,7 @@ def _state_name(n: frozenset[Formula], p: frozenset[Formula], ex: Expander) -> s
         conj = members[0] if members else TRUE
         for f in members[1:]:
             conj = And(conj, f)
-        body = ex.names[n] = to_string(conj)
+        body = ex.names[n] = ex.text(conj)
     if p:
-        body += "  [postponed: " + ", ".join(to_string(f) for f in sorted(p, key=ex.order)) + "]"
+        body += "  [postponed: " + ", ".join(ex.text(f) for f in sorted(p, key=ex.order)) + "]"
     return body
