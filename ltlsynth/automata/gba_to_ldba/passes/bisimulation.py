@@ -9,12 +9,18 @@ keeps the name of a representative, the initial state's class the initial state'
 
 from __future__ import annotations
 
-from ltlsynth.automata.analysis.graph import transient_states
+import networkx as nx
+
+from ltlsynth.automata.analysis.graph import graph, transient_states
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 
-__all__ = ["minimise"]
+__all__ = ["SWEEP_AFTER", "minimise"]
+
+SWEEP_AFTER = 16
+"""Rounds of plain refinement before one successors-first sweep: a chain of n states
+(``X X … X a``) needs n rounds of O(n) each, the sweep splits it in one."""
 
 
 def minimise(part: PartialLDBA) -> PartialLDBA:
@@ -28,17 +34,12 @@ def minimise(part: PartialLDBA) -> PartialLDBA:
     for s, d in aut.epsilon:
         eps[s].append(d)
     block = [0] * n
-    for _ in range(2 * n + 2):
+    for round_ in range(2 * n + 2):
+        if round_ == SWEEP_AFTER:
+            block = _sweep(aut, q_n, marks, eps, block)
+        sigs = [_signature(aut, q, q_n, eps, block) for q in range(n)]
         init: dict[tuple, int] = {}
         new = [0] * n
-        sigs = []
-        for q in range(n):
-            succ: dict[int, Guard] = {}
-            for e in aut.out(q):
-                succ[block[e.dst]] = succ.get(block[e.dst], 0) | e.guard
-            moves = tuple(sorted(succ.items()))
-            jumps = frozenset(block[d] for d in eps[q])
-            sigs.append((q in q_n, moves, jumps))
         for q in range(n):
             key = (block[q], *sigs[q], marks[q])
             new[q] = init.setdefault(key, len(init))
@@ -77,3 +78,40 @@ def minimise(part: PartialLDBA) -> PartialLDBA:
 def _same_partition(a: list[int], b: list[int]) -> bool:
     pairs = set(zip(a, b, strict=True))
     return len(pairs) == len(set(a)) == len(set(b))
+
+
+def _signature(
+    aut: Automaton, q: int, q_n: frozenset[int], eps: list[list[int]], block: list[int]
+) -> tuple:
+    """The part of q, its letter moves into classes and its ε-jumps into classes."""
+    succ: dict[int, Guard] = {}
+    for e in aut.out(q):
+        succ[block[e.dst]] = succ.get(block[e.dst], 0) | e.guard
+    return (q in q_n, tuple(sorted(succ.items())), frozenset(block[d] for d in eps[q]))
+
+
+def _sweep(
+    aut: Automaton,
+    q_n: frozenset[int],
+    marks: list[tuple[bool, ...]],
+    eps: list[list[int]],
+    block: list[int],
+) -> list[int]:
+    """One refinement of ``block`` that visits the strongly connected components successors
+    first, each state's key reading the classes its successors already got in this sweep:
+    a refinement (states split only where their moves differ), which the rounds of
+    ``minimise`` then bring to its fixpoint."""
+    g = graph(aut)
+    dag = nx.condensation(g)
+    members = dag.graph["mapping"]
+    groups: list[list[int]] = [[] for _ in range(dag.number_of_nodes())]
+    for q, c in members.items():
+        groups[c].append(q)
+    current = list(block)
+    fresh: dict[tuple, int] = {}
+    for c in reversed(list(nx.topological_sort(dag))):
+        keys = [(block[q], *_signature(aut, q, q_n, eps, current), marks[q]) for q in groups[c]]
+        for q, key in zip(groups[c], keys, strict=True):
+            current[q] = len(block) + fresh.setdefault(key, len(fresh))  # not an old id
+    renum: dict[int, int] = {}
+    return [renum.setdefault(c, len(renum)) for c in current]
