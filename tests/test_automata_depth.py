@@ -121,3 +121,26 @@ print("ok")
 
 def test_translation_independent_of_the_recursion_limit() -> None:
     assert run_snippet(_LOW_STACK.replace("{{", "{").replace("}}", "}"), timeout=180) == "ok"
+
+
+@pytest.mark.parametrize("n", [12, 30])
+def test_exclusive_sequence_tableau_is_the_final_size(n: int) -> None:
+    from ltlsynth.automata.ltl_to_gba.tableau import tableau
+
+    tr = translate(parse(f"{sequence(n)} & G (t{n} -> G t{n}) & G (u -> G u)"), exclusive="all")
+    raw = tableau(tr.normalized, tr.alphabet)
+    assert tr.ldba.num_states == n + 2 and raw.num_states == n + 2  # was about 3n + 1
+
+
+def test_contradictory_obligations_build_no_state() -> None:
+    alphabet = Alphabet.of(["t1", "t2"], ["t1", "t2"])
+    ex = Expander(alphabet)
+    assert ex.simplify(frozenset((parse("G t2"), parse("F t1")))) == frozenset((parse("false"),))
+    assert ex.simplify(frozenset((parse("G t2"), parse("F t2")))) != frozenset((parse("false"),))
+
+
+def test_long_chain_minimises_in_one_sweep() -> None:
+    start = time.process_time()
+    tr = translate(parse("X " * 3000 + "a"), max_states=4000)
+    assert tr.ldba.num_states == 3003 and not tr.ldba.automaton.epsilon
+    assert time.process_time() - start < 30  # was 120 s: 3,000 rounds of the quotient

@@ -214,6 +214,7 @@ class Expander:
         self._order: dict[Formula, tuple[int, ReprKey]] = {}
         self._simple: dict[frozenset[Formula], frozenset[Formula]] = {}
         self._eventual: dict[Formula, bool] = {}
+        self._negation: dict[Formula, Formula] = {}
         self._covers: dict[frozenset[Formula], list[Cover]] = {}
         self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
         self.text = Abbreviator(NAME_LIMIT)
@@ -335,9 +336,26 @@ class Expander:
                     break
             if not implied:
                 keep.append(f)
-        result = frozenset((FALSE,)) if FALSE in flat else frozenset(keep)
+        contradictory = FALSE in flat or self.contradictory(keep)
+        result = frozenset((FALSE,)) if contradictory else frozenset(keep)
         self._simple[n] = result
         return result
+
+    def contradictory(self, members: list[Formula]) -> bool:
+        """Does one member imply the negation of another (``G t4`` and ``F(t1 & …)`` with
+        t1, t4 exclusive)? Such a state could only be trimmed later: no cover leads there."""
+        for i, f in enumerate(members):
+            for g in members[i + 1 :]:
+                if self.implies(f, self.negation(g)):
+                    return True
+        return False
+
+    def negation(self, f: Formula) -> Formula:
+        """The NNF of ¬f, memoized."""
+        hit = self._negation.get(f)
+        if hit is None:
+            hit = self._negation[f] = to_nnf(Not(f), fold_constants=True)
+        return hit
 
     def has_eventuality(self, f: Formula) -> bool:
         """Does f contain a U, F or M subformula? Such formulas are never dropped from a state:
