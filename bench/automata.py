@@ -4,7 +4,10 @@ For every formula of ``../shared/ref/index.tsv`` (the formulas.txt set, with siz
 our reduced GBA and LDBA state counts and translation time beside Spot's ``ba_states``
 (``ltl2tgba -B``) and Seminator's ``sdba_states``; language agreement with Spot's automaton
 (``../shared/ref/hoa/ID.hoa``, read with ``ltlsynth.automata.io.hoa.from_hoa``) on random
-lassos; then the sequential family F(t1 & F(t2 & … F tn)) with exclusive propositions.
+lassos; then the sequential family F(t1 & F(t2 & … F tn)) with exclusive propositions; then
+the scale rows of issue 16 (``SCALE``): deep and long missions with the default limits, each
+with its LDBA size, the raw tableau of its normal form and their ratio (how far the tableau
+grows beyond the final automaton), or the error it stopped with.
 
 Run: ``.venv/bin/python bench/automata.py [--lassos N] [--limit K]``. Writes
 ``bench/results/automata.json``. Timings are wall-clock on a shared machine: noisy.
@@ -25,6 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from ltlsynth.automata.analysis.lasso import accepts  # noqa: E402
+from ltlsynth.automata.ltl_to_gba.tableau import tableau  # noqa: E402
 from ltlsynth.automata.translate import translate  # noqa: E402
 from ltlsynth.errors import LtlsynthError  # noqa: E402
 from ltlsynth.logic.parser import parse  # noqa: E402
@@ -58,6 +62,37 @@ def _sequential(n: int) -> str:
     for i in range(n - 1, 0, -1):
         text = f"t{i} & F({text})"
     return f"F({text})"
+
+
+def _victoria(n: int) -> str:
+    """The exclusive Victoria sequence with n checkpoints (the paper's mission at n = 12)."""
+    return f"{_sequential(n)} & G(t{n} -> G t{n}) & G(u -> G u)"
+
+
+SCALE = [("victoria", n, _victoria(n), "all") for n in (12, 30, 60, 100)] + [
+    ("next chain", 10_000, "X " * 10_000 + "p", ()),
+    ("until chain", 100, " U ".join(f"p{i % 5}" for i in range(100)), ()),
+    ("gf conjunction", 6, " & ".join(f"G F p{i}" for i in range(6)), ()),
+]
+"""Family, size, formula, exclusive propositions. The 1,000-term until chain is not a row:
+its simulation reduction does not finish in minutes (see the report of issue 16)."""
+
+
+def _scale_row(family: str, n: int, text: str, exclusive) -> dict:
+    """One scale row: sizes, raw tableau of the normal form, seconds, or the error."""
+    row: dict = {"family": family, "n": n}
+    t0 = time.perf_counter()
+    try:
+        tr = translate(parse(text), exclusive=exclusive)
+    except LtlsynthError as exc:
+        row["error"] = f"{type(exc).__name__}: {exc}"
+        return row
+    row["seconds"] = time.perf_counter() - t0
+    row["ldba_states"] = tr.ldba.num_states
+    raw = tableau(tr.normalized, tr.alphabet, max_states=10**6).num_states
+    row["tableau_states"] = raw
+    row["ratio"] = raw / tr.ldba.num_states
+    return row
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -185,6 +220,18 @@ def main(argv: list[str] | None = None) -> int:
         f"  victoria: {vic.ldba.num_states} states in {vic_sec:.3f} s exclusive; "
         f"{vic_free.ldba.num_states} states in {vic_free_sec:.3f} s without exclusivity"
     )
+    print("\nscale (default limits): LDBA states, raw tableau of the normal form, ratio, seconds")
+    scale = []
+    for family, n, text, exclusive in SCALE:
+        row = _scale_row(family, n, text, exclusive)
+        scale.append(row)
+        if "error" in row:
+            print(f"  {family} n={n}: {row['error'][:90]}")
+        else:
+            print(
+                f"  {family} n={n}: {row['ldba_states']} states, tableau {row['tableau_states']} "
+                f"({row['ratio']:.2f}x), {row['seconds']:.3f} s"
+            )
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(
         json.dumps(
@@ -196,6 +243,7 @@ def main(argv: list[str] | None = None) -> int:
                     "exclusive": {"states": vic.ldba.num_states, "seconds": vic_sec},
                     "free": {"states": vic_free.ldba.num_states, "seconds": vic_free_sec},
                 },
+                "scale": scale,
                 "note": "wall-clock times on a shared 2-core machine; noisy",
             },
             indent=1,
