@@ -5,9 +5,10 @@ our reduced GBA and LDBA state counts and translation time beside Spot's ``ba_st
 (``ltl2tgba -B``) and Seminator's ``sdba_states``; language agreement with Spot's automaton
 (``../shared/ref/hoa/ID.hoa``, read with ``ltlsynth.automata.io.hoa.from_hoa``) on random
 lassos; then the sequential family F(t1 & F(t2 & … F tn)) with exclusive propositions; then
-the scale rows (``G F p0 & … & G F p(k-1)``, the Victoria sequence without exclusivity, 30
-propositions), each in a subprocess with a time limit, beside the same rows for another
-checkout (``--baseline DIR``, e.g. the previous version) in the same run.
+the scale rows of issue 16 (``SCALE``: deep, long and wide missions), each in a subprocess with
+a time limit, with its LDBA size, seconds and how far the raw tableau of its normal form grows
+beyond the final automaton, beside the same rows for another checkout (``--baseline DIR``,
+e.g. the previous version) in the same run.
 
 Then the held-out report of ``bench/heldout.py`` (formulas absent from ``../shared/ref``, our
 LDBA against a fooling-set lower bound and the plain breakpoint construction), unless
@@ -74,36 +75,51 @@ def _sequential(n: int) -> str:
 
 
 def _victoria(n: int) -> str:
+    """The exclusive Victoria sequence with n checkpoints (the paper's mission at n = 12)."""
     return f"{_sequential(n)} & G(t{n} -> G t{n}) & G(u -> G u)"
 
 
-SCALE = [
-    ("GF p0 & ... & GF p9", " & ".join(f"G F p{i}" for i in range(10))),
-    ("GF p0 & ... & GF p19", " & ".join(f"G F p{i}" for i in range(20))),
-    ("victoria n=16, not exclusive", _victoria(16)),
-    ("victoria n=40, not exclusive", _victoria(40)),
-    ("30 propositions: F(p0 & ... & p29)", "F(" + " & ".join(f"p{i}" for i in range(30)) + ")"),
+SCALE = [(f"victoria n={n}, exclusive", _victoria(n), "all") for n in (12, 30, 60, 100)] + [
+    ("X chain, depth 10,000", "X " * 10_000 + "p", ""),
+    ("U chain, 100 terms over 5 propositions", " U ".join(f"p{i % 5}" for i in range(100)), ""),
+    ("GF p0 & ... & GF p9", " & ".join(f"G F p{i}" for i in range(10)), ""),
+    ("GF p0 & ... & GF p19", " & ".join(f"G F p{i}" for i in range(20)), ""),
+    ("victoria n=16, not exclusive", _victoria(16), ""),
+    ("victoria n=40, not exclusive", _victoria(40), ""),
+    ("30 propositions: F(p0 & ... & p29)", "F(" + " & ".join(f"p{i}" for i in range(30)) + ")", ""),
 ]
-"""The scale rows: (what, formula), translated without ``--exclusive``."""
+"""The scale rows: (what, formula, exclusive propositions), with the default limits. The
+1,000-term U chain is not a row: it does not finish in minutes (docs/automata.md)."""
+
+TABLEAU_FACTOR = 50
+"""The raw tableau is built up to this many times the LDBA's states (beyond: "> 50×")."""
 
 _RUN_ONE = """
 import sys, time
+from ltlsynth.automata.ltl_to_gba.tableau import tableau
 from ltlsynth.automata.translate import translate
+from ltlsynth.errors import LtlsynthError
 from ltlsynth.logic.parser import parse
 f = parse(sys.argv[1])
 t0 = time.perf_counter()
-tr = translate(f)
-print(tr.ldba.num_states, time.perf_counter() - t0)
+tr = translate(f, exclusive=sys.argv[2])
+seconds = time.perf_counter() - t0
+try:
+    raw = tableau(tr.normalized, tr.alphabet, max_states={factor} * tr.ldba.num_states).num_states
+except LtlsynthError:
+    raw = -1
+print(tr.ldba.num_states, seconds, raw)
 """
 
 
-def _scale_row(root: Path, formula: str, limit: float) -> dict:
-    """Translate ``formula`` with the code of checkout ``root`` in a subprocess (states and
-    seconds, or the reason it gave none: over ``limit`` seconds or an error)."""
+def _scale_row(root: Path, formula: str, exclusive: str, limit: float) -> dict:
+    """Translate ``formula`` with the code of checkout ``root`` in a subprocess: states, seconds
+    and raw tableau size, or the reason it gave none (over ``limit`` seconds or an error)."""
     env = {**os.environ, "PYTHONPATH": str(root)}
+    script = _RUN_ONE.format(factor=TABLEAU_FACTOR)
     try:
         done = subprocess.run(
-            [sys.executable, "-c", _RUN_ONE, formula],
+            [sys.executable, "-c", script, formula, exclusive],
             capture_output=True,
             text=True,
             timeout=limit,
@@ -114,14 +130,19 @@ def _scale_row(root: Path, formula: str, limit: float) -> dict:
         return {"error": f"over {limit:.0f} s"}
     if done.returncode != 0:
         return {"error": (done.stderr.strip().splitlines() or ["failed"])[-1][:80]}
-    states, seconds = done.stdout.split()
-    return {"ldba_states": int(states), "seconds": float(seconds)}
+    states, seconds, raw = done.stdout.split()
+    row = {"ldba_states": int(states), "seconds": float(seconds)}
+    if int(raw) >= 0:
+        row["tableau_states"] = int(raw)
+    return row
 
 
 def _show(row: dict) -> str:
     if "error" in row:
         return row["error"]
-    return f"{row['ldba_states']:>3} states {row['seconds']:7.3f} s"
+    ratio = row["tableau_states"] / row["ldba_states"] if "tableau_states" in row else None
+    grows = f"{ratio:5.2f}x" if ratio is not None else f">{TABLEAU_FACTOR}x"
+    return f"{row['ldba_states']:>5} states {row['seconds']:7.3f} s, tableau {grows}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -253,12 +274,12 @@ def main(argv: list[str] | None = None) -> int:
         f"{vic_free.ldba.num_states} states in {vic_free_sec:.3f} s without exclusivity"
     )
     scale = []
-    print("\nscale rows (no --exclusive), this checkout" + (" | baseline" if args.baseline else ""))
-    for what, text in SCALE:
-        row = {"what": what, "ours": _scale_row(ROOT, text, args.scale_limit)}
-        line = f"  {what:<36} {_show(row['ours'])}"
+    print("\nscale rows (default limits), this checkout" + (" | baseline" if args.baseline else ""))
+    for what, text, exclusive in SCALE:
+        row = {"what": what, "ours": _scale_row(ROOT, text, exclusive, args.scale_limit)}
+        line = f"  {what:<40} {_show(row['ours'])}"
         if args.baseline:
-            row["baseline"] = _scale_row(args.baseline, text, args.scale_limit)
+            row["baseline"] = _scale_row(args.baseline, text, exclusive, args.scale_limit)
             line += f" | {_show(row['baseline'])}"
         scale.append(row)
         print(line)

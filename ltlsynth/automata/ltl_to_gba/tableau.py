@@ -63,10 +63,10 @@ from ltlsynth.logic.formula import (
 )
 from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.order import ReprKey
-from ltlsynth.logic.printer import to_string
+from ltlsynth.logic.printer import Abbreviator
 from ltlsynth.logic.stackless import Step, run
 
-__all__ = ["EVENTUALITIES", "Expander", "Implication", "tableau"]
+__all__ = ["EVENTUALITIES", "NAME_LIMIT", "Expander", "Implication", "tableau"]
 
 Cover = tuple[Guard, frozenset[Formula], frozenset[Formula]]
 
@@ -74,6 +74,10 @@ Cover = tuple[Guard, frozenset[Formula], frozenset[Formula]]
 _TEMPORAL = (Next, Finally, Globally, Until, Release, WeakUntil, StrongRelease)
 EVENTUALITIES = (Until, Finally, StrongRelease)
 _COMBINED = (And, Or, Finally, Globally, Until, WeakUntil, Release, StrongRelease)  # expand
+
+NAME_LIMIT = 1000
+"""A state's name (its obligations as a formula) is cut to this many characters and ``…``:
+the states of a chain 10,000 deep would otherwise carry 10⁸ characters of names."""
 
 
 class Implication:
@@ -210,8 +214,10 @@ class Expander:
         self._order: dict[Formula, tuple[int, ReprKey]] = {}
         self._simple: dict[frozenset[Formula], frozenset[Formula]] = {}
         self._eventual: dict[Formula, bool] = {}
+        self._negation: dict[Formula, Formula] = {}
         self._covers: dict[frozenset[Formula], list[Cover]] = {}
         self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
+        self.text = Abbreviator(NAME_LIMIT)
 
     def order(self, f: Formula) -> tuple[int, ReprKey]:
         """A total, deterministic order on formulas (size, then ``repr`` order)."""
@@ -331,9 +337,26 @@ class Expander:
                     break
             if not implied:
                 keep.append(f)
-        result = frozenset((FALSE,)) if FALSE in flat else frozenset(keep)
+        contradictory = FALSE in flat or self.contradictory(keep)
+        result = frozenset((FALSE,)) if contradictory else frozenset(keep)
         self._simple[n] = result
         return result
+
+    def contradictory(self, members: list[Formula]) -> bool:
+        """Does one member imply the negation of another (``G t4`` and ``F(t1 & …)`` with
+        t1, t4 exclusive)? Such a state could only be trimmed later: no cover leads there."""
+        for i, f in enumerate(members):
+            for g in members[i + 1 :]:
+                if self.implies(f, self.negation(g)):
+                    return True
+        return False
+
+    def negation(self, f: Formula) -> Formula:
+        """The NNF of ¬f, memoized."""
+        hit = self._negation.get(f)
+        if hit is None:
+            hit = self._negation[f] = to_nnf(Not(f), fold_constants=True)
+        return hit
 
     def has_eventuality(self, f: Formula) -> bool:
         """Does f contain a U, F or M subformula? Such formulas are never dropped from a state:
@@ -481,7 +504,7 @@ def _state_name(n: frozenset[Formula], p: frozenset[Formula], ex: Expander) -> s
         conj = members[0] if members else TRUE
         for f in members[1:]:
             conj = And(conj, f)
-        body = ex.names[n] = to_string(conj)
+        body = ex.names[n] = ex.text(conj)
     if p:
-        body += "  [postponed: " + ", ".join(to_string(f) for f in sorted(p, key=ex.order)) + "]"
+        body += "  [postponed: " + ", ".join(ex.text(f) for f in sorted(p, key=ex.order)) + "]"
     return body
