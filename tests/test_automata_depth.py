@@ -83,7 +83,7 @@ def cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
     [
         ["compile", "-e", "X " * 200 + "a"],
         ["compile", "-e", "X(a & " * 150 + "b" + ")" * 150],
-        ["compile", "-e", " U ".join(f"p{i}" for i in range(300))],
+        ["compile", "-e", " U ".join(f"p{i % 5}" for i in range(300)), "--max-states", "100"],
         ["compile", "-e", DEEP_EXCLUSIVE_CHAIN, "--exclusive", "all", "--max-states", "500"],
         ["compile", "-e", DEEP_AND_OR],
         ["compile", "-e", f"{sequence(100)} & G !u", "--exclusive", "all"],
