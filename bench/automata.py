@@ -92,7 +92,8 @@ SCALE = [(f"victoria n={n}, exclusive", _victoria(n), "all") for n in (12, 30, 6
 1,000-term U chain is not a row: it does not finish in minutes (docs/automata.md)."""
 
 TABLEAU_FACTOR = 50
-"""The raw tableau is built up to this many times the LDBA's states (beyond: "> 50×")."""
+"""The raw tableau is built up to this many times the LDBA's states, within the row's time
+limit (beyond either: "> 50×")."""
 
 _RUN_ONE = """
 import sys, time
@@ -102,13 +103,13 @@ from ltlsynth.errors import LtlsynthError
 from ltlsynth.logic.parser import parse
 f = parse(sys.argv[1])
 t0 = time.perf_counter()
-tr = translate(f, exclusive=sys.argv[2])
-seconds = time.perf_counter() - t0
+tr = translate(f, exclusive=sys.argv[2] or ())
+print(tr.ldba.num_states, time.perf_counter() - t0, flush=True)
 try:
     raw = tableau(tr.normalized, tr.alphabet, max_states={factor} * tr.ldba.num_states).num_states
 except LtlsynthError:
     raw = -1
-print(tr.ldba.num_states, seconds, raw)
+print(raw)
 """
 
 
@@ -126,8 +127,12 @@ def _scale_row(root: Path, formula: str, exclusive: str, limit: float) -> dict:
             env=env,
             cwd=root,
         )
-    except subprocess.TimeoutExpired:
-        return {"error": f"over {limit:.0f} s"}
+    except subprocess.TimeoutExpired as exc:
+        out = exc.stdout.decode() if isinstance(exc.stdout, bytes) else exc.stdout or ""
+        if not out.strip():
+            return {"error": f"over {limit:.0f} s"}
+        states, seconds = out.split()[:2]  # translated; only the raw tableau ran out of time
+        return {"ldba_states": int(states), "seconds": float(seconds)}
     if done.returncode != 0:
         return {"error": (done.stderr.strip().splitlines() or ["failed"])[-1][:80]}
     states, seconds, raw = done.stdout.split()

@@ -345,7 +345,7 @@ def victoria_ldba() -> LDBA:
     u = al.ap("u")
     edges = []
     for i in range(12):
-        bad = u | (t[11] if i < 11 else 0)
+        bad = u | (t[11] if i < 11 else al.false)
         edges += [(i, i + 1, t[i]), (i, 13, bad), (i, i, al.negate(t[i] | bad))]
     edges += [(12, 12, t[11]), (12, 13, al.negate(t[11])), (13, 13, al.true)]
     aut = Automaton.build(al, 14, [0], edges, [[12]])
