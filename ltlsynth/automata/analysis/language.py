@@ -24,15 +24,17 @@ from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 
-__all__ = ["deterministic_inclusions", "intersection_empty"]
+__all__ = ["BOTTOM", "deterministic_inclusions", "deterministic_moves", "intersection_empty"]
 
-_BOTTOM = -1
+BOTTOM = -1
+"""⊥: the rejecting state a deterministic state's missing moves lead to."""
 
 
-def _moves(aut: Automaton, y: int, guard: Guard) -> list[tuple[Guard, int]]:
-    """(guard part, successor) of deterministic state y on ``guard``; ⊥ for missing moves."""
-    if y == _BOTTOM:
-        return [(guard, _BOTTOM)]
+def deterministic_moves(aut: Automaton, y: int, guard: Guard) -> list[tuple[Guard, int]]:
+    """The letters of ``guard`` split by the successor of deterministic state y on them (⊥ for
+    a missing move): symbolic, one part per edge that meets ``guard``."""
+    if y == BOTTOM:
+        return [(guard, BOTTOM)]
     out = []
     rest = guard
     for e in aut.out(y):
@@ -41,7 +43,7 @@ def _moves(aut: Automaton, y: int, guard: Guard) -> list[tuple[Guard, int]]:
             out.append((g, e.dst))
             rest &= ~e.guard
     if rest:
-        out.append((rest, _BOTTOM))
+        out.append((rest, BOTTOM))
     return out
 
 
@@ -79,7 +81,7 @@ def deterministic_inclusions(
     while todo:
         x, y = node = todo.pop()
         for e in aut.out(x):
-            for _, y2 in _moves(aut, y, e.guard):
+            for _, y2 in deterministic_moves(aut, y, e.guard):
                 nxt = (e.dst, y2)
                 g.add_edge(node, nxt)
                 if nxt not in seen:

@@ -24,34 +24,15 @@ p leaves every accepting set (it is on no cycle, so its marks are moot).
 
 from __future__ import annotations
 
+from ltlsynth.automata.analysis.language import BOTTOM, deterministic_moves
 from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
-from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["SPLIT_LIMIT", "split_unions"]
 
 SPLIT_LIMIT = 40
 """Above this many states nothing is tried (the inclusion pair graph grows as |Q_D|²)."""
-
-_BOTTOM = -1
-
-
-def _moves(aut: Automaton, y: int, within: Guard) -> list[tuple[Guard, int]]:
-    """The letters of ``within`` split by the successor of deterministic state y on them
-    (⊥ for a missing move): symbolic, one part per edge that meets ``within``."""
-    if y == _BOTTOM:
-        return [(within, _BOTTOM)]
-    out = []
-    rest = within
-    for e in aut.out(y):
-        part = within & e.guard
-        if part:
-            out.append((part, e.dst))
-            rest &= ~e.guard
-    if rest:
-        out.append((rest, _BOTTOM))
-    return out
 
 
 def _covered(aut: Automaton, s: int, t: int, u: int) -> bool:
@@ -65,8 +46,8 @@ def _covered(aut: Automaton, s: int, t: int, u: int) -> bool:
         x, y, z = node
         nexts = set()
         for e in aut.out(x):
-            for gy, dy in _moves(aut, y, e.guard):
-                for _, dz in _moves(aut, z, gy):
+            for gy, dy in deterministic_moves(aut, y, e.guard):
+                for _, dz in deterministic_moves(aut, z, gy):
                     nexts.add((e.dst, dy, dz))
         succ[node] = sorted(nexts)
         todo.extend(n for n in nexts if n not in succ)
@@ -97,7 +78,7 @@ def split_unions(part: PartialLDBA) -> PartialLDBA:
     targets = [e for e in aut.out(p) if e.dst != p and preds[e.dst] <= {p, e.dst}]
     if not targets:
         return part
-    inside_p = [d for d in sorted(det) if d != p and _covered(aut, d, p, _BOTTOM)]
+    inside_p = [d for d in sorted(det) if d != p and _covered(aut, d, p, BOTTOM)]
     if not inside_p:
         return part
     edges = [(e.src, e.dst, e.guard) for e in aut.edges]
@@ -108,15 +89,15 @@ def split_unions(part: PartialLDBA) -> PartialLDBA:
         s, g = edge.dst, edge.guard
         if s in used:
             continue
-        smaller = [t for t in sorted(det) if t not in (s, p) and _covered(aut, t, s, _BOTTOM)]
+        smaller = [t for t in sorted(det) if t not in (s, p) and _covered(aut, t, s, BOTTOM)]
         found = None
         for d in inside_p:
             if d == s or d in gone:
                 continue
-            after = {dst for _, dst in _moves(aut, d, g)}
+            after = {dst for _, dst in deterministic_moves(aut, d, g)}
             if s in after:
                 continue
-            for t in [_BOTTOM, *smaller]:
+            for t in [BOTTOM, *smaller]:
                 if t in gone:
                     continue
                 if all(_covered(aut, s, t, u) for u in after):
@@ -128,7 +109,7 @@ def split_unions(part: PartialLDBA) -> PartialLDBA:
             continue
         d, t = found
         edges.remove((p, s, g))
-        if t != _BOTTOM:
+        if t != BOTTOM:
             edges.append((p, t, g))
         jumps.append(d)
         gone.add(s)
