@@ -40,7 +40,9 @@ def outcomes(mission: str, config: EnvConfig, seed: int) -> tuple[np.ndarray, np
     make, props = MISSIONS[mission]
     ldba = make()
     rng = np.random.default_rng(seed)
-    labels = np.kron(rng.integers(0, len(props) + 1, (3, 3)), np.ones((2, 2), np.int64))
+    cells = rng.integers(0, len(props) + 1, (3, 3))
+    cells[0, 0] = 0  # one unlabelled cell: the map always has a safe start
+    labels = np.kron(cells, np.ones((2, 2), np.int64))
     start = StartSpec("region", region=(0.0, 0.0, 6.0, 6.0))
     lmap = make_map(labels.astype(np.int16), props, width=6.0, step=1.5, start=start)
     env = ProductEnv(ldba, lmap, num_envs=64, config=config, seed=seed)
