@@ -64,8 +64,9 @@ class DDPGConfig:
     n_step: int = 20
     """n-step critic targets (Sutton & Barto, 2018, Sec. 7.1): a sparse reward travels n steps
     back per update; 1 = the paper's one-step target."""
-    tau: float = 0.005
-    """Soft target update θ' ← τθ + (1−τ)θ' (Alg. 1 line 18); CleanRL's DDPG default."""
+    tau: float = 0.01
+    """Soft target update θ' ← τθ + (1−τ)θ' (Alg. 1 line 18); twice CleanRL's 0.005: values
+    travel along an automaton chain twice as fast per update (ours, docs/results.md)."""
     clip_targets: bool = True
     """Clip critic targets into [r_n, r_p]/(1 − γ) × reward_scale, where every true value lies:
     rare replayed successes otherwise made critics overestimate (ours)."""
@@ -80,8 +81,9 @@ class DDPGConfig:
     """Adam rate of the critics (DDPG, Lillicrap et al., 2016)."""
     policy_frequency: int = 2
     """Actor and target updates every this many critic updates (TD3, Fujimoto et al., 2018)."""
-    batch_size: int = 256
-    """Minibatch size B per module per gradient step (Alg. 1 line 12)."""
+    batch_size: int = 128
+    """Minibatch size B per module per gradient step (Alg. 1 line 12); 128 makes a step about
+    half as long as 256 for the same progress per step with τ = 0.01 (ours, docs/results.md)."""
     gradient_steps: int = 4
     """Batched gradient steps of every ready module per environment iteration (ours)."""
 
@@ -233,6 +235,7 @@ PRESETS: dict[str, dict[str, Any]] = {
         "fourier_features": 0,
         "gamma": 0.99,
         "n_step": 1,
+        "tau": 0.005,
         "clip_targets": False,
         "reward_scale": 1.0,
         "actor_lr": 3e-4,
