@@ -6,6 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from ltlsynth.automata.analysis.language import meeting_pairs
 from ltlsynth.automata.io.hoa import parse_hoa_label
 from ltlsynth.automata.io.hoa_labels import excluded_label, hoa_label
 from ltlsynth.automata.model.alphabet import BDD, Alphabet
@@ -176,6 +177,25 @@ def test_isop_is_an_irredundant_cover(nfree: int, nchoice: int, data: st.DataObj
     assert lower & ~f == 0 and f & ~upper == 0
     for i in range(len(cubes)):
         assert lower & ~cover(cubes[:i] + cubes[i + 1 :]), "a cube is redundant"
+
+
+@settings(max_examples=150, deadline=None)
+@given(alphabets_and_guards(), st.integers(0))
+def test_meets_and_implies_agree_with_the_built_guards(case: tuple, table: int) -> None:
+    alphabet, g = case
+    h = alphabet.from_table(table % (1 << alphabet.size))  # a second guard, same alphabet
+    assert g.meets(h) == bool(g & h)
+    assert g.implies(h) == (not g - h)
+    assert g.implies(g | h) and (not g or g.meets(g))
+
+
+def test_meeting_pairs_of_disjoint_guard_lists() -> None:
+    a = Alphabet.of(["p", "q", "r"])
+    p, q, r = a.ap("p"), a.ap("q"), a.ap("r")
+    xs = (p & q, p - q, ~p)
+    ys = (~p & r, p - q, p & q | ~p - r)
+    expected = tuple((i, j) for i, x in enumerate(xs) for j, y in enumerate(ys) if x & y)
+    assert meeting_pairs(xs, ys) == expected == ((0, 2), (1, 1), (2, 0), (2, 2))
 
 
 def test_thirty_propositions_are_cheap() -> None:

@@ -15,6 +15,7 @@ Both are the standard product constructions for inclusion/emptiness (e.g. Baier 
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable, Iterable
 
 import networkx as nx
@@ -24,7 +25,13 @@ from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 
-__all__ = ["BOTTOM", "deterministic_inclusions", "deterministic_moves", "intersection_empty"]
+__all__ = [
+    "BOTTOM",
+    "deterministic_inclusions",
+    "deterministic_moves",
+    "intersection_empty",
+    "meeting_pairs",
+]
 
 BOTTOM = -1
 """⊥: the rejecting state a deterministic state's missing moves lead to."""
@@ -45,6 +52,24 @@ def deterministic_moves(aut: Automaton, y: int, guard: Guard) -> list[tuple[Guar
     if rest:
         out.append((rest, BOTTOM))
     return out
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def meeting_pairs(xs: tuple[Guard, ...], ys: tuple[Guard, ...]) -> tuple[tuple[int, int], ...]:
+    """The index pairs (i, j), sorted, for which ``xs[i]`` and ``ys[j]`` share a letter; the
+    guards of each list must be pairwise disjoint (a deterministic state's moves). A guard
+    that is also in the other list meets only its twin there, so congruent states pair up in
+    linear time; the rest are checked pairwise. Remembered: the product checks ask about the
+    same guard lists again and again while their targets change."""
+    at = {g: j for j, g in enumerate(ys)}
+    twins = {i: at[g] for i, g in enumerate(xs) if g in at}
+    taken = set(twins.values())
+    rest = [(j, h) for j, h in enumerate(ys) if j not in taken]
+    pairs = list(twins.items())
+    for i, g in enumerate(xs):
+        if i not in twins:
+            pairs += [(i, j) for j, h in rest if g.meets(h)]
+    return tuple(sorted(pairs))
 
 
 def _bad_sccs(
@@ -108,7 +133,7 @@ def intersection_empty(a: Automaton, b: Automaton) -> bool:
     seen = set(todo)
     while todo:
         x, y = node = todo.pop()
-        moves = {(e.dst, h.dst) for e in a.out(x) for h in b.out(y) if e.guard & h.guard}
+        moves = {(e.dst, h.dst) for e in a.out(x) for h in b.out(y) if e.guard.meets(h.guard)}
         nexts = sorted(moves | {(x2, y) for x2 in eps.get(x, ())})
         succ[node] = nexts
         letter[node] = moves

@@ -36,7 +36,7 @@ def direct_simulation(aut: Automaton) -> list[int]:
     sim = [0] * n
     for q in range(n):
         for p in range(n):
-            if marks[q] <= marks[p] and not support[q] - support[p]:
+            if marks[q] <= marks[p] and support[q].implies(support[p]):
                 sim[q] |= 1 << p
 
     reach: dict[tuple[int, int], Guard] = {}  # (p, targets) -> letters p moves into targets
@@ -49,7 +49,7 @@ def direct_simulation(aut: Automaton) -> list[int]:
         return hit
 
     def holds(q: int, p: int) -> bool:
-        return all(not g - covered(p, sim[q2]) for g, q2 in outs[q])
+        return all(g.implies(covered(p, sim[q2])) for g, q2 in outs[q])
 
     todo = [(q, p) for q in range(n) for p in range(n) if p != q and sim[q] >> p & 1]
     while todo:

@@ -50,7 +50,7 @@ def _product_nonempty(a: Automaton, d: Automaton, d_target: frozenset[int]) -> b
         q, p = todo.pop()
         for e in a.out(q):
             for h in d.out(p):
-                if e.guard & h.guard:
+                if e.guard.meets(h.guard):
                     nxt = (e.dst, h.dst)
                     if nxt not in g:
                         todo.append(nxt)
@@ -220,7 +220,7 @@ def _misses_some_set(a: Automaton, d: Automaton) -> bool:
             nexts = []
             if p != dead:
                 for h in d.out(p):
-                    if e.guard & h.guard:
+                    if e.guard.meets(h.guard):
                         nexts.append((e.dst, h.dst))
                         rest &= ~h.guard
             if rest:

@@ -383,7 +383,7 @@ class Expander:
         guards = [c[0] for c in covers]
         for i, (_, ni, pi) in enumerate(covers):
             for j, (gj, nj, pj) in enumerate(covers):
-                if i == j or not guards[i] & gj or not pj <= pi:
+                if i == j or not guards[i].meets(gj) or not pj <= pi:
                     continue
                 if not self.set_implies(ni, nj):
                     continue

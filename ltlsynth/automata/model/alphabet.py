@@ -160,6 +160,14 @@ class Guard:
     def __bool__(self) -> bool:
         return self.node != FALSE
 
+    def meets(self, other: Guard) -> bool:
+        """Do the guards share a letter? (``bool(self & other)``, without building it.)"""
+        return BDD.meets(self.node, other.node)
+
+    def implies(self, other: Guard) -> bool:
+        """Is every letter of self in other? (``not self - other``, without building it.)"""
+        return BDD.implies(self.node, other.node)
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Guard):
             raise TypeError(f"a guard compared with {type(other).__name__}")

@@ -115,7 +115,7 @@ class Automaton:
         for es in self._out:
             seen = self.alphabet.false
             for e in es:
-                if seen & e.guard:
+                if seen.meets(e.guard):
                     return False
                 seen |= e.guard
         return True

@@ -34,6 +34,8 @@ class Manager:
         self._xor: dict[int, int] = {}
         self._diff: dict[int, int] = {}
         self._cofactor: dict[tuple[int, int, bool], int] = {}
+        self._meets: dict[int, bool] = {}  # u << 32 | w (u <= w) -> u ∧ w ≠ 0
+        self._literals: dict[int, tuple[int, int, bool]] = {TRUE: (0, 0, True)}
         self._not: dict[int, int] = {FALSE: TRUE, TRUE: FALSE}
 
     def node(self, v: int, low: int, high: int) -> int:
@@ -138,6 +140,73 @@ class Manager:
                 hit = self.node(vw, xor(u, low[w]), xor(u, high[w]))
             self._xor[key] = hit
         return hit
+
+    def literals(self, u: int) -> tuple[int, int, bool]:
+        """The literals every satisfying assignment of a non-false u shares: bitmasks of the
+        variables forced true and forced false, and whether u is just their conjunction (a
+        cube). Remembered per node; computed children first, without recursion."""
+        memo = self._literals
+        todo = [u]
+        while todo:
+            x = todo[-1]
+            if x in memo:
+                todo.pop()
+                continue
+            lo, hi = self.low[x], self.high[x]
+            waiting = [c for c in (lo, hi) if c != FALSE and c not in memo]
+            if waiting:
+                todo += waiting
+                continue
+            todo.pop()
+            bit = 1 << self.var[x]
+            if lo == FALSE:
+                pos, neg, cube = memo[hi]
+                memo[x] = (pos | bit, neg, cube)
+            elif hi == FALSE:
+                pos, neg, cube = memo[lo]
+                memo[x] = (pos, neg | bit, cube)
+            else:
+                (p0, n0, _), (p1, n1, _) = memo[lo], memo[hi]
+                memo[x] = (p0 & p1, n0 & n1, False)
+        return memo[u]
+
+    def meets(self, u: int, w: int) -> bool:
+        """``u ∧ w ≠ 0`` without building it: two cubes meet when no literal clashes, a clash
+        of forced literals rules out any pair, and other pairs are decided by a walk that
+        builds no node and stops at the first common path."""
+        if u == FALSE or w == FALSE:
+            return False
+        if u in (TRUE, w) or w == TRUE:
+            return True
+        lits = self._literals
+        pu, nu, cu = lits.get(u) or self.literals(u)
+        pw, nw, cw = lits.get(w) or self.literals(w)
+        if pu & nw or nu & pw:
+            return False
+        if cu and cw:
+            return True
+        if u > w:
+            u, w = w, u
+        key = u << 32 | w
+        built = self._conj.get(key)
+        if built is not None:
+            return built != FALSE
+        hit = self._meets.get(key)
+        if hit is None:
+            var, low, high, meets = self.var, self.low, self.high, self.meets
+            vu, vw = var[u], var[w]
+            if vu == vw:
+                hit = meets(low[u], low[w]) or meets(high[u], high[w])
+            elif vu < vw:
+                hit = meets(low[u], w) or meets(high[u], w)
+            else:
+                hit = meets(u, low[w]) or meets(u, high[w])
+            self._meets[key] = hit
+        return hit
+
+    def implies(self, u: int, w: int) -> bool:
+        """``u ⇒ w`` (``u ∧ ¬w = 0``) without building the difference."""
+        return u == w or w == TRUE or not self.meets(u, self.neg(w))
 
     def diff(self, u: int, w: int) -> int:
         """``u ∧ ¬w`` (one memo look-up when repeated)."""

@@ -31,6 +31,7 @@ from __future__ import annotations
 import functools
 import itertools
 
+from ltlsynth.automata.analysis.language import meeting_pairs
 from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.gba_to_ldba.passes.merge_equivalent import det_candidates
@@ -51,13 +52,10 @@ _COMBOS = 8
 Moves = dict[int, list[tuple[Guard, int]]]
 
 
-@functools.lru_cache(maxsize=1 << 16)
-def _joint(
-    xs: tuple[tuple[Guard, int], ...], ys: tuple[tuple[Guard, int], ...]
-) -> list[tuple[int, int]]:
-    """The target pairs of two move lists on the letters they share (the same lists recur
-    across the many exact checks of one pass, so they are remembered)."""
-    return sorted({(d1, d2) for g1, d1 in xs for g2, d2 in ys if g1 & g2})
+def _joint(xs: list[tuple[Guard, int]], ys: list[tuple[Guard, int]]) -> list[tuple[int, int]]:
+    """The target pairs of two move lists on the letters they share."""
+    pairs = meeting_pairs(tuple(g for g, _ in xs), tuple(g for g, _ in ys))
+    return sorted({(xs[i][1], ys[j][1]) for i, j in pairs})
 
 
 def _pair_graph(
@@ -70,7 +68,7 @@ def _pair_graph(
         p = todo.pop()
         if p in succ:
             continue
-        nexts = list(_joint(tuple(left[p[0]]), tuple(right[p[1]])))
+        nexts = _joint(left[p[0]], right[p[1]])
         succ[p] = nexts
         todo.extend(n for n in nexts if n not in succ)
     return succ

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 from collections.abc import Hashable
 
+from ltlsynth.automata.analysis.language import meeting_pairs
 from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.model.automaton import Automaton
@@ -88,10 +89,9 @@ def _close(aut: Automaton, blocks: _Blocks, y: int, z: int) -> list[list[int]] |
         low = min(ra, rb)
         blocks.parent[ra] = blocks.parent[rb] = low
         joined[low] = group
-        for e in aut.out(a):
-            for h in aut.out(b):
-                if e.guard & h.guard:
-                    todo.append((e.dst, h.dst))
+        xs, ys = aut.out(a), aut.out(b)
+        pairs = meeting_pairs(tuple(e.guard for e in xs), tuple(h.guard for h in ys))
+        todo += [(xs[i].dst, ys[j].dst) for i, j in pairs]
     return list(joined.values())
 
 

@@ -135,7 +135,7 @@ def _covered(
     """Is every word accepted through the jump s -> t accepted through s's moves instead?"""
     for e in aut.out(t):
         for h in aut.out(s):
-            if not e.guard & h.guard:
+            if not e.guard.meets(h.guard):
                 continue
             x = h.dst
             if x in q_n:

@@ -126,7 +126,7 @@ def _prune(
             same = moves[c].get(x, false)
             for o in others:
                 same |= moves[o].get(x, false)
-            return (g & ~(dominated(x) | same)) == false
+            return g.implies(dominated(x) | same)
 
         if all(covered(x, g) for x, g in moves[j].items()):
             jumps[c].discard(j)
