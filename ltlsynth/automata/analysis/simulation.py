@@ -12,25 +12,40 @@ keep the language of (generalized) Büchi automata. Used on the tableau GBA
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Iterator, Sequence
+
 from ltlsynth.automata.model.alphabet import Guard
-from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.automaton import Automaton, Edge
 
 __all__ = ["direct_simulation", "mutual_classes"]
 
 
-def direct_simulation(aut: Automaton) -> list[int]:
+def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     """``sim[q]`` = bitset of the states that directly simulate q (q itself included).
 
-    Greatest fixpoint by refinement with a worklist: when a pair (q', p') is dropped, only
-    the pairs (q, p) with edges q → q' and p → p' are checked again.
+    Greatest fixpoint by refinement with a worklist: every candidate pair is checked once in
+    full; after that, dropping (q', p') can only break the one edge q → q' of a pair (q, p)
+    with p → p', so only that edge is checked again. Remembered by the
+    automaton's structure (names aside): the reductions of one translation meet the same
+    automaton again (a reduction's last round, the tableaux of two forms).
     """
-    n, false = aut.num_states, aut.alphabet.false
-    marks = [frozenset(j for j, f in enumerate(aut.acceptance) if q in f) for q in range(n)]
-    outs = [[(e.guard, e.dst) for e in aut.out(q)] for q in range(n)]
+    return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
+
+
+@functools.lru_cache(maxsize=64)
+def _simulation(
+    false: Guard, n: int, edges: tuple[Edge, ...], acceptance: tuple[frozenset[int], ...]
+) -> tuple[int, ...]:
+    """``direct_simulation`` of the automaton with these states, edges and accepting sets."""
+    marks = [frozenset(j for j, f in enumerate(acceptance) if q in f) for q in range(n)]
+    into: list[dict[int, Guard]] = [{} for _ in range(n)]  # into[q][q2]: the guard of q → q2
+    for e in edges:
+        into[e.src][e.dst] = e.guard
     support = [false] * n
     pred: list[set[int]] = [set() for _ in range(n)]
     for q in range(n):
-        for g, d in outs[q]:
+        for d, g in into[q].items():
             support[q] |= g
             pred[d].add(q)
     sim = [0] * n
@@ -41,36 +56,49 @@ def direct_simulation(aut: Automaton) -> list[int]:
 
     reach: dict[tuple[int, int], Guard] = {}  # (p, targets) -> letters p moves into targets
 
-    def covered(p: int, targets: int) -> Guard:
+    def matched(g: Guard, p: int, q2: int) -> bool:
+        """Does p answer a move on g into q2 (on every letter, into a state simulating q2)?"""
+        targets = sim[q2]
         hit = reach.get((p, targets))
         if hit is None:
-            hit = aut.alphabet.union(g2 for g2, p2 in outs[p] if targets >> p2 & 1)
+            hit = false
+            for p2, g2 in into[p].items():
+                if targets >> p2 & 1:
+                    hit |= g2
             reach[p, targets] = hit
-        return hit
+        return g.implies(hit)
 
-    def holds(q: int, p: int) -> bool:
-        return all(g.implies(covered(p, sim[q2])) for g, q2 in outs[q])
-
-    todo = [(q, p) for q in range(n) for p in range(n) if p != q and sim[q] >> p & 1]
-    while todo:
-        removed = []
-        for q, p in todo:
-            if sim[q] >> p & 1 and not holds(q, p):
-                sim[q] &= ~(1 << p)
-                removed.append((q, p))
-        todo = []
-        seen: set[tuple[int, int]] = set()
-        for q2, p2 in removed:
+    preds = [sum(1 << p for p in pred[q]) for q in range(n)]  # pred as bitsets
+    dropped: dict[int, int] = {}  # q -> the states found not to simulate q in this round
+    for q in range(n):
+        for p in _bits(sim[q] & ~(1 << q)):
+            if not all(matched(g, p, q2) for q2, g in into[q].items()):
+                dropped[q] = dropped.get(q, 0) | 1 << p
+    while dropped:
+        for q, lost in dropped.items():
+            sim[q] &= ~lost
+        rows, dropped = dropped, {}
+        for q2, lost in rows.items():
+            around = 0  # the states with a move into a state that stopped simulating q2
+            for p2 in _bits(lost):
+                around |= preds[p2]
             for q in pred[q2]:
-                row = sim[q]
-                for p in pred[p2]:
-                    if p != q and row >> p & 1 and (q, p) not in seen:
-                        seen.add((q, p))
-                        todo.append((q, p))
-    return sim
+                g = into[q][q2]
+                for p in _bits(sim[q] & around & ~(1 << q)):
+                    if not matched(g, p, q2):
+                        dropped[q] = dropped.get(q, 0) | 1 << p
+    return tuple(sim)
 
 
-def mutual_classes(sim: list[int]) -> tuple[list[int], list[int]]:
+def _bits(mask: int) -> Iterator[int]:
+    """The positions of the set bits of ``mask``, ascending."""
+    while mask:
+        low = mask & -mask
+        yield low.bit_length() - 1
+        mask ^= low
+
+
+def mutual_classes(sim: Sequence[int]) -> tuple[list[int], list[int]]:
     """The classes of mutual simulation: ``cls[q]`` numbers them in order of their first
     state, ``reps[c]`` is class c's first state."""
     n = len(sim)
