@@ -1,7 +1,9 @@
 """The state graph of an automaton and what it says: reachable, productive, transient states.
 
-``graph`` is the networkx view (labelled and ε-edges alike) that the SCC and condensation
-questions of the package are asked on; ``accepting_sccs`` are the components that carry an
+``graph`` is the networkx view (labelled and ε-edges alike) that the condensation questions
+of the package are asked on, ``successors`` the same edges as adjacency lists, on which the
+SCC questions here are answered (``scc.cyclic_sccs``: long chains without networkx's
+overhead); ``accepting_sccs`` are the components that carry an
 accepting cycle, ``productive`` the states that can reach one (the others are useless and
 ``trim`` drops them), ``transient_states`` the states on no cycle (every run meets each of
 them at most once, so their marks are moot).
@@ -14,6 +16,7 @@ from collections.abc import Hashable, Iterable
 
 import networkx as nx
 
+from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = [
@@ -24,6 +27,7 @@ __all__ = [
     "has_internal_letter_edge",
     "productive",
     "reachable",
+    "successors",
     "transient_states",
 ]
 
@@ -61,10 +65,21 @@ def has_internal_letter_edge(aut: Automaton, scc: frozenset[int]) -> bool:
     return any(e.dst in scc for q in scc for e in aut.out(q))
 
 
+def successors(aut: Automaton) -> list[list[int]]:
+    """Each state's targets by labelled or ε-edges (once each), as adjacency lists."""
+    succ: list[list[int]] = [[] for _ in range(aut.num_states)]
+    for e in aut.edges:
+        succ[e.src].append(e.dst)
+    for s, d in aut.epsilon:
+        if d not in succ[s]:
+            succ[s].append(d)
+    return succ
+
+
 def accepting_sccs(aut: Automaton) -> list[frozenset[int]]:
     """SCCs that carry an accepting cycle: a letter-reading edge inside and a state of every F_j."""
     result = []
-    for comp in nx.strongly_connected_components(graph(aut)):
+    for comp in cyclic_sccs(range(aut.num_states), successors(aut).__getitem__):
         scc = frozenset(comp)
         if has_internal_letter_edge(aut, scc) and all(scc & f for f in aut.acceptance):
             result.append(scc)
@@ -73,8 +88,18 @@ def accepting_sccs(aut: Automaton) -> list[frozenset[int]]:
 
 def productive(aut: Automaton) -> frozenset[int]:
     """States from which some accepting cycle can be reached (all others are useless)."""
-    targets = set().union(*accepting_sccs(aut)) if aut.num_states else set()
-    return frozenset(backward_reachable(graph(aut), targets))
+    seen = set().union(*accepting_sccs(aut)) if aut.num_states else set()
+    pred: list[list[int]] = [[] for _ in range(aut.num_states)]
+    for q, nexts in enumerate(successors(aut)):
+        for d in nexts:
+            pred[d].append(q)
+    todo = list(seen)
+    while todo:
+        for u in pred[todo.pop()]:
+            if u not in seen:
+                seen.add(u)
+                todo.append(u)
+    return frozenset(seen)
 
 
 def backward_reachable(g: nx.DiGraph, targets: Iterable[Hashable]) -> set[Hashable]:
@@ -93,14 +118,10 @@ def backward_reachable(g: nx.DiGraph, targets: Iterable[Hashable]) -> set[Hashab
 
 def transient_states(aut: Automaton) -> frozenset[int]:
     """States on no cycle: every run visits each of them at most once, so their marks are moot."""
-    g = graph(aut)
-    result = set()
-    for comp in nx.strongly_connected_components(g):
-        if len(comp) == 1:
-            (q,) = comp
-            if not g.has_edge(q, q):
-                result.add(q)
-    return frozenset(result)
+    on_cycle = {
+        q for comp in cyclic_sccs(range(aut.num_states), successors(aut).__getitem__) for q in comp
+    }
+    return frozenset(q for q in range(aut.num_states) if q not in on_cycle)
 
 
 def bfs_order(aut: Automaton) -> list[int]:
