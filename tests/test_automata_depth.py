@@ -42,6 +42,20 @@ def test_sixty_checkpoints_need_no_raised_bound() -> None:
     assert translate(parse(text), exclusive="all").ldba.num_states == 62
 
 
+def test_a_chain_as_long_as_its_formula_is_no_blow_up() -> None:
+    start = time.process_time()
+    tr = translate(parse("X " * 10_000 + "p"))  # 10,003 states: within 10,000 + its size
+    assert tr.ldba.num_states == 10_003
+    assert time.process_time() - start < 30  # about 4 s
+
+
+def test_a_blow_up_is_refused_at_the_default_bound() -> None:
+    start = time.process_time()
+    with pytest.raises(TooManyStatesError, match=r"25 nodes.*more than 10,0\d\d states"):
+        translate(parse("G(p -> " + "X " * 20 + "q)"))  # 2^20 sets of pending obligations
+    assert time.process_time() - start < 20  # about 2 s
+
+
 def test_deep_propositional_nesting_compiles() -> None:
     tr = translate(parse(DEEP_AND_OR))
     assert tr.ldba.num_states <= 3

@@ -26,7 +26,12 @@ from ltlsynth.logic.formula import Formula, Not
 from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.simplify import ALTERNATIVE, normalize
 
-__all__ = ["Translation", "exclusive_aps", "translate"]
+__all__ = ["MAX_STATES", "Translation", "exclusive_aps", "state_bound", "translate"]
+
+MAX_STATES = 10_000
+"""The default bound on a construction's states *beyond one per node of the formula*: a
+formula of n nodes may need about n states without any blow-up (``X`` 10,000 times ``p``
+is a chain of 10,003), while a small formula that blows up is refused after 10,000."""
 
 
 @dataclass(frozen=True)
@@ -72,19 +77,27 @@ def exclusive_aps(exclusive: str | Iterable[str], aps: Iterable[str]) -> frozens
     return frozenset(chosen)
 
 
+def state_bound(formula: Formula, max_states: int | None) -> int:
+    """The bound on any construction's states: ``max_states`` when given, else
+    ``MAX_STATES`` plus the formula's size (its number of nodes)."""
+    return MAX_STATES + formula.size if max_states is None else max_states
+
+
 def translate(
     formula: Formula,
     *,
     exclusive: str | Iterable[str] = (),
-    max_states: int = 10_000,
+    max_states: int | None = None,
     simplify: bool = True,
 ) -> Translation:
     """Translate ``formula`` into a reduced GBA and a complete LDBA (see ``docs/automata.md``).
 
     ``exclusive`` lists propositions of which at most one holds at a time (or ``"all"``);
     ``simplify=False`` skips the formula rewriting and the automaton reductions (the
-    LDBA is still trimmed and completed). Raises ``TooManyStatesError`` beyond ``max_states``.
+    LDBA is still trimmed and completed). Raises ``TooManyStatesError`` beyond
+    ``state_bound(formula, max_states)`` states.
     """
+    max_states = state_bound(formula, max_states)
     timings: dict[str, float] = {}
     clock = time.perf_counter()
 

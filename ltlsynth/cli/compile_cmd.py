@@ -65,9 +65,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--max-states",
         type=_max_states,
-        default=10_000,
+        default=None,
         metavar="N",
-        help="stop when the automaton would exceed N states (default: 10000)",
+        help="stop when the automaton would exceed N states (default: 10000 plus one per "
+        "node of the formula, so that a chain as long as the formula is no blow-up)",
     )
     p.add_argument(
         "--no-simplify", action="store_true", help="translate the formula without simplifying it"

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ltlsynth.automata.hoa_mission import HoaMission, hoa_mission, hoa_propositions
 from ltlsynth.automata.model.ldba import LDBA
-from ltlsynth.automata.translate import Translation
+from ltlsynth.automata.translate import MAX_STATES, Translation
 from ltlsynth.cli.specs import is_hoa, read_source
 from ltlsynth.env.maps import LabelledMap, load_map
 from ltlsynth.logic.parser import parse
@@ -33,15 +33,18 @@ def compile_text(
     *,
     hoa: bool,
     exclusive: str | Iterable[str] = (),
-    max_states: int = 10_000,
+    max_states: int | None = None,
     simplify: bool = True,
 ) -> Translation | HoaMission:
     """The LDBA of a mission's text: an HOA automaton checked and completed, or a formula
-    translated; SpecError, AutomatonError or TooManyStatesError naming ``where``."""
+    translated; SpecError, AutomatonError or TooManyStatesError naming ``where``.
+    ``max_states`` None is the default bound (``translate.state_bound``; ``MAX_STATES`` for
+    an automaton)."""
     from ltlsynth.automata.translate import translate  # looked up per call (tests replace it)
 
     if hoa:
-        return hoa_mission(text, where, exclusive=exclusive, max_states=max_states)
+        bound = MAX_STATES if max_states is None else max_states
+        return hoa_mission(text, where, exclusive=exclusive, max_states=bound)
     formula = parse(text, where)
     return translate(formula, exclusive=exclusive, max_states=max_states, simplify=simplify)
 
