@@ -199,9 +199,14 @@ def translate(
     smallest = min((c.num_states for _, c in candidates), default=0)
     results: list[tuple[Formula, Automaton | None, LDBA]] = []
     failure: TooManyStatesError | None = None
+    built: set[tuple] = set()  # the GBAs turned into LDBAs so far, names aside
     for form, cand in candidates:
         if cand.num_states > smallest + max(3, smallest // 4) or cand.num_states > bound:
             continue  # far bigger GBA: its LDBA will not win, skip the work
+        shape = (cand.num_states, cand.initial, cand.edges, cand.acceptance, cand.epsilon)
+        if shape in built:
+            continue  # forms often reduce to one GBA: its LDBA again, which loses the tie
+        built.add(shape)
         try:
             results.append((form, cand, to_ldba(cand, max_states=max_states, negation=negation)))
         except TooManyStatesError as exc:
