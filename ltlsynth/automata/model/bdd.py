@@ -11,8 +11,9 @@ reference counting, no per-call wrappers), and it has no dependency.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from fractions import Fraction
+from typing import Any
 
 __all__ = ["FALSE", "TRUE", "Manager"]
 
@@ -145,30 +146,19 @@ class Manager:
         """The literals every satisfying assignment of a non-false u shares: bitmasks of the
         variables forced true and forced false, and whether u is just their conjunction (a
         cube). Remembered per node; computed children first, without recursion."""
-        memo = self._literals
-        todo = [u]
-        while todo:
-            x = todo[-1]
-            if x in memo:
-                todo.pop()
-                continue
-            lo, hi = self.low[x], self.high[x]
-            waiting = [c for c in (lo, hi) if c != FALSE and c not in memo]
-            if waiting:
-                todo += waiting
-                continue
-            todo.pop()
+
+        def combine(x: int, lo: int, hi: int) -> tuple[int, int, bool]:
             bit = 1 << self.var[x]
             if lo == FALSE:
-                pos, neg, cube = memo[hi]
-                memo[x] = (pos | bit, neg, cube)
-            elif hi == FALSE:
-                pos, neg, cube = memo[lo]
-                memo[x] = (pos, neg | bit, cube)
-            else:
-                (p0, n0, _), (p1, n1, _) = memo[lo], memo[hi]
-                memo[x] = (p0 & p1, n0 & n1, False)
-        return memo[u]
+                pos, neg, cube = self._literals[hi]
+                return (pos | bit, neg, cube)
+            if hi == FALSE:
+                pos, neg, cube = self._literals[lo]
+                return (pos, neg | bit, cube)
+            (p0, n0, _), (p1, n1, _) = self._literals[lo], self._literals[hi]
+            return (p0 & p1, n0 & n1, False)
+
+        return self._bottom_up(u, self._literals, combine, skip=FALSE)
 
     def meets(self, u: int, w: int) -> bool:
         """``u ∧ w ≠ 0`` without building it: two cubes meet when no literal clashes, a clash
@@ -254,6 +244,17 @@ class Manager:
     def density(self, u: int) -> Fraction:
         """The fraction of all assignments that satisfy u."""
         memo: dict[int, Fraction] = {FALSE: Fraction(0), TRUE: Fraction(1)}
+        return self._bottom_up(u, memo, lambda x, lo, hi: (memo[lo] + memo[hi]) / 2)
+
+    def _bottom_up(
+        self,
+        u: int,
+        memo: dict[int, Any],
+        combine: Callable[[int, int, int], Any],
+        skip: int | None = None,
+    ) -> Any:
+        """memo[u] for a value computed children first, ``combine(x, low, high)`` once both
+        children (but ``skip``, which has no value) are in ``memo``; without recursion."""
         todo = [u]
         while todo:
             x = todo[-1]
@@ -261,9 +262,10 @@ class Manager:
                 todo.pop()
                 continue
             lo, hi = self.low[x], self.high[x]
-            if lo in memo and hi in memo:
-                memo[x] = (memo[lo] + memo[hi]) / 2
-                todo.pop()
-            else:
-                todo += (lo, hi)
+            waiting = [c for c in (lo, hi) if c != skip and c not in memo]
+            if waiting:
+                todo += waiting
+                continue
+            todo.pop()
+            memo[x] = combine(x, lo, hi)
         return memo[u]
