@@ -142,7 +142,7 @@ def test_a_run_trains_evaluates_is_skipped_then_resumes_after_a_stop(mission, tm
 def test_a_finished_folder_of_other_settings_is_refused_not_reused(mission, tmp_path):
     spec, legend, config = mission
     other = tmp_path / "other.toml"
-    other.write_text(config_to_toml(SWEEP_TINY.replace(tau=0.01)))
+    other.write_text(config_to_toml(SWEEP_TINY.replace(tau=0.02)))
     (job,) = plan([Cell("ra", spec, legend, config)], [], (0,))
     (changed,) = plan([Cell("ra", spec, legend, other)], [], (0,))
     out = tmp_path / "out"
