@@ -18,7 +18,7 @@ from collections.abc import Iterator, Sequence
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton, Edge
 
-__all__ = ["direct_simulation", "mutual_classes"]
+__all__ = ["direct_simulation", "mutual_classes", "strictly_above"]
 
 
 def direct_simulation(aut: Automaton) -> tuple[int, ...]:
@@ -113,3 +113,14 @@ def mutual_classes(sim: Sequence[int]) -> tuple[list[int], list[int]]:
                 cls[p] = len(reps)
         reps.append(q)
     return cls, reps
+
+
+def strictly_above(sim: Sequence[int], reps: Sequence[int]) -> list[int]:
+    """Per class c (represented by ``reps[c]``): the bitset of the other classes whose
+    representative simulates c's, the strict simulation on the quotient."""
+    above = [0] * len(reps)
+    for c, q in enumerate(reps):
+        for d, p in enumerate(reps):
+            if d != c and sim[q] >> p & 1:
+                above[c] |= 1 << d
+    return above

@@ -23,7 +23,11 @@
 from __future__ import annotations
 
 from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
-from ltlsynth.automata.analysis.simulation import direct_simulation, mutual_classes
+from ltlsynth.automata.analysis.simulation import (
+    direct_simulation,
+    mutual_classes,
+    strictly_above,
+)
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.errors import AutomatonError
@@ -111,13 +115,7 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     sim = direct_simulation(aut)
     cls, reps = mutual_classes(sim)
     m = len(reps)
-    # strictly-simulates relation on classes, via representatives
-    better = [0] * m
-    for c, q in enumerate(reps):
-        bits = sim[q]
-        for d, p in enumerate(reps):
-            if d != c and bits >> p & 1:
-                better[c] |= 1 << d
+    better = strictly_above(sim, reps)
     merged: dict[tuple[int, int], Guard] = {}
     for e in aut.edges:
         key = (cls[e.src], cls[e.dst])

@@ -27,7 +27,11 @@ Seminator and Spot reduce their automata with the same simulations (transition-b
 
 from __future__ import annotations
 
-from ltlsynth.automata.analysis.simulation import direct_simulation, mutual_classes
+from ltlsynth.automata.analysis.simulation import (
+    direct_simulation,
+    mutual_classes,
+    strictly_above,
+)
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
@@ -61,11 +65,7 @@ def simulation_reduce(part: PartialLDBA) -> PartialLDBA:
         if q not in q_n and reps[cls[q]] in q_n:
             reps[cls[q]] = q
     m = len(reps)
-    above = [0] * m  # above[c]: the classes strictly simulating c
-    for c, q in enumerate(reps):
-        for d, p in enumerate(reps):
-            if d != c and sim[q] >> p & 1:
-                above[c] |= 1 << d
+    above = strictly_above(sim, reps)
     moves: list[dict[int, Guard]] = [{} for _ in range(m)]
     jumps: list[set[int]] = [set() for _ in range(m)]
     for q in range(n):
