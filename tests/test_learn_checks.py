@@ -139,3 +139,39 @@ def test_failure_driven_exploring_starts_settings_are_shares():
         DDPGConfig(explore_failures=1.5, exploring_starts=0.5, eval_every=500)
     with pytest.raises(ConfigError, match=r"explore_failures_after must be in \[0, 1\]"):
         DDPGConfig(explore_failures_after=-0.1)
+
+
+def test_the_confirmation_starts_are_the_grid_shifted_half_a_stride_and_disjoint():
+    cfg = DDPGConfig(eval_starts=256)
+    check = GreedyCheck(melas_ldba(), load_map(MELAS), EnvConfig(), cfg)
+    first = {tuple(p) for p in check.starts.round(6)}
+    second = {tuple(p) for p in check.confirm_starts.round(6)}
+    assert not first & second
+    assert 0.8 < len(second) / len(first) < 1.25
+
+
+def test_a_whole_grid_check_confirms_on_the_same_starts_with_fresh_noise():
+    lmap = load_map(MELAS)
+    cfg = DDPGConfig(eval_starts=10**7)  # stride 1: the check already holds every safe start
+    check = GreedyCheck(melas_ldba(), lmap, EnvConfig(), cfg)
+    assert np.array_equal(check.starts, check.confirm_starts)
+
+
+@pytest.mark.parametrize(("second", "kept"), [([0, 0, 2, 1], 0.5), ([0, 0, 0, 0], 0.75)])
+def test_a_confirmed_score_is_the_lower_of_the_two_sets(monkeypatch, second, kept):
+    learner = learner_with_an_average()
+    cfg = DDPGConfig(eval_starts=4, eval_modules=False, explore_failures=0.0)
+    check = GreedyCheck(melas_ldba(), load_map(MELAS), EnvConfig(), cfg)
+    first = recorded([[0, 1, 2]] * 4, [0, 0, 0, 2])
+    calls = []
+
+    def fake(layout, actor, critic, confirming=False):
+        calls.append(confirming)
+        return recorded([[0, 1, 2]] * 4, second) if confirming else first
+
+    monkeypatch.setattr(check, "_rollout", fake)
+    (top,) = check(learner)
+    assert top.score == 0.75 and calls == [False]
+    confirmed = check.confirm(learner.layout, top)
+    assert confirmed.score == kept and calls == [False, True]
+    assert confirmed.source == top.source and confirmed.actor is top.actor

@@ -4,6 +4,13 @@ A check rolls the deployed policy (SWA averages where active) out without noise 
 of starts drawn by the map's start rule (SB3's EvalCallback idea): the training success rate is
 measured under exploration noise and says little about the policy.
 
+A policy that scores above the best so far is confirmed before it counts: rolled out again from
+a second set of as many starts (the grid shifted by half its stride, so disjoint from the first;
+fresh draws for random starts; fresh rover noise always), and its score becomes the lower of the
+two. The best of many checks on one set of starts is a lucky estimate (about 1,024 starts have a
+standard error of 0.3 % at 99 %); the second set has not picked it, so 'best' and ``--until``
+rest on a score that holds beyond the starts that chose it.
+
 With ``eval_modules`` (opt-in) a check also scores every module on its own. It rolls out the
 live weights as well as the deployed ones, and counts, per module, the segments (from entering
 its automaton state to leaving it) that end in a non-sink automaton state or at the success
@@ -25,7 +32,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -34,6 +41,7 @@ import torch
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import LabelledMap
+from ltlsynth.errors import MapError
 from ltlsynth.learn.config import DDPGConfig
 from ltlsynth.learn.ensemble import Params
 from ltlsynth.learn.evaluate import Rollout, rollout, safe_classes, start_positions
@@ -123,6 +131,7 @@ class GreedyCheck:
             rule, ldba, lmap, runs=cfg.eval_starts, seed=cfg.seed + 1, max_grid=cfg.eval_starts
         )
         self.seed = cfg.seed + 1
+        self.confirm_starts = _second_starts(rule, ldba, lmap, cfg, self.starts)
         self.by_module = cfg.eval_modules
         self.focusing = cfg.explore_failures > 0
         self.recorded = cfg.eval_modules or self.focusing
@@ -170,15 +179,24 @@ class GreedyCheck:
             scored.append(Candidate(source, float((res.outcome == 0).mean()), actor, critic))
         return scored
 
-    def _rollout(self, layout: ModuleLayout, actor: Params, critic: Params) -> Rollout:
+    def confirm(self, layout: ModuleLayout, candidate: Candidate) -> Candidate:
+        """``candidate`` scored again from the second set of starts, with fresh rover noise; its
+        score becomes the lower of the two."""
+        res = self._rollout(layout, candidate.actor, candidate.critic, confirming=True)
+        score = min(candidate.score, float((res.outcome == 0).mean()))
+        return replace(candidate, score=score)
+
+    def _rollout(
+        self, layout: ModuleLayout, actor: Params, critic: Params, confirming: bool = False
+    ) -> Rollout:
         return rollout(
             GreedyPolicy(layout, actor, critic, self.margin),
             self.ldba,
             self.lmap,
-            self.starts,
+            self.confirm_starts if confirming else self.starts,
             env_config=self.env_config,
-            seed=self.seed,
-            record=self.recorded,
+            seed=self.seed + 1 if confirming else self.seed,
+            record=self.recorded and not confirming,
         )
 
     def _failures(self, layout: ModuleLayout, seg: Segments) -> dict[int, np.ndarray]:
@@ -236,6 +254,25 @@ class GreedyCheck:
     def load(self, state: dict[str, Any]) -> None:
         """Restore from ``state()``."""
         self.records = [None if r is None else _Record(**r) for r in state["records"]]
+
+
+def _second_starts(
+    rule: str, ldba: LDBA, lmap: LabelledMap, cfg: DDPGConfig, first: np.ndarray
+) -> np.ndarray:
+    """The confirmation starts: the check's grid shifted by half its stride, or fresh random
+    draws; the check's own starts where the shifted grid holds no safe start (a small region)."""
+    try:
+        return start_positions(
+            rule,
+            ldba,
+            lmap,
+            runs=cfg.eval_starts,
+            seed=cfg.seed + 2,
+            max_grid=cfg.eval_starts,
+            shifted=True,
+        )
+    except MapError:
+        return first
 
 
 def _detached(params: Params) -> Params:

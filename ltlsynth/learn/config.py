@@ -154,10 +154,10 @@ class DDPGConfig:
     # --- greedy checks -----------------------------------------------------------------------
     eval_every: int = 1000
     """Iterations between greedy checks of the deployed policy (SB3's EvalCallback): 'best' is
-    the best check, ``--until`` stops at one; 0 = off."""
+    the best confirmed check, ``--until`` stops at one; 0 = off."""
     eval_starts: int = 1024
     """Starts per check: about this many on a stride of the safe-start grid, or runs from a
-    point start."""
+    point start; a new best is confirmed on as many others (``ltlsynth.learn.checks``; ours)."""
     eval_grid: bool = True
     """Check from the stratified grid, not random draws that can miss a failing pocket (ours)."""
     eval_modules: bool = True

@@ -95,9 +95,12 @@ def start_positions(
     runs: int = 200,
     seed: int = 0,
     max_grid: int = 20_000,
+    shifted: bool = False,
 ) -> np.ndarray:
     """Start positions [N, 2] (metres) for a protocol 'grid', 'random:N' or 'X,Y'. 'X,Y' and the
-    grid of a map whose start is a point (the rover has landed) give ``runs`` runs from it."""
+    grid of a map whose start is a point (the rover has landed) give ``runs`` runs from it.
+    ``shifted``: the grid's pixels half a stride along both axes (disjoint from the unshifted
+    grid whenever the stride is above 1; the same grid at stride 1)."""
     spec = lmap.start
     if _grid_is_point(kind, lmap):
         return np.tile(np.array(spec.point, np.float64), (runs, 1))
@@ -105,7 +108,8 @@ def start_positions(
         rows, cols = lmap.shape
         ok = safe_classes(ldba, lmap)[lmap.labels]
         stride = max(1, int(np.ceil(np.sqrt(ok.sum() / max_grid))))
-        rr, cc = np.mgrid[0:rows:stride, 0:cols:stride]
+        o = stride // 2 if shifted else 0
+        rr, cc = np.mgrid[o:rows:stride, o:cols:stride]
         x = (cc + 0.5) * lmap.width_m / cols
         y = (rr + 0.5) * lmap.height_m / rows
         keep = ok[rr, cc]

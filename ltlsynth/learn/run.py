@@ -268,6 +268,8 @@ def synthesize(
                     done.eval_success = scored[0].score
                     top = max(scored, key=lambda c: c.score)
                     if top.score > done.best_score:
+                        top = check.confirm(learner.layout, top)
+                    if top.score > done.best_score:
                         done.best_score = top.score
                         save.best(learner, top)
                     if until is not None and done.reached is None and done.best_score >= until:
