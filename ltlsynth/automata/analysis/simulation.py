@@ -13,12 +13,13 @@ keep the language of (generalized) Büchi automata. Used on the tableau GBA
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
-from ltlsynth.automata.model.alphabet import Guard
+from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton, Edge
+from ltlsynth.automata.model.bdd import FALSE
 
-__all__ = ["direct_simulation", "mutual_classes", "strictly_above"]
+__all__ = ["bits", "direct_simulation", "mutual_classes", "strictly_above"]
 
 
 def direct_simulation(aut: Automaton) -> tuple[int, ...]:
@@ -37,42 +38,24 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
 def _simulation(
     false: Guard, n: int, edges: tuple[Edge, ...], acceptance: tuple[frozenset[int], ...]
 ) -> tuple[int, ...]:
-    """``direct_simulation`` of the automaton with these states, edges and accepting sets."""
-    marks = [frozenset(j for j, f in enumerate(acceptance) if q in f) for q in range(n)]
-    into: list[dict[int, Guard]] = [{} for _ in range(n)]  # into[q][q2]: the guard of q → q2
-    for e in edges:
-        into[e.src][e.dst] = e.guard
-    support = [false] * n
+    """``direct_simulation`` of the automaton with these states, edges and accepting sets.
+
+    Works on the guards' BDD nodes (``BDD.disj``, ``BDD.implies``): the checks below run
+    millions of times on automata of a few hundred dense states (the Victoria sequence
+    without exclusivity), where the ``Guard`` wrappers would be most of the cost."""
+    moves: list[dict[int, int]] = [{} for _ in range(n)]  # moves[q][q2]: node of q → q2
     pred: list[set[int]] = [set() for _ in range(n)]
-    for q in range(n):
-        for d, g in into[q].items():
-            support[q] |= g
-            pred[d].add(q)
-    sim = [0] * n
-    for q in range(n):
-        for p in range(n):
-            if marks[q] <= marks[p] and support[q].implies(support[p]):
-                sim[q] |= 1 << p
-
-    reach: dict[tuple[int, int], Guard] = {}  # (p, targets) -> letters p moves into targets
-
-    def matched(g: Guard, p: int, q2: int) -> bool:
-        """Does p answer a move on g into q2 (on every letter, into a state simulating q2)?"""
-        targets = sim[q2]
-        hit = reach.get((p, targets))
-        if hit is None:
-            hit = false
-            for p2, g2 in into[p].items():
-                if targets >> p2 & 1:
-                    hit |= g2
-            reach[p, targets] = hit
-        return g.implies(hit)
-
+    for e in edges:
+        moves[e.src][e.dst] = e.guard.node
+        pred[e.dst].add(e.src)
+    sim = _candidates(moves, acceptance)
+    matched = _matcher(moves, sim)
     preds = [sum(1 << p for p in pred[q]) for q in range(n)]  # pred as bitsets
     dropped: dict[int, int] = {}  # q -> the states found not to simulate q in this round
     for q in range(n):
-        for p in _bits(sim[q] & ~(1 << q)):
-            if not all(matched(g, p, q2) for q2, g in into[q].items()):
+        needs = list(moves[q].items())
+        for p in bits(sim[q] & ~(1 << q)):
+            if not all(matched(g, p, q2) for q2, g in needs):
                 dropped[q] = dropped.get(q, 0) | 1 << p
     while dropped:
         for q, lost in dropped.items():
@@ -80,17 +63,60 @@ def _simulation(
         rows, dropped = dropped, {}
         for q2, lost in rows.items():
             around = 0  # the states with a move into a state that stopped simulating q2
-            for p2 in _bits(lost):
+            for p2 in bits(lost):
                 around |= preds[p2]
             for q in pred[q2]:
-                g = into[q][q2]
-                for p in _bits(sim[q] & around & ~(1 << q)):
+                g = moves[q][q2]
+                for p in bits(sim[q] & around & ~(1 << q)):
                     if not matched(g, p, q2):
                         dropped[q] = dropped.get(q, 0) | 1 << p
     return tuple(sim)
 
 
-def _bits(mask: int) -> Iterator[int]:
+def _candidates(moves: list[dict[int, int]], acceptance: tuple[frozenset[int], ...]) -> list[int]:
+    """The pairs the refinement starts from: p may simulate q when p is in every accepting
+    set q is in and p moves on every letter q moves on (``sim[q]``: a bitset of such p)."""
+    n = len(moves)
+    marks = [frozenset(j for j, f in enumerate(acceptance) if q in f) for q in range(n)]
+    support = [FALSE] * n
+    for q in range(n):
+        for g in moves[q].values():
+            support[q] = BDD.disj(support[q], g)
+    sim = [0] * n
+    for q in range(n):
+        for p in range(n):
+            if marks[q] <= marks[p] and BDD.implies(support[q], support[p]):
+                sim[q] |= 1 << p
+    return sim
+
+
+def _matcher(moves: list[dict[int, int]], sim: list[int]) -> Callable[[int, int, int], bool]:
+    """``matched(g, p, q2)``: does p answer a move on letters g into q2, on every letter
+    into a state that simulates q2 by the current ``sim`` (read at each call)? Remembers
+    the letters p moves on into each set of targets, and each implication asked."""
+    reach: dict[tuple[int, int], int] = {}  # (p, targets) -> letters p moves into targets
+    known: dict[int, bool] = {}  # g << 32 | letters -> g ⇒ letters
+    disj, implies = BDD.disj, BDD.implies
+
+    def matched(g: int, p: int, q2: int) -> bool:
+        targets = sim[q2]
+        letters = reach.get((p, targets))
+        if letters is None:
+            letters = FALSE
+            for p2, g2 in moves[p].items():
+                if targets >> p2 & 1:
+                    letters = disj(letters, g2)
+            reach[p, targets] = letters
+        key = g << 32 | letters
+        hit = known.get(key)
+        if hit is None:
+            hit = known[key] = implies(g, letters)
+        return hit
+
+    return matched
+
+
+def bits(mask: int) -> Iterator[int]:
     """The positions of the set bits of ``mask``, ascending."""
     while mask:
         low = mask & -mask

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
 from ltlsynth.automata.analysis.simulation import (
+    bits,
     direct_simulation,
     mutual_classes,
     strictly_above,
@@ -120,23 +121,48 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     for e in aut.edges:
         key = (cls[e.src], cls[e.dst])
         merged[key] = merged[key] | e.guard if key in merged else e.guard
-    by_src: dict[int, list[tuple[int, int]]] = {}
+    by_src: dict[int, dict[int, Guard]] = {}
     for (s, d), g in merged.items():
-        by_src.setdefault(s, []).append((d, g))
-    edges = []
-    for s, outs in by_src.items():
-        for d, g in outs:
-            for d2, g2 in outs:
-                if d2 != d and better[d] >> d2 & 1:
-                    g -= g2
-            if g:
-                edges.append((s, d, g))
+        by_src.setdefault(s, {})[d] = g
+    edges = [
+        (s, d, g)
+        for s, outs in by_src.items()
+        for d, g in _without_little_brothers(outs, better, aut.alphabet.false)
+    ]
     # members of a class simulate each other, so they lie in the same accepting sets
     acceptance = [{c for c in range(m) if reps[c] in f} for f in aut.acceptance]
     names = [aut.names[q] for q in reps] if aut.names else []
     return Automaton.build(
         aut.alphabet, m, {cls[q] for q in aut.initial}, edges, acceptance, names=names
     )
+
+
+def _without_little_brothers(
+    outs: dict[int, Guard], better: list[int], false: Guard
+) -> list[tuple[int, Guard]]:
+    """One state's moves (target -> guard), each without the letters on which a sibling move
+    reaches a strictly simulating target (``better[d]``: a bitset of those above d).
+
+    Strict simulation is transitive, so the letters that reach a target above d are those of
+    the lowest targets above d together with the letters above *them*: computed from the top
+    down (a target above d has fewer targets above it), one union per lowest target instead
+    of one per target above."""
+    present = sum(1 << d for d in outs)
+    above = {d: better[d] & present for d in outs}
+    reaching_above: dict[int, Guard] = {}  # d -> the letters of the moves into targets above d
+    kept = []
+    for d in sorted(outs, key=lambda d: (above[d].bit_count(), d)):
+        higher = 0
+        for d2 in bits(above[d]):
+            higher |= above[d2]
+        letters = false
+        for d2 in bits(above[d] & ~higher):  # the lowest targets above d
+            letters |= outs[d2] | reaching_above[d2]
+        reaching_above[d] = letters
+        g = outs[d] - letters
+        if g:
+            kept.append((d, g))
+    return kept
 
 
 def renumber(aut: Automaton) -> Automaton:

@@ -59,6 +59,7 @@ class Space:
     bits: tuple[int, ...]  # BDD variables of the choice, least significant first
     care: int  # the choices that exist (0 … number of exclusive propositions)
     choices: tuple[int, ...]  # choice c as a BDD over ``bits``
+    lowest_of: dict[int, int] = field(default_factory=dict, repr=False)  # node -> lowest letter
 
     def assignment(self, k: int) -> dict[int, bool]:
         """The values of every variable in letter k."""
@@ -67,6 +68,14 @@ class Space:
         choice = k >> nfree
         values.update((v, bool(choice >> b & 1)) for b, v in enumerate(self.bits))
         return values
+
+    def lowest(self, node: int) -> int:
+        """Index of the lowest letter in a non-empty node, remembered: the canonical numbering
+        of every reduction round asks it of each edge again."""
+        hit = self.lowest_of.get(node)
+        if hit is None:
+            hit = self.lowest_of[node] = self.extreme(node, highest=False)
+        return hit
 
     def extreme(self, node: int, highest: bool) -> int:
         """Index of the highest (or lowest) letter in a non-empty node."""
@@ -199,7 +208,7 @@ class Guard:
 
     def lowest(self) -> int:
         """Index of the lowest letter of a non-empty guard (a canonical representative)."""
-        return self.space.extreme(self.node, highest=False)
+        return self.space.lowest(self.node)
 
     def __repr__(self) -> str:
         return f"Guard({self.node})"

@@ -1,0 +1,81 @@
+"""Direct simulation (analysis.simulation) and the GBA's simulation reduction (ltl_to_gba.reduce)
+against their definitions, computed letter by letter on small random automata."""
+
+from __future__ import annotations
+
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ltlsynth.automata.analysis.simulation import (
+    direct_simulation,
+    mutual_classes,
+    strictly_above,
+)
+from ltlsynth.automata.ltl_to_gba.reduce import simulation_reduce
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
+
+ALPHABET = Alphabet.of(("a", "b"))
+LETTERS = range(ALPHABET.size)
+
+
+@st.composite
+def automata(draw: st.DrawFn) -> Automaton:
+    """A random ε-free automaton over two propositions: up to 7 states, 1 or 2 accepting sets."""
+    n = draw(st.integers(1, 7))
+    state = st.integers(0, n - 1)
+    edges = draw(st.lists(st.tuples(state, state, st.integers(1, 15)), max_size=3 * n))
+    sets = draw(st.lists(st.frozensets(state), min_size=1, max_size=2))
+    triples = [(s, d, ALPHABET.from_table(table)) for s, d, table in edges]
+    return Automaton.build(ALPHABET, n, [0], triples, sets)
+
+
+def _letterwise_simulation(aut: Automaton) -> set[tuple[int, int]]:
+    """The pairs (q, p) with p directly simulating q: the greatest fixpoint, letter by letter."""
+    n = aut.num_states
+    marks = [{j for j, f in enumerate(aut.acceptance) if q in f} for q in range(n)]
+    rel = {(q, p) for q in range(n) for p in range(n) if marks[q] <= marks[p]}
+    changed = True
+    while changed:
+        changed = False
+        for q, p in sorted(rel):
+            for a in LETTERS:
+                if any(
+                    not any((q2, p2) in rel for p2 in aut.successors(p, a))
+                    for q2 in aut.successors(q, a)
+                ):
+                    rel.discard((q, p))
+                    changed = True
+                    break
+    return rel
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata())
+def test_direct_simulation_is_the_greatest_letterwise_simulation(aut):
+    sim = direct_simulation(aut)
+    found = {
+        (q, p) for q in range(aut.num_states) for p in range(aut.num_states) if sim[q] >> p & 1
+    }
+    assert found == _letterwise_simulation(aut)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata())
+def test_simulation_reduce_drops_exactly_the_letters_of_strictly_better_siblings(aut):
+    sim = direct_simulation(aut)
+    cls, reps = mutual_classes(sim)
+    better = strictly_above(sim, reps)
+    moves: dict[tuple[int, int], set[int]] = {}
+    for e in aut.edges:
+        moves.setdefault((cls[e.src], cls[e.dst]), set()).update(ALPHABET.letters_in(e.guard))
+    expected = {}
+    for (s, d), letters in moves.items():
+        for (s2, d2), others in moves.items():
+            if s2 == s and better[d] >> d2 & 1:
+                letters = letters - others
+        if letters:
+            expected[s, d] = letters
+    reduced = simulation_reduce(aut)
+    assert reduced.num_states == len(reps)
+    assert {(e.src, e.dst): set(ALPHABET.letters_in(e.guard)) for e in reduced.edges} == expected
