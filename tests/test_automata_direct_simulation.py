@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ltlsynth.automata.analysis.simulation import (
+    bisimulation_classes,
     direct_simulation,
     mutual_classes,
     strictly_above,
@@ -79,3 +80,18 @@ def test_simulation_reduce_drops_exactly_the_letters_of_strictly_better_siblings
     reduced = simulation_reduce(aut)
     assert reduced.num_states == len(reps)
     assert {(e.src, e.dst): set(ALPHABET.letters_in(e.guard)) for e in reduced.edges} == expected
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata())
+def test_direct_simulation_through_the_bisimulation_quotient(aut):
+    # each state gets a twin with its marks and moves: the simulation runs on the classes
+    n = aut.num_states
+    edges = [(e.src + k, e.dst, e.guard) for e in aut.edges for k in (0, n)]
+    sets = [set(f) | {q + n for q in f} for f in aut.acceptance]
+    twins = Automaton.build(ALPHABET, 2 * n, [0], edges, sets)
+    block = bisimulation_classes(twins)
+    assert block is not None and all(block[q] == block[q + n] for q in range(n))
+    sim = direct_simulation(twins)
+    found = {(q, p) for q in range(2 * n) for p in range(2 * n) if sim[q] >> p & 1}
+    assert found == _letterwise_simulation(twins)

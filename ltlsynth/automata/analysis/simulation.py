@@ -19,19 +19,86 @@ from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton, Edge
 from ltlsynth.automata.model.bdd import FALSE
 
-__all__ = ["bits", "direct_simulation", "mutual_classes", "strictly_above"]
+__all__ = [
+    "BISIMULATION_ROUNDS",
+    "bisimulation_classes",
+    "bits",
+    "direct_simulation",
+    "mutual_classes",
+    "strictly_above",
+]
+
+
+BISIMULATION_ROUNDS = 16
+"""Rounds of bisimulation refinement tried before the simulation; a partition still moving
+after them (a long chain) is left alone and the simulation runs on the automaton itself."""
 
 
 def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     """``sim[q]`` = bitset of the states that directly simulate q (q itself included).
 
-    Greatest fixpoint by refinement with a worklist: every candidate pair is checked once in
-    full; after that, dropping (q', p') can only break the one edge q → q' of a pair (q, p)
-    with p → p', so only that edge is checked again. Remembered by the
-    automaton's structure (names aside): the reductions of one translation meet the same
-    automaton again (a reduction's last round, the tableaux of two forms).
+    Computed on the bisimulation quotient when a few rounds find it: bisimilar states
+    simulate each other, and p simulates q exactly when p's class simulates q's class in the
+    quotient (the counter-degeneralized tableau of the Victoria sequence, 315 states, has
+    160 classes: a quarter of the pairs to check). Greatest fixpoint by refinement with a
+    worklist: every candidate pair is checked once in full; after that, dropping (q', p')
+    can only break the one edge q → q' of a pair (q, p) with p → p', so only that edge is
+    checked again. Remembered by the automaton's structure (names aside): the reductions of
+    one translation meet the same automaton again (a reduction's last round, the tableaux of
+    two forms).
     """
-    return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
+    block = bisimulation_classes(aut)
+    if block is None or max(block, default=-1) + 1 == aut.num_states:
+        return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
+    quotient = _quotient(aut, block)
+    on_classes = _simulation(
+        aut.alphabet.false, quotient.num_states, quotient.edges, quotient.acceptance
+    )
+    members = [0] * quotient.num_states
+    for q, c in enumerate(block):
+        members[c] |= 1 << q
+    lifted = []
+    for c in range(quotient.num_states):
+        row = 0
+        for d in bits(on_classes[c]):
+            row |= members[d]
+        lifted.append(row)
+    return tuple(lifted[c] for c in block)
+
+
+def bisimulation_classes(aut: Automaton) -> list[int] | None:
+    """The coarsest partition of the states (classes numbered by first member) in which
+    members share their marks and move on the same letters into the same classes, or None
+    when ``BISIMULATION_ROUNDS`` rounds of refinement do not settle it."""
+    n = aut.num_states
+    marks = [tuple(q in f for f in aut.acceptance) for q in range(n)]
+    block = [0] * n
+    count = 1
+    for _ in range(BISIMULATION_ROUNDS):
+        signatures: dict[tuple, int] = {}
+        new = []
+        for q in range(n):
+            into: dict[int, int] = {}  # class -> the letters q moves on into it (a BDD node)
+            for e in aut.out(q):
+                into[block[e.dst]] = BDD.disj(into.get(block[e.dst], FALSE), e.guard.node)
+            key = (block[q], marks[q], frozenset(into.items()))
+            new.append(signatures.setdefault(key, len(signatures)))
+        if len(signatures) == count:
+            return block
+        block, count = new, len(signatures)
+    return None
+
+
+def _quotient(aut: Automaton, block: list[int]) -> Automaton:
+    """The automaton of the classes: each class moves and is marked as its first member."""
+    first: dict[int, int] = {}
+    for q, c in enumerate(block):
+        first.setdefault(c, q)
+    reps = set(first.values())
+    edges = [(block[e.src], block[e.dst], e.guard) for e in aut.edges if e.src in reps]
+    acceptance = [{block[q] for q in f if q in reps} for f in aut.acceptance]
+    initial = {block[q] for q in aut.initial}
+    return Automaton.build(aut.alphabet, len(first), initial, edges, acceptance)
 
 
 @functools.lru_cache(maxsize=64)
