@@ -17,16 +17,22 @@ each LDBA is measured against two references of its own:
 ``core`` is our LDBA's state count less its rejecting sink (a state whose only move is a
 ``true`` self-loop outside every accepting set), to compare with ``lb``.
 
-Run: ``.venv/bin/python bench/heldout.py [--every N] [--limit K]`` (``bench/automata.py``
-runs it too). ``--every N`` samples every N-th formula, ``--limit K`` keeps the first K of
-those; each formula keeps the seed of its place in the full set, so a sample's rows match.
-Prints a per-family table and the outliers, writes ``bench/results/heldout.json``.
+Run: ``.venv/bin/python bench/heldout.py [--every N] [--limit K] [--formula-timeout S]``
+(``bench/automata.py`` runs it too). ``--every N`` samples every N-th formula, ``--limit K``
+keeps the first K of those; each formula keeps the seed of its place in the full set, so a
+sample's rows match. Each formula is measured in a worker process under a time limit
+(``--formula-timeout``, 60 s by default; 0: none): a formula over it is reported as timed
+out and the worker is killed and replaced, so no formula can hang the benchmark (an alarm
+inside the process could stop the BDD manager halfway through an update).
+Prints a per-family table, the outliers and the timed-out formulas, writes
+``bench/results/heldout.json``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import random
 import statistics
 import sys
@@ -52,6 +58,9 @@ from ltlsynth.logic.semantics import Lasso, evaluate  # noqa: E402
 REF = ROOT.parent / "shared" / "ref"
 OUT = ROOT / "bench" / "results" / "heldout.json"
 WORDS, WORD_LENGTH, SUFFIXES, RESTARTS = 5, 12, 40, 20
+FORMULA_TIMEOUT = 60.0
+"""Seconds one held-out formula may take (translation and bounds) before it is reported as
+timed out."""
 
 
 def _letter(rng: random.Random, aps: list[str], bias: dict[str, float]) -> frozenset[str]:
@@ -141,6 +150,54 @@ def measure(family: str, formula: Formula, seed: int) -> dict:
     return row
 
 
+def _serve(conn) -> None:
+    """The worker's loop: measure each (family, formula, seed) received, send back the row."""
+    while True:
+        job = conn.recv()
+        if job is None:
+            return
+        conn.send(measure(*job))
+
+
+class Worker:
+    """A process that measures formulas one at a time, killed and replaced when one takes
+    longer than its time limit (a forked child: it starts with this process's state)."""
+
+    def __init__(self) -> None:
+        self._context = multiprocessing.get_context("fork")
+        self._start()
+
+    def _start(self) -> None:
+        self._conn, child = self._context.Pipe()
+        self._process = self._context.Process(target=_serve, args=(child,), daemon=True)
+        self._process.start()
+        child.close()
+
+    def measure(self, family: str, formula: Formula, seed: int, timeout: float) -> dict:
+        """``measure(family, formula, seed)`` in the worker, or a row marked ``timed_out``
+        when no answer comes within ``timeout`` seconds (the worker is then replaced, as it
+        is when it dies)."""
+        self._conn.send((family, formula, seed))
+        row = {"family": family, "formula": to_string(formula)}
+        if self._conn.poll(timeout):
+            try:
+                return self._conn.recv()
+            except EOFError:  # the worker died (its traceback is on stderr)
+                self._process.join()
+                row["error"] = f"the worker died (exit code {self._process.exitcode})"
+        else:
+            self._process.kill()
+            self._process.join()
+            row.update(timed_out=True, error=f"timed out after {timeout:g} s")
+        self._start()
+        return row
+
+    def close(self) -> None:
+        """Stop the worker."""
+        self._conn.send(None)
+        self._process.join()
+
+
 def _family_group(family: str) -> str:
     if family.startswith("randltl"):
         return family.rsplit("-s", 1)[0]
@@ -177,10 +234,12 @@ def report(rows: list[dict]) -> dict:
         if r["core"] < r["lb"] or (r["q_n"] == 0 and r["ldba_states"] < r["residuals"])
     ]
     times = [r["seconds"] for r in done]
+    timed_out = [r for r in rows if r.get("timed_out")]
     summary = {
         "formulas": len(rows),
         "translated": len(done),
-        "errors": len(rows) - len(done),
+        "errors": len(rows) - len(done) - len(timed_out),
+        "timed_out": len(timed_out),
         "core_equals_lb": tight,
         "core_within_lb_plus_1": near,
         "within_lb_plus_1_percent": 100.0 * near / max(1, len(done)),
@@ -193,7 +252,8 @@ def report(rows: list[dict]) -> dict:
         "total_seconds": sum(times),
     }
     print(
-        f"\nheld-out: {len(done)}/{len(rows)} translated; core = fooling-set lower bound on "
+        f"\nheld-out: {len(done)}/{len(rows)} translated ({len(timed_out)} timed out); "
+        f"core = fooling-set lower bound on "
         f"{tight}, within lb + 1 on {near} ({summary['within_lb_plus_1_percent']:.1f} %); "
         f"sum core {summary['total_core']} vs sum lb {summary['total_lb']}; "
         f"{len(over_bp)} above the plain breakpoint construction; "
@@ -212,6 +272,8 @@ def report(rows: list[dict]) -> dict:
                 f"  {r['core']:>4} {r['lb']:>4} {r['residuals']:>4} {r['breakpoint']!s:>5}  "
                 f"[{r['family']}] {r['formula'][:80]}"
             )
+    for r in timed_out:
+        print(f"  timed out: [{r['family']}] {r['formula'][:80]} ({r['error']})")
     for r in over_bp:
         print(f"  above the plain construction: {r}")
     for r in broken:
@@ -225,13 +287,24 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--limit", type=int, default=0, help="only the first K formulas")
     ap.add_argument("--every", type=int, default=1, help="only every N-th formula (a sample)")
     ap.add_argument("--quiet", action="store_true", help="no line per formula")
+    ap.add_argument(
+        "--formula-timeout",
+        type=float,
+        default=FORMULA_TIMEOUT,
+        help="seconds per formula before it is reported as timed out (0: no limit)",
+    )
     args = ap.parse_args(argv)
     numbered = list(enumerate(heldout(REF), start=1))[:: max(1, args.every)]
     if args.limit:
         numbered = numbered[: args.limit]
     rows = []
+    worker = Worker() if args.formula_timeout > 0 else None
     for i, (family, formula) in numbered:
-        row = measure(family, formula, seed=i)  # the seed is the formula's place in the full set
+        # the seed is the formula's place in the full set
+        if worker is None:
+            row = measure(family, formula, seed=i)
+        else:
+            row = worker.measure(family, formula, i, args.formula_timeout)
         rows.append(row)
         if not args.quiet:
             if "error" in row:
@@ -243,6 +316,8 @@ def main(argv: list[str] | None = None) -> int:
                     f"{row['seconds']:>6.2f}s [{family}] {row['formula'][:60]}",
                     flush=True,
                 )
+    if worker is not None:
+        worker.close()
     summary = report(rows)
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps({"summary": summary, "formulas": rows}, indent=1))

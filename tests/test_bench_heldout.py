@@ -60,3 +60,18 @@ def test_fooling_set_bounds_are_sound_and_near_the_minimum_on_small_languages():
         lb = bench.fooling_set(rows, seed=1)
         assert minimum - 1 <= lb <= minimum
         assert lb <= bench.core_states(translate(f).ldba)
+
+
+def test_a_formula_over_the_time_limit_is_reported_and_the_next_one_still_runs():
+    bench = _load("heldout")
+    slow = parse(" & ".join(f"(G F p{i} | F G p{i + 1})" for i in range(1, 8)))  # gh-r=7
+    worker = bench.Worker()
+    try:
+        row = worker.measure("gh-r=7", slow, 1, timeout=1.0)
+        assert row["timed_out"] and row["error"] == "timed out after 1 s"
+        quick = worker.measure("u", parse("a U b"), 2, timeout=60.0)
+        assert quick["ldba_states"] == 3 and "error" not in quick
+    finally:
+        worker.close()
+    summary = bench.report([row, quick])
+    assert summary["timed_out"] == 1 and summary["errors"] == 0 and summary["translated"] == 1
