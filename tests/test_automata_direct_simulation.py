@@ -61,9 +61,8 @@ def test_direct_simulation_is_the_greatest_letterwise_simulation(aut):
     assert found == _letterwise_simulation(aut)
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
-@given(automata())
-def test_simulation_reduce_drops_exactly_the_letters_of_strictly_better_siblings(aut):
+def _reduced_by_definition(aut: Automaton) -> dict[tuple[int, int], set[int]]:
+    """The edges (class → class: letters) of the simulation quotient without little brothers."""
     sim = direct_simulation(aut)
     cls, reps = mutual_classes(sim)
     better = strictly_above(sim, reps)
@@ -77,9 +76,39 @@ def test_simulation_reduce_drops_exactly_the_letters_of_strictly_better_siblings
                 letters = letters - others
         if letters:
             expected[s, d] = letters
+    return expected
+
+
+def _edges(aut: Automaton) -> dict[tuple[int, int], set[int]]:
+    return {(e.src, e.dst): set(ALPHABET.letters_in(e.guard)) for e in aut.edges}
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata())
+def test_simulation_reduce_drops_exactly_the_letters_of_strictly_better_siblings(aut):
     reduced = simulation_reduce(aut)
-    assert reduced.num_states == len(reps)
-    assert {(e.src, e.dst): set(ALPHABET.letters_in(e.guard)) for e in reduced.edges} == expected
+    assert reduced.num_states == len(mutual_classes(direct_simulation(aut))[1])
+    assert _edges(reduced) == _reduced_by_definition(aut)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(st.data())
+def test_simulation_reduce_of_a_deterministic_automaton_is_its_simulation_quotient(data):
+    n = data.draw(st.integers(1, 7))
+    targets = st.lists(st.none() | st.integers(0, n - 1), min_size=len(LETTERS), max_size=4)
+    moves = [data.draw(targets) for _ in range(n)]
+    edges = [
+        (q, d, ALPHABET.letter(a))
+        for q in range(n)
+        for a, d in enumerate(moves[q])
+        if d is not None
+    ]
+    sets = data.draw(st.lists(st.frozensets(st.integers(0, n - 1)), min_size=1, max_size=2))
+    aut = Automaton.build(ALPHABET, n, [0], edges, sets)
+    assert aut.is_deterministic
+    reduced = simulation_reduce(aut)
+    assert reduced.num_states == len(mutual_classes(direct_simulation(aut))[1])
+    assert _edges(reduced) == _reduced_by_definition(aut)
 
 
 @settings(max_examples=100, deadline=None, suppress_health_check=list(HealthCheck))

@@ -24,6 +24,7 @@ __all__ = [
     "bisimulation_classes",
     "bits",
     "direct_simulation",
+    "first_members",
     "mutual_classes",
     "strictly_above",
 ]
@@ -89,16 +90,21 @@ def bisimulation_classes(aut: Automaton) -> list[int] | None:
     return None
 
 
-def _quotient(aut: Automaton, block: list[int]) -> Automaton:
-    """The automaton of the classes: each class moves and is marked as its first member."""
+def first_members(block: Sequence[int]) -> list[int]:
+    """For classes numbered by first member (``block[q]``: q's class), each class's first."""
     first: dict[int, int] = {}
     for q, c in enumerate(block):
         first.setdefault(c, q)
-    reps = set(first.values())
+    return [first[c] for c in range(len(first))]
+
+
+def _quotient(aut: Automaton, block: list[int]) -> Automaton:
+    """The automaton of the classes: each class moves and is marked as its first member."""
+    reps = set(first_members(block))
     edges = [(block[e.src], block[e.dst], e.guard) for e in aut.edges if e.src in reps]
     acceptance = [{block[q] for q in f if q in reps} for f in aut.acceptance]
     initial = {block[q] for q in aut.initial}
-    return Automaton.build(aut.alphabet, len(first), initial, edges, acceptance)
+    return Automaton.build(aut.alphabet, len(reps), initial, edges, acceptance)
 
 
 @functools.lru_cache(maxsize=64)

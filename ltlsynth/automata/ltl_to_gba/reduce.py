@@ -24,8 +24,10 @@ from __future__ import annotations
 
 from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
 from ltlsynth.automata.analysis.simulation import (
+    bisimulation_classes,
     bits,
     direct_simulation,
+    first_members,
     mutual_classes,
     strictly_above,
 )
@@ -113,10 +115,19 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     n = aut.num_states
     if n > SIMULATION_LIMIT:
         return aut
-    sim = direct_simulation(aut)
-    cls, reps = mutual_classes(sim)
+    block = bisimulation_classes(aut) if aut.is_deterministic else None
+    if block is not None:
+        # deterministic: mutual simulation is bisimilarity, and no two moves of a state share
+        # a letter, so nothing is a little brother (the U chain's reduced GBA, 150 states
+        # and 11,000 edges: no simulation to compute)
+        cls = block
+        reps = first_members(block)
+        better = [0] * len(reps)
+    else:
+        sim = direct_simulation(aut)
+        cls, reps = mutual_classes(sim)
+        better = strictly_above(sim, reps)
     m = len(reps)
-    better = strictly_above(sim, reps)
     merged: dict[tuple[int, int], Guard] = {}
     for e in aut.edges:
         key = (cls[e.src], cls[e.dst])
