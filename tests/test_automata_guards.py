@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from ltlsynth.automata.analysis.language import meeting_pairs
 from ltlsynth.automata.io.hoa import parse_hoa_label
 from ltlsynth.automata.io.hoa_labels import excluded_label, hoa_label
-from ltlsynth.automata.model.alphabet import BDD, Alphabet
+from ltlsynth.automata.model.alphabet import BDD, Alphabet, bdd_variable
 from ltlsynth.automata.model.guards import format_guard, guard_of_formula, isop
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.formula import Atom, Finally
@@ -187,6 +187,31 @@ def test_meets_and_implies_agree_with_the_built_guards(case: tuple, table: int) 
     assert g.meets(h) == bool(g & h)
     assert g.implies(h) == (not g - h)
     assert g.implies(g | h) and (not g or g.meets(g))
+
+
+def _table(alphabet: Alphabet, g) -> int:
+    return sum(1 << k for k in alphabet.letters_in(g))
+
+
+for _name in ("w3", "w1", "w2"):  # BDD variables numbered against the alphabet's order
+    bdd_variable(_name)
+SHUFFLED = (Alphabet(("w1", "w2", "w3")), Alphabet(("w1", "w2", "w3"), frozenset({"w2"})))
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    alphabets_and_guards() | st.sampled_from(SHUFFLED).map(lambda a: (a, a.from_table(0))),
+    st.integers(0),
+    st.integers(0),
+)
+def test_lowest_letter_and_order_agree_with_the_truth_tables(case, one: int, two: int) -> None:
+    alphabet = case[0]
+    g = case[1] | alphabet.from_table(one % (1 << alphabet.size))
+    h = alphabet.from_table(two % (1 << alphabet.size))
+    if g:
+        assert g.lowest() == min(alphabet.letters_in(g))
+    assert (g < h) == (_table(alphabet, g) < _table(alphabet, h))
+    assert (h < g) == (_table(alphabet, h) < _table(alphabet, g))
 
 
 def test_meeting_pairs_of_disjoint_guard_lists() -> None:

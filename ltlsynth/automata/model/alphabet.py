@@ -23,7 +23,7 @@ import re
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
-from ltlsynth.automata.model.bdd import FALSE, TRUE, Manager
+from ltlsynth.automata.model.bdd import FALSE, TRUE, Manager, PathWeights
 from ltlsynth.errors import AutomatonError
 
 __all__ = ["BDD", "Alphabet", "Guard", "bdd_variable", "natural_key", "one_hot"]
@@ -60,6 +60,11 @@ class Space:
     care: int  # the choices that exist (0 … number of exclusive propositions)
     choices: tuple[int, ...]  # choice c as a BDD over ``bits``
     lowest_of: dict[int, int] = field(default_factory=dict, repr=False)  # node -> lowest letter
+    letter_bits: PathWeights = field(init=False, repr=False)  # free proposition j: bit j
+
+    def __post_init__(self) -> None:
+        weights = {v: 1 << j for j, v in enumerate(self.free)}
+        object.__setattr__(self, "letter_bits", PathWeights(BDD, weights))
 
     def assignment(self, k: int) -> dict[int, bool]:
         """The values of every variable in letter k."""
@@ -79,7 +84,6 @@ class Space:
 
     def extreme(self, node: int, highest: bool) -> int:
         """Index of the highest (or lowest) letter in a non-empty node."""
-        nfree = len(self.free)
         order = range(len(self.choices) - 1, -1, -1) if highest else range(len(self.choices))
         for c in order:
             rest = BDD.conj(node, self.choices[c])
@@ -87,13 +91,7 @@ class Space:
                 break
         else:
             raise ValueError("no letter in an empty guard")
-        k = c << nfree
-        for j in range(nfree - 1, -1, -1):
-            side = BDD.cofactor(rest, self.free[j], highest)
-            bit = highest if side != FALSE else not highest
-            rest = side if side != FALSE else BDD.cofactor(rest, self.free[j], bit)
-            k |= int(bit) << j
-        return k
+        return c << len(self.free) | self.letter_bits.extreme(rest, highest)
 
 
 _SPACES: dict[tuple[tuple[str, ...], frozenset[str]], Space] = {}

@@ -11,11 +11,12 @@ reference counting, no per-call wrappers), and it has no dependency.
 
 from __future__ import annotations
 
+import bisect
 from collections.abc import Callable, Mapping
 from fractions import Fraction
 from typing import Any
 
-__all__ = ["FALSE", "TRUE", "Manager"]
+__all__ = ["FALSE", "TRUE", "Manager", "PathWeights"]
 
 FALSE = 0
 TRUE = 1
@@ -269,3 +270,43 @@ class Manager:
             todo.pop()
             memo[x] = combine(x, lo, hi)
         return memo[u]
+
+
+class PathWeights:
+    """Weights on some variables of a manager, and the largest or smallest weight sum
+    Σ weights[v]·x_v over the satisfying assignments of a node (variables outside
+    ``weights`` weigh 0): a longest or shortest path to ``TRUE``, on which a skipped variable
+    is set as it pays best. The value of each node is remembered, so a node shared by many
+    functions is solved once; one pass over a new node's descendants, whatever the
+    variables' order."""
+
+    def __init__(self, manager: Manager, weights: Mapping[int, int]) -> None:
+        self.manager = manager
+        self.weights = dict(weights)
+        self._order = sorted(weights)
+        self._below = [0]  # _below[i]: the weight of the first i variables of _order
+        for v in self._order:
+            self._below.append(self._below[-1] + weights[v])
+        self._memo: dict[bool, dict[int, int]] = {True: {TRUE: 0}, False: {TRUE: 0}}
+
+    def between(self, a: int, b: int) -> int:
+        """The weight of the variables numbered strictly between a and b."""
+        order, below = self._order, self._below
+        return below[bisect.bisect_left(order, b)] - below[bisect.bisect_right(order, a)]
+
+    def extreme(self, u: int, highest: bool) -> int:
+        """The largest (``highest``) or smallest weight sum over the assignments of u ≠ 0."""
+        m, weights, memo = self.manager, self.weights, self._memo[highest]
+        pick = max if highest else min
+
+        def combine(x: int, lo: int, hi: int) -> int:
+            v = m.var[x]
+            options = []
+            for child, bit in ((lo, 0), (hi, weights.get(v, 0))):
+                if child != FALSE:
+                    gap = self.between(v, m.var[child]) if highest else 0
+                    options.append(bit + gap + memo[child])
+            return pick(options)
+
+        best = m._bottom_up(u, memo, combine, skip=FALSE)
+        return best + (self.between(-1, m.var[u]) if highest else 0)
