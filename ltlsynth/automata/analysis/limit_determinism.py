@@ -41,14 +41,18 @@ class LimitDeterminism:
 
 
 def _first_conflict(aut: Automaton, q: int) -> tuple[Guard, int, int] | None:
-    """Letters on which q has two labelled successors, and those two successors, or None."""
+    """Letters on which q has two labelled successors, and those two successors, or None:
+    the first move (in ``out`` order) that shares a letter with an earlier one, and the first
+    such earlier move. The earlier moves' union is kept, so a deterministic state costs one
+    test per move rather than one per pair of moves."""
     earlier = []
+    seen = aut.alphabet.false
     for e in aut.out(q):
-        for other in earlier:
-            clash = other.guard & e.guard
-            if clash:
-                return clash, other.dst, e.dst
+        if seen.meets(e.guard):
+            other = next(o for o in earlier if o.guard.meets(e.guard))
+            return other.guard & e.guard, other.dst, e.dst
         earlier.append(e)
+        seen |= e.guard
     return None
 
 

@@ -37,6 +37,7 @@ The result is not reduced; see ``reduce``. The construction is pure and determin
 
 from __future__ import annotations
 
+import itertools
 from collections import deque
 from collections.abc import Iterable
 
@@ -377,13 +378,21 @@ class Expander:
         return all(f in stronger or any(self.covering(h, f) for h in stronger) for f in weaker)
 
     def subsume(self, covers: list[Cover]) -> list[Cover]:
-        """Remove from each cover the letters on which a better cover exists (LTL2BA)."""
+        """Remove from each cover the letters on which a better cover exists (LTL2BA).
+
+        A better cover postpones no more, so only the covers whose postponed set is a subset
+        of ours are candidates (``_postponing_within``): a chain ``p0 U (p1 U …)`` has a
+        cover per term, each postponing its own term, and no pair to compare."""
         if len(covers) < 2:
             return covers
         guards = [c[0] for c in covers]
+        by_postponed: dict[frozenset[Formula], list[int]] = {}
+        for j, (_, _, pj) in enumerate(covers):
+            by_postponed.setdefault(pj, []).append(j)
         for i, (_, ni, pi) in enumerate(covers):
-            for j, (gj, nj, pj) in enumerate(covers):
-                if i == j or not guards[i].meets(gj) or not pj <= pi:
+            for j in _postponing_within(by_postponed, pi):
+                gj, nj, pj = covers[j]
+                if i == j or not guards[i].meets(gj):
                     continue
                 if not self.set_implies(ni, nj):
                     continue
@@ -407,6 +416,24 @@ class Expander:
         covers = self.subsume(covers)
         self._covers[state] = covers
         return covers
+
+
+def _postponing_within(
+    by_postponed: dict[frozenset[Formula], list[int]], postponed: frozenset[Formula]
+) -> list[int]:
+    """The covers (indices, ascending) whose postponed set is a subset of ``postponed``: its
+    subsets looked up when they are fewer than the distinct sets, else every set tested."""
+    if 1 << len(postponed) < len(by_postponed):
+        members = tuple(postponed)
+        subsets = (
+            frozenset(part)
+            for size in range(len(members) + 1)
+            for part in itertools.combinations(members, size)
+        )
+        found = [by_postponed.get(part, ()) for part in subsets]
+    else:
+        found = [js for p, js in by_postponed.items() if p <= postponed]
+    return sorted(j for js in found for j in js)
 
 
 def tableau(
