@@ -82,6 +82,7 @@ def _victoria(n: int) -> str:
 SCALE = [(f"victoria n={n}, exclusive", _victoria(n), "all") for n in (12, 30, 60, 100)] + [
     ("X chain, depth 10,000", "X " * 10_000 + "p", ""),
     ("U chain, 100 terms over 5 propositions", " U ".join(f"p{i % 5}" for i in range(100)), ""),
+    ("U chain, 200 distinct terms", " U ".join(f"p{i}" for i in range(200)), ""),
     ("GF p0 & ... & GF p9", " & ".join(f"G F p{i}" for i in range(10)), ""),
     ("GF p0 & ... & GF p19", " & ".join(f"G F p{i}" for i in range(20)), ""),
     ("victoria n=16, not exclusive", _victoria(16), ""),
@@ -89,7 +90,7 @@ SCALE = [(f"victoria n={n}, exclusive", _victoria(n), "all") for n in (12, 30, 6
     ("30 propositions: F(p0 & ... & p29)", "F(" + " & ".join(f"p{i}" for i in range(30)) + ")", ""),
 ]
 """The scale rows: (what, formula, exclusive propositions), with the default limits. The
-1,000-term U chain is not a row: it does not finish in minutes (docs/automata.md)."""
+1,000-term distinct U chain is not a row: its simulation is cubic, minutes (docs/automata.md)."""
 
 TABLEAU_FACTOR = 50
 """The raw tableau is built up to this many times the LDBA's states, within the row's time
