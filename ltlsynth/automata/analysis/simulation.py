@@ -13,66 +13,122 @@ keep the language of (generalized) Büchi automata. Used on the tableau GBA
 from __future__ import annotations
 
 import functools
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 
-from ltlsynth.automata.model.alphabet import Guard
+from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton, Edge
+from ltlsynth.automata.model.bdd import FALSE
 
-__all__ = ["direct_simulation", "mutual_classes", "strictly_above"]
+__all__ = [
+    "BISIMULATION_ROUNDS",
+    "bisimulation_classes",
+    "bits",
+    "direct_simulation",
+    "first_members",
+    "mutual_classes",
+    "strictly_above",
+]
+
+
+BISIMULATION_ROUNDS = 16
+"""Rounds of bisimulation refinement tried before the simulation; a partition still moving
+after them (a long chain) is left alone and the simulation runs on the automaton itself."""
 
 
 def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     """``sim[q]`` = bitset of the states that directly simulate q (q itself included).
 
-    Greatest fixpoint by refinement with a worklist: every candidate pair is checked once in
-    full; after that, dropping (q', p') can only break the one edge q → q' of a pair (q, p)
-    with p → p', so only that edge is checked again. Remembered by the
-    automaton's structure (names aside): the reductions of one translation meet the same
-    automaton again (a reduction's last round, the tableaux of two forms).
+    Computed on the bisimulation quotient when a few rounds find it: bisimilar states
+    simulate each other, and p simulates q exactly when p's class simulates q's class in the
+    quotient (the counter-degeneralized tableau of the Victoria sequence, 315 states, has
+    160 classes: a quarter of the pairs to check). Greatest fixpoint by refinement with a
+    worklist: every candidate pair is checked once in full; after that, dropping (q', p')
+    can only break the one edge q → q' of a pair (q, p) with p → p', so only that edge is
+    checked again. Remembered by the automaton's structure (names aside): the reductions of
+    one translation meet the same automaton again (a reduction's last round, the tableaux of
+    two forms).
     """
-    return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
+    block = bisimulation_classes(aut)
+    if block is None or max(block, default=-1) + 1 == aut.num_states:
+        return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
+    quotient = _quotient(aut, block)
+    on_classes = _simulation(
+        aut.alphabet.false, quotient.num_states, quotient.edges, quotient.acceptance
+    )
+    members = [0] * quotient.num_states
+    for q, c in enumerate(block):
+        members[c] |= 1 << q
+    lifted = []
+    for c in range(quotient.num_states):
+        row = 0
+        for d in bits(on_classes[c]):
+            row |= members[d]
+        lifted.append(row)
+    return tuple(lifted[c] for c in block)
+
+
+def bisimulation_classes(aut: Automaton) -> list[int] | None:
+    """The coarsest partition of the states (classes numbered by first member) in which
+    members share their marks and move on the same letters into the same classes, or None
+    when ``BISIMULATION_ROUNDS`` rounds of refinement do not settle it."""
+    n = aut.num_states
+    marks = [tuple(q in f for f in aut.acceptance) for q in range(n)]
+    block = [0] * n
+    count = 1
+    for _ in range(BISIMULATION_ROUNDS):
+        signatures: dict[tuple, int] = {}
+        new = []
+        for q in range(n):
+            into: dict[int, int] = {}  # class -> the letters q moves on into it (a BDD node)
+            for e in aut.out(q):
+                into[block[e.dst]] = BDD.disj(into.get(block[e.dst], FALSE), e.guard.node)
+            key = (block[q], marks[q], frozenset(into.items()))
+            new.append(signatures.setdefault(key, len(signatures)))
+        if len(signatures) == count:
+            return block
+        block, count = new, len(signatures)
+    return None
+
+
+def first_members(block: Sequence[int]) -> list[int]:
+    """For classes numbered by first member (``block[q]``: q's class), each class's first."""
+    first: dict[int, int] = {}
+    for q, c in enumerate(block):
+        first.setdefault(c, q)
+    return [first[c] for c in range(len(first))]
+
+
+def _quotient(aut: Automaton, block: list[int]) -> Automaton:
+    """The automaton of the classes: each class moves and is marked as its first member."""
+    reps = set(first_members(block))
+    edges = [(block[e.src], block[e.dst], e.guard) for e in aut.edges if e.src in reps]
+    acceptance = [{block[q] for q in f if q in reps} for f in aut.acceptance]
+    initial = {block[q] for q in aut.initial}
+    return Automaton.build(aut.alphabet, len(reps), initial, edges, acceptance)
 
 
 @functools.lru_cache(maxsize=64)
 def _simulation(
     false: Guard, n: int, edges: tuple[Edge, ...], acceptance: tuple[frozenset[int], ...]
 ) -> tuple[int, ...]:
-    """``direct_simulation`` of the automaton with these states, edges and accepting sets."""
-    marks = [frozenset(j for j, f in enumerate(acceptance) if q in f) for q in range(n)]
-    into: list[dict[int, Guard]] = [{} for _ in range(n)]  # into[q][q2]: the guard of q → q2
-    for e in edges:
-        into[e.src][e.dst] = e.guard
-    support = [false] * n
+    """``direct_simulation`` of the automaton with these states, edges and accepting sets.
+
+    Works on the guards' BDD nodes (``BDD.disj``, ``BDD.implies``): the checks below run
+    millions of times on automata of a few hundred dense states (the Victoria sequence
+    without exclusivity), where the ``Guard`` wrappers would be most of the cost."""
+    moves: list[dict[int, int]] = [{} for _ in range(n)]  # moves[q][q2]: node of q → q2
     pred: list[set[int]] = [set() for _ in range(n)]
-    for q in range(n):
-        for d, g in into[q].items():
-            support[q] |= g
-            pred[d].add(q)
-    sim = [0] * n
-    for q in range(n):
-        for p in range(n):
-            if marks[q] <= marks[p] and support[q].implies(support[p]):
-                sim[q] |= 1 << p
-
-    reach: dict[tuple[int, int], Guard] = {}  # (p, targets) -> letters p moves into targets
-
-    def matched(g: Guard, p: int, q2: int) -> bool:
-        """Does p answer a move on g into q2 (on every letter, into a state simulating q2)?"""
-        targets = sim[q2]
-        hit = reach.get((p, targets))
-        if hit is None:
-            hit = false
-            for p2, g2 in into[p].items():
-                if targets >> p2 & 1:
-                    hit |= g2
-            reach[p, targets] = hit
-        return g.implies(hit)
-
+    for e in edges:
+        moves[e.src][e.dst] = e.guard.node
+        pred[e.dst].add(e.src)
+    sim = _candidates(moves, acceptance)
+    matched = _matcher(moves, sim)
     preds = [sum(1 << p for p in pred[q]) for q in range(n)]  # pred as bitsets
     dropped: dict[int, int] = {}  # q -> the states found not to simulate q in this round
     for q in range(n):
-        for p in _bits(sim[q] & ~(1 << q)):
-            if not all(matched(g, p, q2) for q2, g in into[q].items()):
+        needs = list(moves[q].items())
+        for p in bits(sim[q] & ~(1 << q)):
+            if not all(matched(g, p, q2) for q2, g in needs):
                 dropped[q] = dropped.get(q, 0) | 1 << p
     while dropped:
         for q, lost in dropped.items():
@@ -80,17 +136,60 @@ def _simulation(
         rows, dropped = dropped, {}
         for q2, lost in rows.items():
             around = 0  # the states with a move into a state that stopped simulating q2
-            for p2 in _bits(lost):
+            for p2 in bits(lost):
                 around |= preds[p2]
             for q in pred[q2]:
-                g = into[q][q2]
-                for p in _bits(sim[q] & around & ~(1 << q)):
+                g = moves[q][q2]
+                for p in bits(sim[q] & around & ~(1 << q)):
                     if not matched(g, p, q2):
                         dropped[q] = dropped.get(q, 0) | 1 << p
     return tuple(sim)
 
 
-def _bits(mask: int) -> Iterator[int]:
+def _candidates(moves: list[dict[int, int]], acceptance: tuple[frozenset[int], ...]) -> list[int]:
+    """The pairs the refinement starts from: p may simulate q when p is in every accepting
+    set q is in and p moves on every letter q moves on (``sim[q]``: a bitset of such p)."""
+    n = len(moves)
+    marks = [frozenset(j for j, f in enumerate(acceptance) if q in f) for q in range(n)]
+    support = [FALSE] * n
+    for q in range(n):
+        for g in moves[q].values():
+            support[q] = BDD.disj(support[q], g)
+    sim = [0] * n
+    for q in range(n):
+        for p in range(n):
+            if marks[q] <= marks[p] and BDD.implies(support[q], support[p]):
+                sim[q] |= 1 << p
+    return sim
+
+
+def _matcher(moves: list[dict[int, int]], sim: list[int]) -> Callable[[int, int, int], bool]:
+    """``matched(g, p, q2)``: does p answer a move on letters g into q2, on every letter
+    into a state that simulates q2 by the current ``sim`` (read at each call)? Remembers
+    the letters p moves on into each set of targets, and each implication asked."""
+    reach: dict[tuple[int, int], int] = {}  # (p, targets) -> letters p moves into targets
+    known: dict[int, bool] = {}  # g << 32 | letters -> g ⇒ letters
+    disj, implies = BDD.disj, BDD.implies
+
+    def matched(g: int, p: int, q2: int) -> bool:
+        targets = sim[q2]
+        letters = reach.get((p, targets))
+        if letters is None:
+            letters = FALSE
+            for p2, g2 in moves[p].items():
+                if targets >> p2 & 1:
+                    letters = disj(letters, g2)
+            reach[p, targets] = letters
+        key = g << 32 | letters
+        hit = known.get(key)
+        if hit is None:
+            hit = known[key] = implies(g, letters)
+        return hit
+
+    return matched
+
+
+def bits(mask: int) -> Iterator[int]:
     """The positions of the set bits of ``mask``, ascending."""
     while mask:
         low = mask & -mask

@@ -23,7 +23,7 @@ import re
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 
-from ltlsynth.automata.model.bdd import FALSE, TRUE, Manager
+from ltlsynth.automata.model.bdd import FALSE, TRUE, Manager, PathWeights
 from ltlsynth.errors import AutomatonError
 
 __all__ = ["BDD", "Alphabet", "Guard", "bdd_variable", "natural_key", "one_hot"]
@@ -59,6 +59,12 @@ class Space:
     bits: tuple[int, ...]  # BDD variables of the choice, least significant first
     care: int  # the choices that exist (0 … number of exclusive propositions)
     choices: tuple[int, ...]  # choice c as a BDD over ``bits``
+    lowest_of: dict[int, int] = field(default_factory=dict, repr=False)  # node -> lowest letter
+    letter_bits: PathWeights = field(init=False, repr=False)  # free proposition j: bit j
+
+    def __post_init__(self) -> None:
+        weights = {v: 1 << j for j, v in enumerate(self.free)}
+        object.__setattr__(self, "letter_bits", PathWeights(BDD, weights))
 
     def assignment(self, k: int) -> dict[int, bool]:
         """The values of every variable in letter k."""
@@ -68,9 +74,16 @@ class Space:
         values.update((v, bool(choice >> b & 1)) for b, v in enumerate(self.bits))
         return values
 
+    def lowest(self, node: int) -> int:
+        """Index of the lowest letter in a non-empty node, remembered: the canonical numbering
+        of every reduction round asks it of each edge again."""
+        hit = self.lowest_of.get(node)
+        if hit is None:
+            hit = self.lowest_of[node] = self.extreme(node, highest=False)
+        return hit
+
     def extreme(self, node: int, highest: bool) -> int:
         """Index of the highest (or lowest) letter in a non-empty node."""
-        nfree = len(self.free)
         order = range(len(self.choices) - 1, -1, -1) if highest else range(len(self.choices))
         for c in order:
             rest = BDD.conj(node, self.choices[c])
@@ -78,13 +91,7 @@ class Space:
                 break
         else:
             raise ValueError("no letter in an empty guard")
-        k = c << nfree
-        for j in range(nfree - 1, -1, -1):
-            side = BDD.cofactor(rest, self.free[j], highest)
-            bit = highest if side != FALSE else not highest
-            rest = side if side != FALSE else BDD.cofactor(rest, self.free[j], bit)
-            k |= int(bit) << j
-        return k
+        return c << len(self.free) | self.letter_bits.extreme(rest, highest)
 
 
 _SPACES: dict[tuple[tuple[str, ...], frozenset[str]], Space] = {}
@@ -199,7 +206,7 @@ class Guard:
 
     def lowest(self) -> int:
         """Index of the lowest letter of a non-empty guard (a canonical representative)."""
-        return self.space.extreme(self.node, highest=False)
+        return self.space.lowest(self.node)
 
     def __repr__(self) -> str:
         return f"Guard({self.node})"
