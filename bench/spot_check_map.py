@@ -9,6 +9,11 @@ a guess as a user would make it) and two missions: patrol.ltl (``G F a & G F b &
 recurrence) and settle.ltl (``F a & F G b & G !u``, an LDBA with an ε-edge). An unsafe wall
 crosses the map with two 14 m gaps, with three more unsafe obstacles; a and b are discs of
 radius 11 m in opposite corners.
+
+It also writes a second map, streaks.png and streaks.toml (200 × 145 m, D = 10 m, a fixed
+start: the kind of layout the issue describes), with streaks.ltl, the Melas form ``F(goal1 &
+F goal2) & G(goal2 -> G goal2) & G(unsafe -> G unsafe)``: goal2 is a 10 m wide streak that the
+rover must stay in, one step length across.
 """
 
 from __future__ import annotations
@@ -37,7 +42,28 @@ a = { colour = "#00c800", tolerance = 40 }
 b = { colour = "#0078ff", tolerance = 40 }
 """
 
-MISSIONS = {"patrol.ltl": "G F a & G F b & G !u\n", "settle.ltl": "F a & F G b & G !u\n"}
+MISSIONS = {
+    "patrol.ltl": "G F a & G F b & G !u\n",
+    "settle.ltl": "F a & F G b & G !u\n",
+    "streaks.ltl": "F(goal1 & F goal2) & G(goal2 -> G goal2) & G(unsafe -> G unsafe)\n",
+}
+
+STREAKS_LEGEND = """image = "streaks.png"
+unit = "m"
+width = 200.0
+height = 145.0
+step_length = 10.0
+max_steps = 800
+
+[start]
+kind = "point"
+at = [40.0, 20.0]
+
+[labels]
+unsafe = { colour = "#d62828", tolerance = 40 }
+goal1 = { colour = "#00c800", tolerance = 40 }
+goal2 = { colour = "#0078ff", tolerance = 40 }
+"""
 
 
 def draw() -> np.ndarray:
@@ -54,6 +80,17 @@ def draw() -> np.ndarray:
     return img
 
 
+def draw_streaks() -> np.ndarray:
+    """The 200 × 145 px streaks map (1 px = 1 m), BGR: a diagonal unsafe slope and an unsafe
+    block, goal1 a streak on the right, goal2 one on the left."""
+    img = np.full((145, 200, 3), 255, np.uint8)
+    cv2.fillPoly(img, [np.array([[60, 0], [80, 0], [120, 90], [100, 90]])], RED)
+    cv2.rectangle(img, (140, 110), (200, 145), RED, -1)
+    cv2.rectangle(img, (170, 20), (180, 70), GREEN, -1)
+    cv2.rectangle(img, (15, 90), (25, 135), BLUE, -1)
+    return img
+
+
 def main(argv: list[str]) -> int:
     """Write the map, its legend and the missions into the folder argv[0]."""
     if len(argv) != 1:
@@ -63,9 +100,11 @@ def main(argv: list[str]) -> int:
     out.mkdir(parents=True, exist_ok=True)
     cv2.imwrite(str(out / "map.png"), draw())
     (out / "map.toml").write_text(LEGEND)
+    cv2.imwrite(str(out / "streaks.png"), draw_streaks())
+    (out / "streaks.toml").write_text(STREAKS_LEGEND)
     for name, text in MISSIONS.items():
         (out / name).write_text(text)
-    print(f"wrote {out}/map.png, map.toml, {', '.join(MISSIONS)}")
+    print(f"wrote {out}/map.png, map.toml, streaks.png, streaks.toml, {', '.join(MISSIONS)}")
     return 0
 
 

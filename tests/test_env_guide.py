@@ -151,3 +151,17 @@ def test_the_guide_jumps_where_staying_pays():
     env.reset(starts=np.array([[2.5, 10.5], [17.5, 10.5]]))  # off a; in the middle of a
     _, eps = guide.act(env.positions, env.product_state, np.random.default_rng(0))
     assert eps.tolist() == [0, 1]
+
+
+def test_the_guide_steps_into_a_target_thinner_than_a_step_not_along_its_edge():
+    labels = np.zeros((20, 40), np.int16)
+    labels[:, 20:22] = 1  # g: a streak 2 m wide, a step covers up to 8 m
+    lmap = make_map(labels, ("g", "u"), width=40.0, step=8.0)
+    env = ProductEnv(reach_avoid_ldba(), lmap, num_envs=1, seed=0)
+    guide = Guide(env.tables, lmap)
+    env.reset(starts=np.array([[19.9, 10.0]]))  # just west of the streak
+    rng, paid = np.random.default_rng(0), 0
+    for _ in range(10):
+        heading, eps = guide.act(env.positions, env.product_state, rng)
+        paid += int(env.step(heading, eps).reward[0] > 0)
+    assert paid > 0

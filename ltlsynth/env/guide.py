@@ -93,8 +93,12 @@ def acceptance_distance(tables: ProductTables, labels: np.ndarray) -> np.ndarray
 
 class Guide:
     """A planner's heading for each rover: the move that most shortens the product distance D
-    to eq. 6's next reward on average over the step length (0, D], a sink or a dead end
-    counting as far beyond every reachable distance."""
+    to eq. 6's next reward on average over the step length (0, D], a paid move counting as
+    one move better than every unpaid one and a sink or a dead end as far beyond them all.
+
+    D counts pixel moves while a rover step covers up to D metres: a paid move worth only
+    −1 lost to a step along a thin target's edge (D = 1 at every length) against a step into
+    it that overshoots on the long lengths, and guided rovers walked along the edge."""
 
     def __init__(
         self,
@@ -109,6 +113,7 @@ class Guide:
         far = 10.0 * (float(d[np.isfinite(d)].max(initial=0.0)) + 1.0)
         self.distance = np.where(np.isfinite(d), d, far).astype(np.float32)
         self.distance[tables.sink_of_z] = far
+        self.paid = far / 10.0  # one more than the largest reachable distance
         theta = np.arange(directions) * (2 * np.pi / directions)
         self.headings = np.stack([np.sin(theta), np.cos(theta)], axis=1)  # (sin, cos) actions
         steps = reach * lmap.step_length_m * np.arange(1, radii + 1) / radii
@@ -123,7 +128,7 @@ class Guide:
         row, col = self.map.pixel_of(pts)
         t = self.tables
         k = z[:, None, None] * t.num_symbols + self.map.labels[row, col].astype(np.int64)
-        after = np.where(t.in_frontier[k], -1.0, self.distance[t.next_z[k], row, col])
+        after = np.where(t.in_frontier[k], -self.paid, self.distance[t.next_z[k], row, col])
         return after.mean(axis=2)
 
     def act(
