@@ -96,9 +96,9 @@ class Guide:
     to eq. 6's next reward on average over the step length (0, D], a paid move counting as
     one move better than every unpaid one and a sink or a dead end as far beyond them all.
 
-    D counts pixel moves while a rover step covers up to D metres: a paid move worth only
-    −1 lost to a step along a thin target's edge (D = 1 at every length) against a step into
-    it that overshoots on the long lengths, and guided rovers walked along the edge."""
+    D counts pixel moves while a rover step covers up to D metres, so a paid move must outweigh
+    the distances of the step lengths that overshoot a thin target; otherwise a step along its
+    edge (D = 1 at every length) beats a step into it."""
 
     def __init__(
         self,
