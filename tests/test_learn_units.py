@@ -197,6 +197,20 @@ def test_epsilon_targets_take_the_best_of_staying_and_jumping():
     assert choice.tolist() == [0, 0, 0]
 
 
+def test_a_jump_wins_a_near_tie_within_the_margin_only():
+    layout = ModuleLayout.from_ldba(fga_ldba(), "modular")
+    model = ensemble(2)
+    constant_critic(model.critic, 0, 0.0)
+    constant_critic(model.critic, 1, -0.005)
+    obs, q = np.zeros((2, 2), np.float32), np.array([0, 0])
+    assert GreedyPolicy(layout, model.actor, model.critic, 0.01).epsilon_choices(
+        obs, q
+    ).tolist() == [1, 1]
+    assert GreedyPolicy(layout, model.actor, model.critic, 0.0).epsilon_choices(
+        obs, q
+    ).tolist() == [0, 0]
+
+
 def test_standard_layout_is_one_module_fed_the_one_hot_state():
     layout = ModuleLayout.from_ldba(melas_ldba(), "standard")
     assert layout.num_modules == 1 and layout.one_hot

@@ -68,10 +68,9 @@ class DeployedPolicy(torch.nn.Module):
         self.num_symbols = int(t.num_symbols)
         self.num_frontiers = int(t.num_frontiers)
         self.initial_z = int(t.initial_z)
-        width = max((len(e) for e in lay.epsilon_targets), default=0)
-        eps = torch.full((lay.num_states, max(width, 1)), -1, dtype=torch.int64)
-        for q, targets in enumerate(lay.epsilon_targets):
-            eps[q, : len(targets)] = torch.tensor(targets, dtype=torch.int64)
+        targets = lay.epsilon_options[:, 1:]  # -1 padded; at least one column
+        eps = torch.full((lay.num_states, max(targets.shape[1], 1)), -1, dtype=torch.int64)
+        eps[:, : targets.shape[1]] = torch.as_tensor(targets)
         self.register_buffer("module_of", torch.as_tensor(lay.module_of, dtype=torch.int64))
         self.register_buffer("sinks", torch.as_tensor(lay.sinks, dtype=torch.bool))
         self.register_buffer("epsilon_targets", eps)

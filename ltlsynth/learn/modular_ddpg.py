@@ -98,21 +98,22 @@ def critic_target(
     (k = ``batch.steps``: 1, or the length of an n-step transition).
 
     V'_{q'} uses the target actor and critic of q''s module (max over staying and q''s
-    ε-targets); 0 when q' is a sink (no module). K passes over all modules, K = slots per module.
-    ``bounds`` = (lo, hi) clips y into the range every true value lies in (``clip_targets``).
+    ε-targets); 0 when q' is a sink (no module). K = slots per module: one batched pass over
+    the M'·K (module, slot) pairs. ``bounds`` = (lo, hi) clips y into the range every true
+    value lies in (``clip_targets``).
     """
     slots = torch.as_tensor(layout.slots, device=idx.device)[idx]  # [M', K]
     valid_tab = torch.as_tensor(layout.slot_valid, device=idx.device)
     valid = valid_tab[idx[:, None], batch.next_q]  # [M', B, K]
     module_of = torch.as_tensor(layout.module_of, device=idx.device)
-    values = []
-    for k in range(slots.shape[1]):
-        state_k = slots[:, k]
-        mods = module_of[state_k]
-        feat = layout.features(batch.next_obs, state_k[:, None].expand_as(batch.next_q))
-        a = model.policy(model.take("actor_target", mods), feat)
-        values.append(model.value(model.take("critic_target", mods), feat, a))
-    v = torch.stack(values, dim=-1).masked_fill(~valid, -math.inf).amax(dim=-1)
+    m, k = slots.shape
+    b = batch.next_q.shape[1]
+    obs = batch.next_obs.repeat_interleave(k, dim=0)  # [M'·K, B, obs]: module-major, slot-minor
+    feat = layout.features(obs, slots.reshape(-1, 1).expand(m * k, b))
+    mods = module_of[slots.reshape(-1)]
+    a = model.policy(model.take("actor_target", mods), feat)
+    v = model.value(model.take("critic_target", mods), feat, a).view(m, k, b).transpose(1, 2)
+    v = v.masked_fill(~valid, -math.inf).amax(dim=-1)
     v = torch.where(valid.any(dim=-1), v, torch.zeros_like(v))
     y = batch.reward + gamma**batch.steps * (1.0 - batch.terminal) * v
     return y if bounds is None else y.clamp(*bounds)
@@ -253,19 +254,13 @@ class ModularDDPG:
     def epsilon_choices(self, obs: np.ndarray, q: np.ndarray) -> np.ndarray | None:
         """Critic-scored ε-edge choices with exploration (see the module docstring)."""
         lay = self.layout
-        if not any(lay.epsilon_targets[int(x)] for x in np.unique(q)):
+        options = lay.epsilon_options  # [S, 1 + W], -1 padded
+        if not (options[np.unique(q), 1:] >= 0).any():
             return None
-        ready = self.ready()
-        cold = np.array(
-            [
-                not all(
-                    ready[lay.module_of[s]]
-                    for s in (int(x), *lay.epsilon_targets[int(x)])
-                    if not lay.sinks[s]
-                )
-                for x in q
-            ]
-        )
+        live = (options >= 0) & ~lay.sinks[options]
+        ready = self.ready()[lay.module_of[options]]
+        cold_state = (live & ~ready).any(axis=1)  # a candidate module of the state has no data
+        cold = cold_state[q]
         who = self.explored & ~self.guided if self.explored.any() else np.ones(len(q), bool)
         explore = self.cfg.epsilon_explore * who
         return self.policy().epsilon_choices(obs, q, self.rng, explore, cold)

@@ -14,6 +14,7 @@ The target is then K batched passes over all active modules instead of a loop ov
 
 from __future__ import annotations
 
+import functools
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -98,6 +99,16 @@ class ModuleLayout:
             sinks,
             fourier,
         )
+
+    @functools.cached_property
+    def epsilon_options(self) -> np.ndarray:
+        """int64 [S, 1 + W]: each state's options, itself then its ε-targets, padded with -1
+        (W = the most ε-edges of any state)."""
+        width = max((len(e) for e in self.epsilon_targets), default=0)
+        table = np.full((self.num_states, 1 + width), -1, np.int64)
+        for q, targets in enumerate(self.epsilon_targets):
+            table[q, : 1 + len(targets)] = (q, *targets)
+        return table
 
     def features(self, obs: torch.Tensor, q: torch.Tensor) -> torch.Tensor:
         """Network input: s (modular), or (s, one-hot q) for the standard baseline; with
@@ -208,28 +219,21 @@ class GreedyPolicy:
         true (modules still without data) the rover stays, except for the random ``explore``
         draws. None when no rover is at a state with ε-edges.
         """
-        lay = self.layout
-        counts = np.array([len(lay.epsilon_targets[int(x)]) for x in q])
+        table = self.layout.epsilon_options
+        counts = (table[q, 1:] >= 0).sum(axis=1)
         has = counts > 0
         if not has.any():
             return None
         rovers = np.flatnonzero(has)
-        cand_r, cand_s, cand_k = [], [], []
-        for r in rovers:
-            opts = (int(q[r]), *lay.epsilon_targets[int(q[r])])
-            for k, s in enumerate(opts):
-                if not lay.sinks[s]:
-                    cand_r.append(r)
-                    cand_s.append(s)
-                    cand_k.append(k)
-        cand_r_a = np.array(cand_r)
-        values = self.state_values(obs[cand_r_a], np.array(cand_s))
+        options = table[q[rovers]]  # [R, 1 + W]
+        ok = options >= 0
+        ok[ok] = ~self.layout.sinks[options[ok]]
+        row, k = np.nonzero(ok)
+        values = self.state_values(obs[rovers[row]], options[row, k])
+        scores = np.full(options.shape, -np.inf, np.float32)
+        scores[row, k] = values + np.where(k > 0, self.epsilon_margin, 0.0).astype(np.float32)
         choice = np.zeros(len(q), np.int64)
-        best = np.full(len(q), -np.inf)
-        for r, k, v in zip(cand_r, cand_k, values, strict=True):
-            v = v + (self.epsilon_margin if k else 0.0)  # a jump wins near-ties
-            if v > best[r]:
-                best[r], choice[r] = v, k
+        choice[rovers] = scores.argmax(axis=1)  # the first best: a jump wins near-ties by margin
         if forced_stay is not None:
             choice[forced_stay] = 0
         if rng is not None and np.any(np.asarray(explore) > 0):

@@ -108,11 +108,13 @@ class ModuleReplay:
         fixed = (sizes[0] >= 1) & (sizes[1] >= max(self.split_min, 1))
         n_succ_m = np.where(fixed | (not self.split), n_succ, prop)
         which = (np.arange(batch_size)[None, :] >= n_succ_m[:, None]).astype(np.int64)  # [M', B]
-        mods = np.broadcast_to(modules[:, None], which.shape)
         ring = sizes[which, np.arange(len(modules))[:, None]]
         idx = (rng.random(which.shape) * ring).astype(np.int64)
+        # one flat row index into [2·M·capacity] rows: np.take on it is several times faster
+        # than indexing with three arrays, for every field
+        flat = (which * self.num_modules + modules[:, None]) * self.capacity + idx
         out = {
-            name: torch.as_tensor(getattr(self, name)[which, mods, idx], device=device)
+            name: torch.as_tensor(_rows(getattr(self, name), flat), device=device)
             for name in _FIELDS
         }
         return Batch(**out)
@@ -154,6 +156,13 @@ def n_step(segment: dict[str, np.ndarray], n: int, gamma: float) -> dict[str, np
         out[name] = segment[name][last]
     out["steps"] = k.astype(np.float32)
     return out
+
+
+def _rows(field: np.ndarray, flat: np.ndarray) -> np.ndarray:
+    """field[split, module, slot] at flat = (split·M + module)·capacity + slot, shaped
+    flat.shape + the field's own trailing shape."""
+    rows = field.reshape(-1, *field.shape[3:])
+    return np.take(rows, flat, axis=0)
 
 
 class SegmentStager:
