@@ -94,9 +94,10 @@ def make_map(
 
 
 def write_map_files(
-    folder: Path, labels: np.ndarray, propositions: tuple[str, ...], *, max_steps: int = 60
+    folder: Path, labels: np.ndarray, propositions: tuple[str, ...], *, max_steps: int | None = 60
 ) -> Path:
-    """Write a PNG and its TOML legend for ``labels``; returns the legend path."""
+    """Write a PNG and its TOML legend for ``labels`` (no ``max_steps`` key for None); returns
+    the legend path."""
     rgb = np.full((*labels.shape, 3), 230, np.uint8)
     for k, name in enumerate(propositions, start=1):
         rgb[labels == k] = COLOURS[name]
@@ -106,7 +107,7 @@ def write_map_files(
         "width = 20",
         f"height = {20 * labels.shape[0] / labels.shape[1]}",
         "step_length = 1.5",
-        f"max_steps = {max_steps}",
+        *([] if max_steps is None else [f"max_steps = {max_steps}"]),
         "[start]",
         'kind = "region"',
         "region = [0.5, 0.5, 6.0, 19.5]",

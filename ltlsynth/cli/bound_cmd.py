@@ -4,6 +4,7 @@ programming over the discretised rover, the LDBA and the success rule (docs/boun
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 __all__ = ["add_parser", "run"]
@@ -54,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
     from ltlsynth.cli.missions import load_mission
     from ltlsynth.cli.outputs import output_dir, writing
     from ltlsynth.env.config import EnvConfig
+    from ltlsynth.env.horizon import with_planned_limit
     from ltlsynth.env.maps import UNITS
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.ceiling import compute, protocol_ceilings, write_run
@@ -71,6 +73,9 @@ def run(args: argparse.Namespace) -> int:
     mission = load_mission(spec, args.map, max_states=10_000)
     ldba, lmap = mission.ldba, mission.lmap
     env_config = EnvConfig(disturbance=args.disturbance, max_steps=args.max_steps)
+    env_config, planned = with_planned_limit(ldba, lmap, env_config)
+    if planned is not None:
+        print(f"ltlsynth: {planned.describe(str(args.map))}", file=sys.stderr)
     ceiling = compute(ldba, lmap, env_config, headings=args.headings, factor=args.cell)
     ceilings = protocol_ceilings(
         ceiling.bound.value, ceiling.grid.factor, ldba, lmap, grid_size=args.grid_size

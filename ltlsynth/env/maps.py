@@ -100,6 +100,9 @@ class LabelledMap:
     legend_path: Path
     unit: str = "m"
     bindings: tuple[Binding, ...] = ()
+    max_steps_given: bool = True
+    """Whether the legend sets ``max_steps``; without it the commands that train plan one from
+    the mission (``ltlsynth.env.horizon``) and ``max_steps`` is the plain default."""
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -277,6 +280,7 @@ def load_map(toml_path: str | Path) -> LabelledMap:
         legend_path=path,
         unit=unit,
         bindings=bindings,
+        max_steps_given="max_steps" in raw,
     )
 
 

@@ -1,12 +1,13 @@
-"""Draw the six maps of the benchmark suite (bench/suite.toml) with opencv.
+"""Draw the seven maps of the benchmark suite (bench/suite.toml) with opencv.
 
 Procedural like the shipped maps (``make_maps.py``, whose helpers this script imports), each
 made to stress one thing: ``corridor`` (small, a goal behind a narrow passage), ``rooms``
 (four rooms, walls with doorways, a fixed start), ``patrol`` (two targets on either side of an
 unsafe lake), ``choice`` (a near target inside a breached crater against a far one on open
 ground, D about the targets' size), ``large`` (600 × 450 km, eight targets hundreds of
-rover-steps apart, unsafe blobs between them) and ``outpost`` (a home region, two sites, a
-crevasse, a fixed start). 1 px = 1 m (``large``: 1 px = 1 km). Run from anywhere:
+rover-steps apart, unsafe blobs between them), ``outpost`` (a home region, two sites, a
+crevasse, a fixed start) and ``streaks`` (two targets thinner than a rover step, an unsafe
+slope between them, a fixed start). 1 px = 1 m (``large``: 1 px = 1 km). Run from anywhere:
 
     .venv/bin/python specs/maps/make_suite_maps.py
 
@@ -473,6 +474,53 @@ def make_outpost(rng: np.random.Generator) -> Drawn:
     )
 
 
+# --------------------------------------------------------------------------- streaks
+STREAKS_START = (30.5, 140.5)
+
+
+def streak(shape: tuple[int, int], a: tuple[float, float], b: tuple[float, float], width: float):
+    """A straight streak from a to b, ``width`` across, as a boolean mask."""
+    (x0, y0), (x1, y1) = a, b
+    length = math.hypot(x1 - x0, y1 - y0)
+    nx, ny = -(y1 - y0) / length * width / 2, (x1 - x0) / length * width / 2
+    pts = np.array([[x0 + nx, y0 + ny], [x1 + nx, y1 + ny], [x1 - nx, y1 - ny], [x0 - nx, y0 - ny]])
+    return polygon_mask(shape, pts)
+
+
+def make_streaks(rng: np.random.Generator) -> Drawn:
+    """240 × 170 m, D = 10 m: two targets thinner than a rover step (tilted streaks 6 and 7 m
+    across), an unsafe slope between them, a fixed start in the south-west."""
+    h, w = 170, 240
+    e = terrain(rng, h, w)
+    img = shade(e, (120, 100, 80), (190, 165, 135))
+    u = polygon_mask((h, w), np.array([[95, 0], [117, 0], [150, 100], [128, 100]]))
+    u |= polygon_mask((h, w), blob(rng, (120, 140), 13, aspect=1.4))
+    u |= polygon_mask((h, w), blob(rng, (200, 125), 9))
+    t1 = streak((h, w), (185, 25), (205, 90), 6.0)
+    t2 = streak((h, w), (30, 20), (55, 95), 7.0)
+    labels = paint(img, {"t1": (t1, T1_BLUE), "t2": (t2, T2_CYAN), "u": (u, RED)})
+    return Drawn(
+        name="streaks",
+        title="Streaks: targets thinner than a rover step",
+        notes=[
+            "Blue t1: a tilted streak 6 m across and 68 m long in the east. Cyan t2: one 7 m",
+            "across and 79 m long in the north-west. Red u: a slope from the north edge down the",
+            "middle, a rock across the straight way from the start to t1, one more east of it.",
+            "240 x 170 m, 1 px = 1 m, D = 10 m: a step is longer than the targets are wide, and",
+            "the Melas form must stay in t2. Mission: melas_form.",
+        ],
+        image=img,
+        labels=labels,
+        unsafe="u",
+        unit="m",
+        step=10.0,
+        tour=["t1", "t2"],
+        tour_note="Melas form (t1, then t2)",
+        start=STREAKS_START,
+        start_note="the rover starts in the south-west",
+    )
+
+
 MAKERS: list[Callable[[np.random.Generator], Drawn]] = [
     make_corridor,
     make_rooms,
@@ -480,6 +528,7 @@ MAKERS: list[Callable[[np.random.Generator], Drawn]] = [
     make_choice,
     make_large,
     make_outpost,
+    make_streaks,
 ]
 
 
@@ -516,7 +565,7 @@ def legend(m: Drawn, max_steps: int, steps: float) -> str:
 
 
 def main() -> int:
-    """Draw the six maps, write PNG + TOML, and verify the labels read back exactly."""
+    """Draw the seven maps, write PNG + TOML, and verify the labels read back exactly."""
     sys.path.insert(0, str(HERE.parents[1]))
     from ltlsynth.env.maps import load_map
 
