@@ -4,7 +4,6 @@ programming over the discretised rover, the LDBA and the success rule (docs/boun
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 __all__ = ["add_parser", "run"]
@@ -52,10 +51,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def run(args: argparse.Namespace) -> int:
     """Translate, solve, write the run folder, print the ceilings."""
-    from ltlsynth.cli.missions import load_mission
+    from ltlsynth.cli.missions import load_mission, planned_env_config
     from ltlsynth.cli.outputs import output_dir, writing
     from ltlsynth.env.config import EnvConfig
-    from ltlsynth.env.horizon import with_planned_limit
     from ltlsynth.env.maps import UNITS
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.ceiling import compute, protocol_ceilings, write_run
@@ -73,9 +71,7 @@ def run(args: argparse.Namespace) -> int:
     mission = load_mission(spec, args.map, max_states=10_000)
     ldba, lmap = mission.ldba, mission.lmap
     env_config = EnvConfig(disturbance=args.disturbance, max_steps=args.max_steps)
-    env_config, planned = with_planned_limit(ldba, lmap, env_config)
-    if planned is not None:
-        print(f"ltlsynth: {planned.describe(str(args.map))}", file=sys.stderr)
+    env_config = planned_env_config(mission, env_config, args.map)
     ceiling = compute(ldba, lmap, env_config, headings=args.headings, factor=args.cell)
     ceilings = protocol_ceilings(
         ceiling.bound.value, ceiling.grid.factor, ldba, lmap, grid_size=args.grid_size

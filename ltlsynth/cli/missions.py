@@ -4,6 +4,7 @@ mutually exclusive labels."""
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,10 +13,12 @@ from ltlsynth.automata.hoa_mission import HoaMission, hoa_mission, hoa_propositi
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.automata.translate import MAX_STATES, Translation
 from ltlsynth.cli.specs import is_hoa, read_source
+from ltlsynth.env.config import EnvConfig
+from ltlsynth.env.horizon import with_planned_limit
 from ltlsynth.env.maps import LabelledMap, load_map
 from ltlsynth.logic.parser import parse
 
-__all__ = ["Mission", "compile_text", "load_mission"]
+__all__ = ["Mission", "compile_text", "load_mission", "planned_env_config"]
 
 
 @dataclass(frozen=True)
@@ -60,3 +63,12 @@ def load_mission(spec: str | Path, map_path: str | Path, max_states: int) -> Mis
     exclusive = tuple(name for name in lmap.propositions if name in atoms)
     ldba = compile_text(text, where, hoa=hoa, exclusive=exclusive, max_states=max_states).ldba
     return Mission(text, ldba, lmap)
+
+
+def planned_env_config(mission: Mission, config: EnvConfig, legend: str | Path) -> EnvConfig:
+    """``config`` with the episode limit planned for the mission where neither it nor the
+    legend sets one (``ltlsynth.env.horizon``), said in one line on stderr."""
+    config, planned = with_planned_limit(mission.ldba, mission.lmap, config)
+    if planned is not None:
+        print(f"ltlsynth: {planned.describe(str(legend))}", file=sys.stderr)
+    return config

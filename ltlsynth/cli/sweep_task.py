@@ -22,8 +22,7 @@ from typing import Any
 import torch
 
 from ltlsynth.cli.messages import one_line
-from ltlsynth.cli.missions import Mission, load_mission
-from ltlsynth.env.horizon import with_planned_limit
+from ltlsynth.cli.missions import Mission, load_mission, planned_env_config
 from ltlsynth.errors import CheckpointError, Interrupted, LtlsynthError
 from ltlsynth.learn.modular_ddpg import Budget
 from ltlsynth.learn.provenance import map_digests, sha256
@@ -88,7 +87,7 @@ def _train(
         map_path=job.cell.map,
         out=run_dir,
         config=job.config,
-        env_config=with_planned_limit(mission.ldba, mission.lmap, job.env_config)[0],
+        env_config=planned_env_config(mission, job.env_config, job.cell.map),
         budget=Budget(episodes=options.episodes, steps=options.steps, seconds=seconds),
         resume=resume,
         progress="lines",

@@ -121,10 +121,9 @@ def parse_rate(text: str) -> float:
 
 def run(args: argparse.Namespace) -> int:
     """Compile the spec, build the environment, train, print a summary."""
-    from ltlsynth.cli.missions import load_mission
+    from ltlsynth.cli.missions import load_mission, planned_env_config
     from ltlsynth.cli.outputs import output_dir, writing
     from ltlsynth.env.config import EnvConfig
-    from ltlsynth.env.horizon import with_planned_limit
     from ltlsynth.errors import ConfigError
     from ltlsynth.learn.config import DDPGConfig, load_settings, preset
     from ltlsynth.learn.memory import check_memory
@@ -167,9 +166,7 @@ def run(args: argparse.Namespace) -> int:
         if v is not None
     }
     env_cfg = dataclasses.replace(env_cfg, **env_given)
-    env_cfg, planned = with_planned_limit(ldba, lmap, env_cfg)  # the same on a resume
-    if planned is not None:
-        print(f"ltlsynth: {planned.describe(str(args.map))}", file=sys.stderr)
+    env_cfg = planned_env_config(mission, env_cfg, args.map)  # the same again on a resume
     own_config = args.resume and not (given or args.config or args.preset)
     own_env = args.resume and not (env_given or args.config)
     if args.episodes is None and args.steps is None and seconds is None:
