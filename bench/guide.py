@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from ltlsynth.automata.translate import translate  # noqa: E402
-from ltlsynth.env.guide import Guide  # noqa: E402
+from ltlsynth.env.guide import Guide, guided_paths  # noqa: E402
 from ltlsynth.env.maps import load_map  # noqa: E402
 from ltlsynth.env.product import ProductEnv  # noqa: E402
 from ltlsynth.learn.evaluate import start_positions  # noqa: E402
@@ -43,18 +43,7 @@ def guided_outcomes(spec: Path, legend: Path, grid: int, runs: int) -> dict[str,
     guide = Guide(env.tables, lmap)
     build_s = time.monotonic() - t0
     env.reset(seed=0, starts=starts)
-    rng = np.random.default_rng(0)
-    outcome = np.full(len(starts), -1)
-    for _ in range(env.max_steps):
-        heading, jump = guide.act(env.positions, env.product_state, rng)
-        st = env.step(heading, jump)
-        open_ = outcome < 0
-        outcome[open_ & st.terminated] = 1
-        outcome[open_ & st.success] = 0
-        outcome[open_ & st.truncated & ~st.success] = 2
-        if (outcome >= 0).all():
-            break
-    outcome[outcome < 0] = 2
+    outcome, _ = guided_paths(env, guide, np.random.default_rng(0))
     return {
         "trials": len(starts),
         "success_rate": float((outcome == 0).mean()),

@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 
 from ltlsynth.env.maps import LabelledMap
-from ltlsynth.env.product import ProductTables
+from ltlsynth.env.product import ProductEnv, ProductTables
 
-__all__ = ["Guide", "acceptance_distance"]
+__all__ = ["Guide", "acceptance_distance", "guided_paths"]
 
 
 _OFFSETS = [(dr, dc) for dr in (-1, 0, 1) for dc in (-1, 0, 1)]
@@ -150,3 +150,31 @@ class Guide:
             better = jump < best[ok]
             eps[ok[better]], best[ok[better]] = e, jump[better]
         return self.headings[heading].astype(np.float32), eps
+
+
+def guided_paths(
+    env: ProductEnv, guide: Guide, rng: np.random.Generator, settled: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Roll ``guide`` out over the rovers of ``env`` (reset already) until each succeeds,
+    enters the sink or reaches the step limit: outcome [N] (0 success, 1 sink, 2 time-out) and
+    steps [N] taken until then. With ``settled``, once that share of rovers is decided the rest
+    count as time-outs unless they arrive within twice the slowest success so far."""
+    outcome = np.full(env.num_envs, -1, np.int64)
+    steps = np.zeros(env.num_envs, np.int64)
+    for t in range(1, env.max_steps + 1):
+        heading, jump = guide.act(env.positions, env.product_state, rng)
+        st = env.step(heading, jump)
+        open_ = outcome < 0
+        outcome[open_ & st.terminated] = 1
+        outcome[open_ & st.success] = 0
+        outcome[open_ & st.truncated & ~st.success] = 2
+        steps[open_ & (outcome >= 0)] = t
+        undecided = outcome < 0
+        if not undecided.any():
+            break
+        settling = settled is not None and undecided.mean() <= 1 - settled
+        if settling and t >= 2 * steps[outcome == 0].max(initial=0):
+            break
+    steps[outcome < 0] = env.max_steps
+    outcome[outcome < 0] = 2
+    return outcome, steps

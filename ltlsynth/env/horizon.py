@@ -17,7 +17,7 @@ import numpy as np
 
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
-from ltlsynth.env.guide import Guide
+from ltlsynth.env.guide import Guide, guided_paths
 from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.product import ProductEnv
 
@@ -71,21 +71,12 @@ def plan_max_steps(
     env_config = replace(config or EnvConfig(), max_steps=CAP)
     env = ProductEnv(ldba, lmap, num_envs=RUNS, config=env_config, seed=seed)
     env.reset(seed=seed)
-    guide = Guide(env.tables, lmap)
     rng = np.random.default_rng(seed)
-    steps = np.zeros(RUNS, np.int64)
-    live = np.ones(RUNS, bool)
-    for t in range(1, CAP + 1):
-        heading, jump = guide.act(env.positions, env.product_state, rng)
-        st = env.step(heading, jump)
-        steps[live & st.success] = t
-        live &= ~(st.success | st.terminated | st.truncated)
-        if not live.any() or (live.mean() <= 1 - SETTLED and t >= 2 * steps.max()):
-            break
-    arrived = steps > 0
+    outcome, steps = guided_paths(env, Guide(env.tables, lmap), rng, settled=SETTLED)
+    arrived = outcome == 0
     if not arrived.any():
         return PlannedLimit(FALLBACK, 0, 0, RUNS)
-    slowest = int(steps.max())
+    slowest = int(steps[arrived].max())
     limit = ROUND * math.ceil(2 * slowest / ROUND)
     return PlannedLimit(limit, slowest, int(arrived.sum()), RUNS)
 
