@@ -20,7 +20,6 @@ from ltlsynth.automata.model.automaton import Automaton, Edge
 from ltlsynth.automata.model.bdd import FALSE
 
 __all__ = [
-    "BISIMULATION_ROUNDS",
     "bisimulation_classes",
     "bits",
     "direct_simulation",
@@ -30,26 +29,27 @@ __all__ = [
 ]
 
 
-BISIMULATION_ROUNDS = 16
-"""Rounds of bisimulation refinement tried before the simulation; a partition still moving
-after them (a long chain) is left alone and the simulation runs on the automaton itself."""
+_COVER_GUARDS = 32
+"""``_covering`` compares the distinct guards into one target pairwise up to this many."""
 
 
 def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     """``sim[q]`` = bitset of the states that directly simulate q (q itself included).
 
-    Computed on the bisimulation quotient when a few rounds find it: bisimilar states
-    simulate each other, and p simulates q exactly when p's class simulates q's class in the
-    quotient (the counter-degeneralized tableau of the Victoria sequence, 315 states, has
-    160 classes: a quarter of the pairs to check). Greatest fixpoint by refinement with a
-    worklist: every candidate pair is checked once in full; after that, dropping (q', p')
-    can only break the one edge q → q' of a pair (q, p) with p → p', so only that edge is
-    checked again. Remembered by the automaton's structure (names aside): the reductions of
-    one translation meet the same automaton again (a reduction's last round, the tableaux of
-    two forms).
+    Computed on the bisimulation quotient: bisimilar states simulate each other, and p
+    simulates q exactly when p's class simulates q's class in the quotient (the
+    counter-degeneralized tableau of the Victoria sequence, 315 states, has 160 classes: a
+    quarter of the pairs to check; that of the 100-term ``U`` chain over 5 propositions, 161
+    states, has 81, found in 80 rounds of refinement, each one pass over the edges: cheaper
+    than one pass of the simulation over its pairs). Greatest fixpoint by refinement with a
+    worklist: the pairs that ``_covering`` proves are never checked; every other candidate
+    pair is checked once in full; after that, dropping (q', p') can only break the one edge
+    q → q' of a pair (q, p) with p → p', so only that edge is checked again. Remembered by
+    the automaton's structure (names aside): the reductions of one translation meet the same
+    automaton again (a reduction's last round, the tableaux of two forms).
     """
     block = bisimulation_classes(aut)
-    if block is None or max(block, default=-1) + 1 == aut.num_states:
+    if max(block, default=-1) + 1 == aut.num_states:
         return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
     quotient = _quotient(aut, block)
     on_classes = _simulation(
@@ -67,15 +67,16 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     return tuple(lifted[c] for c in block)
 
 
-def bisimulation_classes(aut: Automaton) -> list[int] | None:
+def bisimulation_classes(aut: Automaton) -> list[int]:
     """The coarsest partition of the states (classes numbered by first member) in which
-    members share their marks and move on the same letters into the same classes, or None
-    when ``BISIMULATION_ROUNDS`` rounds of refinement do not settle it."""
+    members share their marks and move on the same letters into the same classes: rounds of
+    signature refinement until the number of classes stops growing (at most one round per
+    state, as on a chain; each round is one pass over the edges)."""
     n = aut.num_states
     marks = [tuple(q in f for f in aut.acceptance) for q in range(n)]
     block = [0] * n
     count = 1
-    for _ in range(BISIMULATION_ROUNDS):
+    for _ in range(n + 1):
         signatures: dict[tuple, int] = {}
         new = []
         for q in range(n):
@@ -87,7 +88,7 @@ def bisimulation_classes(aut: Automaton) -> list[int] | None:
         if len(signatures) == count:
             return block
         block, count = new, len(signatures)
-    return None
+    return block
 
 
 def first_members(block: Sequence[int]) -> list[int]:
@@ -122,12 +123,13 @@ def _simulation(
         moves[e.src][e.dst] = e.guard.node
         pred[e.dst].add(e.src)
     sim = _candidates(moves, acceptance)
+    sure = _covering(moves, pred, sim)
     matched = _matcher(moves, sim)
     preds = [sum(1 << p for p in pred[q]) for q in range(n)]  # pred as bitsets
     dropped: dict[int, int] = {}  # q -> the states found not to simulate q in this round
     for q in range(n):
         needs = list(moves[q].items())
-        for p in bits(sim[q] & ~(1 << q)):
+        for p in bits(sim[q] & ~sure[q]):
             if not all(matched(g, p, q2) for q2, g in needs):
                 dropped[q] = dropped.get(q, 0) | 1 << p
     while dropped:
@@ -140,7 +142,7 @@ def _simulation(
                 around |= preds[p2]
             for q in pred[q2]:
                 g = moves[q][q2]
-                for p in bits(sim[q] & around & ~(1 << q)):
+                for p in bits(sim[q] & around & ~sure[q]):
                     if not matched(g, p, q2):
                         dropped[q] = dropped.get(q, 0) | 1 << p
     return tuple(sim)
@@ -161,6 +163,38 @@ def _candidates(moves: list[dict[int, int]], acceptance: tuple[frozenset[int], .
             if marks[q] <= marks[p] and BDD.implies(support[q], support[p]):
                 sim[q] |= 1 << p
     return sim
+
+
+def _covering(moves: list[dict[int, int]], pred: list[set[int]], sim: list[int]) -> list[int]:
+    """``sure[q]``: the candidates p (``sim[q]``, q itself included) that move into each of
+    q's targets on at least q's letters there. Each answers q's moves with q's own targets,
+    so it simulates q whatever the rest of the relation: the pairs are in the greatest
+    fixpoint and the refinement never checks them (``p_i U … U p_n``: state i moves to every
+    j ≥ i, so every state below covers every state above — O(n²) pairs that a pair-by-pair
+    check would confirm in O(n³)). Guards into one target are compared by implication when
+    they are few (``_COVER_GUARDS``), else only for equality."""
+    holders: dict[tuple[int, int], int] = {}  # (target, letters): who moves there on ⊇ letters
+    for q2, sources in enumerate(pred):
+        into: dict[int, int] = {}  # guard into q2 -> bitset of the states moving on exactly it
+        for s in sources:
+            g = moves[s][q2]
+            into[g] = into.get(g, 0) | 1 << s
+        compare = len(into) <= _COVER_GUARDS
+        for g, mask in into.items():
+            if compare:
+                for h, more in into.items():
+                    if h != g and BDD.implies(g, h):
+                        mask |= more
+            holders[q2, g] = mask
+    sure = []
+    for q in range(len(moves)):
+        mask = sim[q]
+        for q2, g in moves[q].items():
+            mask &= holders[q2, g]
+            if not mask:
+                break
+        sure.append(mask | 1 << q)
+    return sure
 
 
 def _matcher(moves: list[dict[int, int]], sim: list[int]) -> Callable[[int, int, int], bool]:

@@ -115,11 +115,13 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     n = aut.num_states
     if n > SIMULATION_LIMIT:
         return aut
-    block = bisimulation_classes(aut) if aut.is_deterministic else None
-    if block is not None:
+    if aut.is_deterministic:
         # deterministic: mutual simulation is bisimilarity, and no two moves of a state share
         # a letter, so nothing is a little brother (the U chain's reduced GBA, 150 states
         # and 11,000 edges: no simulation to compute)
+        block = bisimulation_classes(aut)
+        if max(block, default=-1) + 1 == n:
+            return aut  # nothing merges: the quotient would be the automaton itself
         cls = block
         reps = first_members(block)
         better = [0] * len(reps)
@@ -135,10 +137,11 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     by_src: dict[int, dict[int, Guard]] = {}
     for (s, d), g in merged.items():
         by_src.setdefault(s, {})[d] = g
+    order = _Ranked(better)
     edges = [
         (s, d, g)
         for s, outs in by_src.items()
-        for d, g in _without_little_brothers(outs, better, aut.alphabet.false)
+        for d, g in _without_little_brothers(outs, order, aut.alphabet.false)
     ]
     # members of a class simulate each other, so they lie in the same accepting sets
     acceptance = [{c for c in range(m) if reps[c] in f} for f in aut.acceptance]
@@ -148,27 +151,51 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     )
 
 
+class _Ranked:
+    """The strict simulation on classes (``better[d]``: a bitset of the classes above d)
+    over ranks: a linear extension, fewest classes above first, so a class ranks after
+    every class above it, and the highest rank of a set of classes is one of its lowest."""
+
+    def __init__(self, better: list[int]) -> None:
+        by_rank = sorted(range(len(better)), key=lambda d: (better[d].bit_count(), d))
+        self.rank = [0] * len(better)
+        for r, d in enumerate(by_rank):
+            self.rank[d] = r
+        self.at = by_rank  # at[r]: the class of rank r
+        self.above = [0] * len(better)  # above[r]: the ranks of the classes above class at[r]
+        for r, d in enumerate(by_rank):
+            mask = 0
+            for d2 in bits(better[d]):
+                mask |= 1 << self.rank[d2]
+            self.above[r] = mask
+
+
 def _without_little_brothers(
-    outs: dict[int, Guard], better: list[int], false: Guard
+    outs: dict[int, Guard], order: _Ranked, false: Guard
 ) -> list[tuple[int, Guard]]:
     """One state's moves (target -> guard), each without the letters on which a sibling move
-    reaches a strictly simulating target (``better[d]``: a bitset of those above d).
+    reaches a strictly simulating target.
 
     Strict simulation is transitive, so the letters that reach a target above d are those of
     the lowest targets above d together with the letters above *them*: computed from the top
-    down (a target above d has fewer targets above it), one union per lowest target instead
-    of one per target above."""
-    present = sum(1 << d for d in outs)
-    above = {d: better[d] & present for d in outs}
+    down (in rank order, a target above d comes first), one union per lowest target. The
+    lowest ones are found by taking the highest rank left and removing what lies above it
+    (``p0 U … U p999``: the 1,000 targets of a state form one chain, one step each)."""
+    rank, at = order.rank, order.at
+    present = 0
+    for d in outs:
+        present |= 1 << rank[d]
     reaching_above: dict[int, Guard] = {}  # d -> the letters of the moves into targets above d
     kept = []
-    for d in sorted(outs, key=lambda d: (above[d].bit_count(), d)):
-        higher = 0
-        for d2 in bits(above[d]):
-            higher |= above[d2]
+    for r in sorted(rank[d] for d in outs):
+        d = at[r]
+        left = order.above[r] & present
         letters = false
-        for d2 in bits(above[d] & ~higher):  # the lowest targets above d
+        while left:
+            top = left.bit_length() - 1  # a lowest target above d
+            d2 = at[top]
             letters |= outs[d2] | reaching_above[d2]
+            left &= ~(order.above[top] | 1 << top)
         reaching_above[d] = letters
         g = outs[d] - letters
         if g:

@@ -37,6 +37,7 @@ The result is not reduced; see ``reduce``. The construction is pure and determin
 
 from __future__ import annotations
 
+import bisect
 import itertools
 from collections import deque
 from collections.abc import Iterable
@@ -473,6 +474,8 @@ def tableau(
     degeneralize = degeneralize or cyclic
     if degeneralize:
         start = (start[0], 0)
+    where = {u: i for i, u in enumerate(events)}
+    positions: dict[frozenset[Formula], list[int]] = {}  # postponed set -> its levels, sorted
     index = {start: 0}
     states = [start]
     edges: list[tuple[int, int, Guard]] = []
@@ -487,10 +490,13 @@ def tableau(
                     level = (level + 1) % k
                 target = (nxt, level)
             elif degeneralize:
+                # the first level from here whose eventuality this edge postpones, else k
                 level = 0 if state[1] == k else state[1]
-                while level < k and events[level] not in postponed:
-                    level += 1
-                target = (nxt, level)
+                found = positions.get(postponed)
+                if found is None:
+                    found = positions[postponed] = sorted(where[u] for u in postponed if u in where)
+                at = bisect.bisect_left(found, level)
+                target = (nxt, found[at] if at < len(found) else k)
             else:
                 target = (nxt, postponed)
             dst = index.get(target)
