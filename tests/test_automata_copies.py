@@ -12,7 +12,13 @@ from hypothesis import strategies as st
 from ltlsynth.automata.analysis.graph import productive, reachable
 from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
-from ltlsynth.automata.gba_to_ldba.passes.drop_copies import drop_copies
+from ltlsynth.automata.gba_to_ldba.passes.drop_copies import (
+    _bad_sccs,
+    _flips,
+    _pair_graph,
+    _self_loop,
+    drop_copies,
+)
 from ltlsynth.automata.gba_to_ldba.passes.join_jumps import join_jumps
 from ltlsynth.automata.gba_to_ldba.passes.split_unions import split_unions
 from ltlsynth.automata.model.alphabet import Alphabet
@@ -199,3 +205,52 @@ def test_initial_union_successors_become_jumps():
     t = translate(parse(text))
     assert t.ldba.num_states == 7  # the DBA has 8
     _agrees_exhaustively(text, t, 5)
+
+
+@st.composite
+def _move_tables(draw):
+    """Two deterministic move tables over {a, b} on the same states (an old Q_D and a new one),
+    marks for each over 1 or 2 sets, and a state h with a self-loop in the table it is
+    drawn from: what ``_flips`` and the exact check of ``drop_copies`` read."""
+    n = draw(st.integers(1, 5))
+    f = draw(st.integers(1, 2))
+
+    def table():
+        moves = {}
+        for q in range(n):
+            moves[q] = []
+            for k in range(AB.size):
+                d = draw(st.integers(-1, n - 1))
+                if d >= 0:
+                    moves[q].append((AB.letter(k), d))
+        return moves
+
+    def marks():
+        return {q: frozenset(draw(st.sets(st.integers(0, f - 1)))) for q in range(n)}
+
+    old, new = table(), table()
+    old_marks, new_marks = marks(), marks()
+    start = sorted(draw(st.sets(st.integers(0, n - 1), min_size=1)))
+    h = draw(st.integers(0, n - 1))
+    return f, old, new, old_marks, new_marks, start, h
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=list(HealthCheck))
+@given(_move_tables())
+def test_a_flipping_self_loop_is_a_bad_set_of_the_exact_check(drawn):
+    # the pre-test of drop_copies refuses only what the product check refuses, on either side
+    f, old, new, old_marks, new_marks, start, h = drawn
+    stay = _self_loop(new[h], h)
+    if stay is not None and _flips(stay, start, old, old_marks, new_marks[h], f):
+        product = _pair_graph([(h, o) for o in start], new, old)
+        assert _bad_sccs(product, f, new_marks, old_marks)
+    stay = _self_loop(old[h], h)
+    if stay is not None and _flips(stay, start, new, new_marks, old_marks[h], f):
+        product = _pair_graph([(c, h) for c in start], new, old)
+        assert _bad_sccs(product, f, new_marks, old_marks)
+
+
+def test_no_level_of_the_recurrence_counter_goes():
+    # G F p0 & … & G F p7: a level per conjunct and the round-complete one, all needed
+    t = translate(parse(" & ".join(f"G F p{i}" for i in range(8))))
+    assert t.ldba.num_states == 9

@@ -7,6 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ltlsynth.automata.analysis.simulation import (
+    _covering,
     bisimulation_classes,
     direct_simulation,
     mutual_classes,
@@ -124,3 +125,53 @@ def test_direct_simulation_through_the_bisimulation_quotient(aut):
     sim = direct_simulation(twins)
     found = {(q, p) for q in range(2 * n) for p in range(2 * n) if sim[q] >> p & 1}
     assert found == _letterwise_simulation(twins)
+
+
+@st.composite
+def covering_automata(draw: st.DrawFn) -> Automaton:
+    """A random automaton (as ``automata``) in which some states also get every move of
+    another state (and marks of their own): pairs that ``_covering`` proves without checks."""
+    aut = draw(automata())
+    n = aut.num_states
+    edges = [(e.src, e.dst, e.guard) for e in aut.edges]
+    for _ in range(draw(st.integers(1, 3))):
+        below, above = draw(st.integers(0, n - 1)), draw(st.integers(0, n - 1))
+        edges += [(above, e.dst, e.guard) for e in aut.out(below)]
+    return Automaton.build(ALPHABET, n, [0], edges, aut.acceptance)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(covering_automata())
+def test_covering_pairs_are_simulation_pairs(aut):
+    n = aut.num_states
+    moves = [{e.dst: e.guard.node for e in aut.out(q)} for q in range(n)]
+    pred = [{e.src for e in aut.edges if e.dst == q} for q in range(n)]
+    marks = [{j for j, f in enumerate(aut.acceptance) if q in f} for q in range(n)]
+    candidates = [sum(1 << p for p in range(n) if marks[q] <= marks[p]) for q in range(n)]
+    sure = _covering(moves, pred, candidates)
+    found = {(q, p) for q in range(n) for p in range(n) if sure[q] >> p & 1}
+    assert found <= _letterwise_simulation(aut)
+    sim = direct_simulation(aut)
+    assert {(q, p) for q in range(n) for p in range(n) if sim[q] >> p & 1} == (
+        _letterwise_simulation(aut)
+    )
+
+
+def test_bisimulation_classes_of_a_chain_longer_than_a_few_rounds():
+    # two copies of a 20-state chain into an accepting loop: one more state is told apart per
+    # round (20 rounds), and the quotient (20 classes and the loop) pairs up the copies
+    a, b = ALPHABET.ap("a"), ALPHABET.ap("b")
+    length, loop = 20, 40
+    edges = [(i + k, i + k + 1, a) for k in (0, length) for i in range(length - 1)]
+    edges += [(q, loop, a) for q in (length - 1, 2 * length - 1)]
+    edges += [(q, q, b) for q in (length - 1, 2 * length - 1)]
+    edges += [(loop, loop, ALPHABET.true)]
+    aut = Automaton.build(ALPHABET, loop + 1, [0], edges, [[loop]])
+    block = bisimulation_classes(aut)
+    assert all(block[i] == block[i + length] for i in range(length))
+    assert len(set(block)) == length + 1
+    n = aut.num_states
+    sim = direct_simulation(aut)
+    assert {(q, p) for q in range(n) for p in range(n) if sim[q] >> p & 1} == (
+        _letterwise_simulation(aut)
+    )

@@ -91,6 +91,44 @@ def _bad_sccs(
     return found
 
 
+def _flips(
+    stay: Guard,
+    start: list[int],
+    moves: Moves,
+    marks: dict[int, frozenset[int]],
+    held: frozenset[int],
+    f: int,
+) -> bool:
+    """A part of the exact check's product, sound to refuse on: while the letters read lie in
+    ``stay`` (the self-loop of a state h of one side, marks ``held``), that side stays in h,
+    and the pairs with h are the other side's Q_D (``moves``, ``marks``) on those letters,
+    from ``start``. True when a strongly connected set there is accepting on one side only."""
+    succ: dict[int, list[int]] = {}
+    todo = list(start)
+    while todo:
+        o = todo.pop()
+        if o not in succ:
+            succ[o] = [d for g, d in moves[o] if g.meets(stay)]
+            todo.extend(succ[o])
+    if len(held) == f:  # h accepts: a cycle of the other side avoiding a set is bad
+        return any(
+            cyclic_sccs([o for o in succ if j not in marks[o]], succ.__getitem__) for j in range(f)
+        )
+    return any(
+        all(any(i in marks[o] for o in comp) for i in range(f))
+        for comp in cyclic_sccs(succ, succ.__getitem__)
+    )
+
+
+def _self_loop(moves: list[tuple[Guard, int]], q: int) -> Guard | None:
+    """The letters on which q moves to itself, or None."""
+    stay = None
+    for g, d in moves:
+        if d == q:
+            stay = g if stay is None else stay | g
+    return stay
+
+
 def _classes(det: list[int], moves: Moves, marks: dict[int, frozenset[int]], f: int, groups):
     """The language classes of Q_D (exact), as a map state → representative."""
     roots = [(y, z) for g in groups for y in g for z in g if y != z]
@@ -157,6 +195,7 @@ def _drop(
         entries.update(e.dst for e in aut.out(q) if e.dst not in q_n)
         entries.update(d for d in aut.epsilon_targets(q))
     moves = {q: list(m) for q, m in old_moves.items()}
+    old_loops = {q: _self_loop(m, q) for q, m in old_moves.items()}
     marks = dict(old_marks)
     forward: dict[int, int] = {}
     budget = [_CHECKS]
@@ -177,12 +216,35 @@ def _drop(
         cycle of pairs whose side in the new automaton avoids the changed states is not
         bad: the search starts from the pairs of a changed state with its class."""
         budget[0] -= 1
+        if _loops_flip(table, new_marks, changed):  # most failures, at a fraction of the cost
+            return False
         quick = _pair_graph([(c, c) for c in changed], table, old_moves)  # most failures
         if _bad_sccs(quick, f, new_marks, old_marks):
             return False
         roots = [(c, o) for c in changed for o in members[rep[c]]]
         succ = _pair_graph(roots, table, old_moves)
         return not _bad_sccs(succ, f, new_marks, old_marks)
+
+    def _loops_flip(table: Moves, new_marks: dict[int, frozenset[int]], changed: set[int]) -> bool:
+        """The pairs of the check that hold one side in a self-loop (``_flips``): a changed
+        state's new loop against its class in the old Q_D, and an old loop of its class
+        against the new Q_D from the changed states of that class. ``G F p0 & … & G F p19``:
+        every removal of a level of the counter fails here."""
+        for c in sorted(changed):
+            stay = _self_loop(table[c], c)
+            if stay is not None and _flips(
+                stay, members[rep[c]], old_moves, old_marks, new_marks[c], f
+            ):
+                return True
+        starts: dict[int, list[int]] = {}
+        for c in sorted(changed):
+            starts.setdefault(rep[c], []).append(c)
+        for r, start in starts.items():
+            for o in members[r]:
+                stay = old_loops[o]
+                if stay is not None and _flips(stay, start, table, new_marks, old_marks[o], f):
+                    return True
+        return False
 
     def attempt(z: int, y: int, states: set[int], combos: int) -> bool:
         """Remove z into y, choosing y's moves (y's or z's; with ``combos``, up to that many
