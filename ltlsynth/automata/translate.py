@@ -194,15 +194,23 @@ def translate(
     if not candidates and fragment is None:
         assert too_big is not None
         raise too_big
-    if not all(c.is_deterministic for _, c in candidates):
-        complement()
     smallest = min((c.num_states for _, c in candidates), default=0)
+
+    def far_bigger(cand: Automaton) -> bool:
+        """A GBA whose LDBA will not win: not translated, the work is skipped."""
+        return cand.num_states > smallest + max(3, smallest // 4) or cand.num_states > bound
+
+    # only a non-deterministic GBA's LDBA uses the complement (jumps, the DBAs of to_ldba):
+    # the 1,000-term U chain's counter tableau (2,000 states, not simulation-reduced) is
+    # far bigger, and its complement's tableau alone took minutes
+    if not all(c.is_deterministic for _, c in candidates if not far_bigger(c)):
+        complement()
     results: list[tuple[Formula, Automaton | None, LDBA]] = []
     failure: TooManyStatesError | None = None
     built: set[tuple] = set()  # the GBAs turned into LDBAs so far, names aside
     for form, cand in candidates:
-        if cand.num_states > smallest + max(3, smallest // 4) or cand.num_states > bound:
-            continue  # far bigger GBA: its LDBA will not win, skip the work
+        if far_bigger(cand):
+            continue
         shape = (cand.num_states, cand.initial, cand.edges, cand.acceptance, cand.epsilon)
         if shape in built:
             continue  # forms often reduce to one GBA: its LDBA again, which loses the tie

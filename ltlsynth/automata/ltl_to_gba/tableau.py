@@ -218,6 +218,7 @@ class Expander:
         self._eventual: dict[Formula, bool] = {}
         self._negation: dict[Formula, Formula] = {}
         self._covers: dict[frozenset[Formula], list[Cover]] = {}
+        self._set_keys: dict[frozenset[Formula], tuple] = {}
         self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
         self.text = Abbreviator(NAME_LIMIT)
 
@@ -311,7 +312,12 @@ class Expander:
         )
 
     def set_key(self, s: frozenset[Formula]) -> tuple:
-        return tuple(sorted(self.order(f) for f in s))
+        """The sort key of a set of formulas (its members in ``order``), remembered: every
+        merge sorts its covers by it, and a chain's states share most of their covers."""
+        key = self._set_keys.get(s)
+        if key is None:
+            key = self._set_keys[s] = tuple(sorted(self.order(f) for f in s))
+        return key
 
     def simplify(self, n: frozenset[Formula]) -> frozenset[Formula]:
         """Drop every obligation implied by another one (ties: keep the least in ``order``)."""

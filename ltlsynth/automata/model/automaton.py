@@ -9,8 +9,10 @@ they read no letter, and an agent following the automaton chooses whether to tak
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.errors import AutomatonError
@@ -18,9 +20,11 @@ from ltlsynth.errors import AutomatonError
 __all__ = ["Edge", "Automaton"]
 
 
-@dataclass(frozen=True, slots=True, order=True)
-class Edge:
-    """A labelled transition ``src --guard--> dst``."""
+class Edge(NamedTuple):
+    """A labelled transition ``src --guard--> dst`` (ordered by source, target, then guard).
+
+    A named tuple: the U chain ``p0 U … U p999`` has 500,000 edges, built several times
+    over, and a tuple is made and compared several times faster than a frozen dataclass."""
 
     src: int
     dst: int
@@ -45,23 +49,33 @@ class Automaton:
         if not self.initial:
             raise AutomatonError("an automaton needs at least one initial state")
         bad = [q for q in self.initial if not 0 <= q < n]
-        bad += [q for e in self.edges for q in (e.src, e.dst) if not 0 <= q < n]
-        bad += [q for f in self.acceptance for q in f if not 0 <= q < n]
-        bad += [q for e in self.epsilon for q in e if not 0 <= q < n]
+        late = [q for f in self.acceptance for q in f if not 0 <= q < n]
+        late += [q for e in self.epsilon for q in e if not 0 <= q < n]
+        out: list[list[Edge]] = [[] for _ in range(n)]
+        pairs: set[tuple[int, int]] = set()
+        space = self.alphabet.space
+        twice = empty = foreign = False
+        for e in sorted(self.edges):  # one pass: the checks, and the edges by source
+            src, dst, guard = e
+            if not (0 <= src < n and 0 <= dst < n):
+                bad.append(src if not 0 <= src < n else dst)
+                continue
+            twice = twice or (src, dst) in pairs
+            pairs.add((src, dst))
+            empty = empty or not guard
+            foreign = foreign or guard.space is not space
+            out[src].append(e)
+        bad += late
         if bad:
             raise AutomatonError(f"state {bad[0]} out of range 0..{n - 1}")
         if self.names and len(self.names) != n:
             raise AutomatonError(f"{len(self.names)} state names for {n} states")
-        pairs = [(e.src, e.dst) for e in self.edges]
-        if len(set(pairs)) != len(pairs):
+        if twice:
             raise AutomatonError("two edges share a (source, target) pair; merge their guards")
-        if any(not e.guard for e in self.edges):
+        if empty:
             raise AutomatonError("an edge with an unsatisfiable guard")
-        if any(e.guard.space is not self.alphabet.space for e in self.edges):
+        if foreign:
             raise AutomatonError("an edge guard over another alphabet")
-        out: list[list[Edge]] = [[] for _ in range(n)]
-        for e in sorted(self.edges):
-            out[e.src].append(e)
         object.__setattr__(self, "_out", tuple(tuple(es) for es in out))
 
     @classmethod
@@ -107,9 +121,10 @@ class Automaton:
         """Targets of the ε-jumps leaving q."""
         return tuple(d for s, d in self.epsilon if s == q)
 
-    @property
+    @functools.cached_property
     def is_deterministic(self) -> bool:
-        """One initial state, no ε-edges, and pairwise disjoint guards out of every state."""
+        """One initial state, no ε-edges, and pairwise disjoint guards out of every state
+        (remembered: the reductions ask it of one automaton several times)."""
         if len(self.initial) != 1 or self.epsilon:
             return False
         for es in self._out:

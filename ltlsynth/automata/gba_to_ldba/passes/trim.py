@@ -19,6 +19,8 @@ def trim(part: PartialLDBA) -> PartialLDBA:
     aut = part.automaton
     useful = productive(aut) & reachable(aut)
     keep = sorted(aut.initial) + sorted(useful - aut.initial)
+    if keep == list(range(aut.num_states)) and aut.initial == {0} and not aut.names:
+        return part  # nothing goes and the initial state is 0: the same automaton
     new = {q: i for i, q in enumerate(keep)}
     edges = [(new[e.src], new[e.dst], e.guard) for e in aut.edges if e.src in new and e.dst in new]
     epsilon = [(new[s], new[d]) for s, d in aut.epsilon if s in new and d in new]
