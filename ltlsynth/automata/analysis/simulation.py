@@ -122,8 +122,9 @@ def _simulation(
     for e in edges:
         moves[e.src][e.dst] = e.guard.node
         pred[e.dst].add(e.src)
-    sim = _candidates(moves, acceptance)
-    sure = _covering(moves, pred, sim)
+    marked = _marked(acceptance, n)
+    sure = _covering(moves, pred, marked)
+    sim = _candidates(moves, marked, sure)
     matched = _matcher(moves, sim)
     preds = [sum(1 << p for p in pred[q]) for q in range(n)]  # pred as bitsets
     dropped: dict[int, int] = {}  # q -> the states found not to simulate q in this round
@@ -148,25 +149,36 @@ def _simulation(
     return tuple(sim)
 
 
-def _candidates(moves: list[dict[int, int]], acceptance: tuple[frozenset[int], ...]) -> list[int]:
-    """The pairs the refinement starts from: p may simulate q when p is in every accepting
-    set q is in and p moves on every letter q moves on (``sim[q]``: a bitset of such p)."""
-    n = len(moves)
+def _marked(acceptance: tuple[frozenset[int], ...], n: int) -> list[int]:
+    """``up[q]``: the bitset of the states in every accepting set q is in."""
     marks = [frozenset(j for j, f in enumerate(acceptance) if q in f) for q in range(n)]
+    having: dict[frozenset[int], int] = {}  # distinct marks -> the states with exactly them
+    for q, m in enumerate(marks):
+        having[m] = having.get(m, 0) | 1 << q
+    up = {m: sum(b for m2, b in having.items() if m <= m2) for m in having}
+    return [up[m] for m in marks]
+
+
+def _candidates(moves: list[dict[int, int]], marked: list[int], sure: list[int]) -> list[int]:
+    """The pairs the refinement starts from: p may simulate q when p is in every accepting
+    set q is in (``marked``) and p moves on every letter q moves on (``sim[q]``: a bitset of
+    such p). A covering pair (``sure``) moves on q's letters by definition: only the others
+    ask the implication, the one that costs a whole walk when it holds."""
+    n = len(moves)
     support = [FALSE] * n
     for q in range(n):
         for g in moves[q].values():
             support[q] = BDD.disj(support[q], g)
-    sim = [0] * n
+    sim = list(sure)
     for q in range(n):
-        for p in range(n):
-            if marks[q] <= marks[p] and BDD.implies(support[q], support[p]):
+        for p in bits(marked[q] & ~sure[q]):
+            if BDD.implies(support[q], support[p]):
                 sim[q] |= 1 << p
     return sim
 
 
 def _covering(moves: list[dict[int, int]], pred: list[set[int]], sim: list[int]) -> list[int]:
-    """``sure[q]``: the candidates p (``sim[q]``, q itself included) that move into each of
+    """``sure[q]``: the states p of ``sim[q]`` (q itself included) that move into each of
     q's targets on at least q's letters there. Each answers q's moves with q's own targets,
     so it simulates q whatever the rest of the relation: the pairs are in the greatest
     fixpoint and the refinement never checks them (``p_i U … U p_n``: state i moves to every
