@@ -10,6 +10,7 @@ they read no letter, and an agent following the automaton chooses whether to tak
 from __future__ import annotations
 
 import functools
+import operator
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -18,6 +19,8 @@ from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.errors import AutomatonError
 
 __all__ = ["Edge", "Automaton"]
+
+_pair = operator.itemgetter(0)  # the (source, target) of a merged edge: its sort key
 
 
 class Edge(NamedTuple):
@@ -98,7 +101,7 @@ class Automaton:
             alphabet=alphabet,
             num_states=num_states,
             initial=frozenset(initial),
-            edges=tuple(Edge(s, d, g) for (s, d), g in sorted(merged.items()) if g),
+            edges=tuple(Edge(s, d, g) for (s, d), g in sorted(merged.items(), key=_pair) if g),
             acceptance=tuple(frozenset(f) for f in acceptance),
             epsilon=tuple(sorted(set(epsilon))),
             names=tuple(names),

@@ -59,6 +59,8 @@ def minimise(part: PartialLDBA) -> PartialLDBA:
             break
         block = new
     m = max(block) + 1 if n else 0
+    if block == list(range(n)) and not aut.names:
+        return part  # nothing merges: the quotient would be the automaton itself
     rep = [-1] * m
     for q in range(n):
         if rep[block[q]] == -1 or (rep[block[q]] in loose and q not in loose):
