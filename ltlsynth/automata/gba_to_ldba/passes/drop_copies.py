@@ -22,8 +22,8 @@ accepting on one side and not on the other (asked first of the part of that prod
 one side stays in a self-loop, which refuses most failures cheaply). That proves every
 remaining state to have the language of its class (the run of the new automaton from s
 and the old one's from a state of s's class read the same words, and agree on acceptance
-for every word), so runs from
-Q_N, which only see the languages of the Q_D states they enter, keep their language.
+for every word), so runs from Q_N, which only see the languages of the Q_D states they
+enter, keep their language.
 This is a restricted form of searching for a smaller DBA with the same language classes,
 as in the SAT-based exact minimisation of Ehlers (SAT 2010), done greedily with a budget.
 """
