@@ -37,6 +37,7 @@ The result is not reduced; see ``reduce``. The construction is pure and determin
 
 from __future__ import annotations
 
+import bisect
 import itertools
 from collections import deque
 from collections.abc import Iterable
@@ -217,6 +218,7 @@ class Expander:
         self._eventual: dict[Formula, bool] = {}
         self._negation: dict[Formula, Formula] = {}
         self._covers: dict[frozenset[Formula], list[Cover]] = {}
+        self._set_keys: dict[frozenset[Formula], tuple] = {}
         self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
         self.text = Abbreviator(NAME_LIMIT)
 
@@ -310,7 +312,12 @@ class Expander:
         )
 
     def set_key(self, s: frozenset[Formula]) -> tuple:
-        return tuple(sorted(self.order(f) for f in s))
+        """The sort key of a set of formulas (its members in ``order``), remembered: every
+        merge sorts its covers by it, and a chain's states share most of their covers."""
+        key = self._set_keys.get(s)
+        if key is None:
+            key = self._set_keys[s] = tuple(sorted(self.order(f) for f in s))
+        return key
 
     def simplify(self, n: frozenset[Formula]) -> frozenset[Formula]:
         """Drop every obligation implied by another one (ties: keep the least in ``order``)."""
@@ -473,6 +480,8 @@ def tableau(
     degeneralize = degeneralize or cyclic
     if degeneralize:
         start = (start[0], 0)
+    where = {u: i for i, u in enumerate(events)}
+    positions: dict[frozenset[Formula], list[int]] = {}  # postponed set -> its levels, sorted
     index = {start: 0}
     states = [start]
     edges: list[tuple[int, int, Guard]] = []
@@ -487,10 +496,13 @@ def tableau(
                     level = (level + 1) % k
                 target = (nxt, level)
             elif degeneralize:
+                # the first level from here whose eventuality this edge postpones, else k
                 level = 0 if state[1] == k else state[1]
-                while level < k and events[level] not in postponed:
-                    level += 1
-                target = (nxt, level)
+                found = positions.get(postponed)
+                if found is None:
+                    found = positions[postponed] = sorted(where[u] for u in postponed if u in where)
+                at = bisect.bisect_left(found, level)
+                target = (nxt, found[at] if at < len(found) else k)
             else:
                 target = (nxt, postponed)
             dst = index.get(target)
