@@ -20,9 +20,12 @@ from ltlsynth.env.horizon import FALLBACK, ROUND, plan_max_steps, with_planned_l
 from ltlsynth.env.maps import load_map
 
 
-def test_a_legend_without_max_steps_says_so_and_keeps_the_plain_default(tmp_path):
-    lm = load_map(write_map_files(tmp_path, reach_avoid_labels(), ("g", "u"), max_steps=None))
+def test_a_legend_without_max_steps_says_so_and_keeps_the_plain_default(tmp_path, capsys):
+    legend = write_map_files(tmp_path, reach_avoid_labels(), ("g", "u"), max_steps=None)
+    lm = load_map(legend)
     assert not lm.max_steps_given and lm.max_steps == 1000
+    assert main(["map", "stats", str(legend)]) == 0
+    assert "max steps planned per mission" in capsys.readouterr().out
     given = load_map(write_map_files(tmp_path, reach_avoid_labels(), ("g", "u"), max_steps=70))
     assert given.max_steps_given and given.max_steps == 70
 

@@ -56,7 +56,12 @@ def stats_table(lmap: Any) -> str:
     lines = [
         f"{lmap.legend_path}: {cols} × {rows} px, {lmap.width_m / UNITS[unit]:g} × "
         f"{lmap.height_m / UNITS[unit]:g} {unit}, D = {lmap.step_length_m / UNITS[unit]:g} {unit}, "
-        f"start {lmap.start.kind}, max {lmap.max_steps} steps",
+        f"start {lmap.start.kind}, "
+        + (
+            f"max {lmap.max_steps} steps"
+            if lmap.max_steps_given
+            else "max steps planned per mission"
+        ),
         f"{'label':<12} {'colour':<20} {'tol':>4} {'pixels':>10} {'share':>7} "
         f"{'area ' + unit + '²':>12}",
     ]
