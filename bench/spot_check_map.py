@@ -14,6 +14,11 @@ It also writes a second map, streaks.png and streaks.toml (200 × 145 m, D = 10 
 start: the kind of layout the issue describes), with streaks.ltl, the Melas form ``F(goal1 &
 F goal2) & G(goal2 -> G goal2) & G(unsafe -> G unsafe)``: goal2 is a 10 m wide streak that the
 rover must stay in, one step length across.
+
+And a third, zigzag.png and zigzag.toml (250 × 180 m, D = 6 m, random safe starts, no
+``max_steps``: the limit is planned for the mission), with patrol3.ltl, ``G F a & G F b &
+G F c & G !u``: two unsafe walls leave a zigzag through the map, a in the north-west, b in the
+east between the walls, c in the south-west.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ import cv2
 import numpy as np
 
 RED, GREEN, BLUE = (40, 40, 214), (0, 200, 0), (255, 120, 0)  # BGR of #d62828, #00c800, #0078ff
+YELLOW = (0, 200, 240)  # BGR of #f0c800
 
 LEGEND = """image = "map.png"
 unit = "m"
@@ -46,7 +52,24 @@ MISSIONS = {
     "patrol.ltl": "G F a & G F b & G !u\n",
     "settle.ltl": "F a & F G b & G !u\n",
     "streaks.ltl": "F(goal1 & F goal2) & G(goal2 -> G goal2) & G(unsafe -> G unsafe)\n",
+    "patrol3.ltl": "G F a & G F b & G F c & G !u\n",
 }
+
+ZIGZAG_LEGEND = """image = "zigzag.png"
+unit = "m"
+width = 250.0
+height = 180.0
+step_length = 6.0
+
+[start]
+kind = "random-safe"
+
+[labels]
+u = { colour = "#d62828", tolerance = 40 }
+a = { colour = "#00c800", tolerance = 40 }
+b = { colour = "#0078ff", tolerance = 40 }
+c = { colour = "#f0c800", tolerance = 40 }
+"""
 
 STREAKS_LEGEND = """image = "streaks.png"
 unit = "m"
@@ -91,6 +114,19 @@ def draw_streaks() -> np.ndarray:
     return img
 
 
+def draw_zigzag() -> np.ndarray:
+    """The 250 × 180 px zigzag map (1 px = 1 m), BGR: a wall from the west edge and one from
+    the east edge, a rock, and three targets a, b, c on the way."""
+    img = np.full((180, 250, 3), 235, np.uint8)
+    img[60:70, 0:180] = RED
+    img[120:130, 70:250] = RED
+    cv2.circle(img, (200, 30), 12, RED, -1)
+    cv2.circle(img, (30, 30), 9, GREEN, -1)
+    cv2.circle(img, (220, 95), 9, BLUE, -1)
+    cv2.circle(img, (40, 160), 9, YELLOW, -1)
+    return img
+
+
 def main(argv: list[str]) -> int:
     """Write the map, its legend and the missions into the folder argv[0]."""
     if len(argv) != 1:
@@ -102,9 +138,14 @@ def main(argv: list[str]) -> int:
     (out / "map.toml").write_text(LEGEND)
     cv2.imwrite(str(out / "streaks.png"), draw_streaks())
     (out / "streaks.toml").write_text(STREAKS_LEGEND)
+    cv2.imwrite(str(out / "zigzag.png"), draw_zigzag())
+    (out / "zigzag.toml").write_text(ZIGZAG_LEGEND)
     for name, text in MISSIONS.items():
         (out / name).write_text(text)
-    print(f"wrote {out}/map.png, map.toml, streaks.png, streaks.toml, {', '.join(MISSIONS)}")
+    print(
+        f"wrote {out}/map.png, map.toml, streaks.png, streaks.toml, zigzag.png, zigzag.toml, "
+        f"{', '.join(MISSIONS)}"
+    )
     return 0
 
 
