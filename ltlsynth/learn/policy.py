@@ -9,7 +9,8 @@ small set of automaton states (m's labelled successors), so for each module m th
 the K automaton states ``slots[m]`` whose target values a sample of m may need, and
 ``slot_valid[m, q', k]`` says whether slot k is an option at next state q': q' itself, and the
 targets of q''s ε-edges (the agent may jump, so V(s', q') is the best of staying and jumping).
-The target is then K batched passes over all active modules instead of a loop over modules.
+The target is then one batched pass over every (active module, slot) pair instead of a loop
+over modules.
 """
 
 from __future__ import annotations
