@@ -14,7 +14,7 @@ from types import MappingProxyType
 
 from ltlsynth.automata.gba_to_ldba.gf_fg import gf_fg_ldba, gf_fg_terms
 from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
-from ltlsynth.automata.ltl_to_gba.reduce import reduce
+from ltlsynth.automata.ltl_to_gba.reduce import reduce, settled_states
 from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau
 from ltlsynth.automata.model.alphabet import Alphabet, natural_key
 from ltlsynth.automata.model.automaton import Automaton
@@ -150,6 +150,13 @@ def translate(
             bound = fragment.num_states + 2
         lap("ldba")
     candidates: list[tuple[Formula, Automaton]] = []
+
+    def far_bigger(states: int) -> bool:
+        """A GBA of this many states whose LDBA will not win: not translated, the work is
+        skipped. Candidates only lower the smallest, so what is far bigger stays so."""
+        smallest = min((c.num_states for _, c in candidates), default=0)
+        return states > smallest + max(3, smallest // 4) or states > bound
+
     too_big: TooManyStatesError | None = None  # raised only if no form gives a candidate
     # each G F g of a term is fulfilled now or postponed, so the tableau's first state alone
     # has 2^k covers for k of them (GF p0 & … & GF p19: 2^20): hopeless beside the fragment
@@ -177,8 +184,11 @@ def translate(
             lap("tableau")
             if raw is None or hopeless(raw):
                 continue
-            counter = reduce(raw, simulation=simplify)
-            candidates.append((form, counter))
+            counter_states = settled_states(raw, simulation=simplify)
+            if counter_states is None or not far_bigger(counter_states):
+                counter = reduce(raw, simulation=simplify)
+                candidates.append((form, counter))
+                counter_states = counter.num_states
             lap("reduce")
             # the cyclic counter (k levels, k sets) may save its wrap-around level; not
             # built past twice the counter's states (nested F chains: 531 states for 91,
@@ -187,29 +197,27 @@ def translate(
             cyclic = _optional_tableau(form, alphabet, cap, expander, cyclic=True)
             lap("tableau")
             if cyclic is not None and not hopeless(cyclic):
+                cyclic_states = settled_states(cyclic, simulation=simplify)
+                if cyclic_states is not None and far_bigger(cyclic_states):
+                    continue
                 cyclic = reduce(cyclic, simulation=simplify)
                 lap("reduce")
-                if cyclic.num_states <= counter.num_states:
+                if cyclic.num_states <= counter_states:
                     candidates.append((form, cyclic))
     if not candidates and fragment is None:
         assert too_big is not None
         raise too_big
-    smallest = min((c.num_states for _, c in candidates), default=0)
-
-    def far_bigger(cand: Automaton) -> bool:
-        """A GBA whose LDBA will not win: not translated, the work is skipped."""
-        return cand.num_states > smallest + max(3, smallest // 4) or cand.num_states > bound
 
     # only a non-deterministic GBA's LDBA uses the complement (jumps, the DBAs of to_ldba):
     # the 1,000-term U chain's counter tableau (2,000 states, not simulation-reduced) is
     # far bigger, and its complement's tableau alone took minutes
-    if not all(c.is_deterministic for _, c in candidates if not far_bigger(c)):
+    if not all(c.is_deterministic for _, c in candidates if not far_bigger(c.num_states)):
         complement()
     results: list[tuple[Formula, Automaton | None, LDBA]] = []
     failure: TooManyStatesError | None = None
     built: set[tuple] = set()  # the GBAs turned into LDBAs so far, names aside
     for form, cand in candidates:
-        if far_bigger(cand):
+        if far_bigger(cand.num_states):
             continue
         shape = (cand.num_states, cand.initial, cand.edges, cand.acceptance, cand.epsilon)
         if shape in built:

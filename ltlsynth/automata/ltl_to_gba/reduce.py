@@ -22,6 +22,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
 from ltlsynth.automata.analysis.simulation import (
     bisimulation_classes,
@@ -40,6 +42,7 @@ __all__ = [
     "clean_acceptance",
     "reduce",
     "renumber",
+    "settled_states",
     "simulation_reduce",
     "trim",
 ]
@@ -54,7 +57,7 @@ def _subautomaton(aut: Automaton, keep: list[int], acceptance=None) -> Automaton
     edges = [(new[e.src], new[e.dst], e.guard) for e in aut.edges if e.src in new and e.dst in new]
     acc = aut.acceptance if acceptance is None else acceptance
     names = [aut.names[q] for q in keep] if aut.names else []
-    return Automaton.build(
+    sub = Automaton.build(
         aut.alphabet,
         len(keep),
         [new[q] for q in aut.initial if q in new],
@@ -62,6 +65,10 @@ def _subautomaton(aut: Automaton, keep: list[int], acceptance=None) -> Automaton
         [[new[q] for q in f if q in new] for f in acc],
         epsilon=[(new[s], new[d]) for s, d in aut.epsilon if s in new and d in new],
         names=names,
+    )
+    # a state's edges are a subset of its old ones: disjoint guards stay disjoint
+    return sub.remember_deterministic(
+        True if aut.known_deterministic() and len(sub.initial) == 1 else None
     )
 
 
@@ -105,7 +112,7 @@ def clean_acceptance(aut: Automaton) -> Automaton:
         [(e.src, e.dst, e.guard) for e in aut.edges],
         kept,
         names=aut.names,
-    )
+    ).remember_deterministic(aut.known_deterministic())
 
 
 def simulation_reduce(aut: Automaton) -> Automaton:
@@ -138,17 +145,29 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     for (s, d), g in merged.items():
         by_src.setdefault(s, {})[d] = g
     order = _Ranked(better)
-    edges = [
-        (s, d, g)
-        for s, outs in by_src.items()
-        for d, g in _without_little_brothers(outs, order, aut.alphabet.false)
-    ]
+    edges = []
+    chains = True  # every state's kept targets totally ordered by strict simulation
+    for s, outs in by_src.items():
+        kept = _without_little_brothers(outs, order, aut.alphabet.false)
+        chains = chains and _one_chain([d for d, _ in kept], order)
+        edges += [(s, d, g) for d, g in kept]
     # members of a class simulate each other, so they lie in the same accepting sets
     acceptance = [{c for c in range(m) if reps[c] in f} for f in aut.acceptance]
     names = [aut.names[q] for q in reps] if aut.names else []
-    return Automaton.build(
+    result = Automaton.build(
         aut.alphabet, m, {cls[q] for q in aut.initial}, edges, acceptance, names=names
     )
+    # a kept move avoids the letters of every move into a target above its own, so moves
+    # into a chain of targets have disjoint guards (a deterministic quotient stays so)
+    return result.remember_deterministic(True if chains and len(result.initial) == 1 else None)
+
+
+def _one_chain(targets: list[int], order: _Ranked) -> bool:
+    """Are the classes ``targets`` pairwise comparable by strict simulation? A class ranks
+    after those above it, and strict simulation is transitive, so checking each class
+    against the next lower rank suffices."""
+    ranks = sorted(order.rank[d] for d in targets)
+    return all(order.above[r] >> low & 1 for low, r in itertools.pairwise(ranks))
 
 
 class _Ranked:
@@ -213,6 +232,20 @@ def renumber(aut: Automaton) -> Automaton:
 
 def _size(aut: Automaton) -> tuple:
     return (aut.num_states, len(aut.edges), tuple(sorted(map(len, aut.acceptance))), aut.edges)
+
+
+def settled_states(aut: Automaton, *, simulation: bool = True) -> int | None:
+    """The states ``reduce(aut, simulation=simulation)`` will have, when known without
+    reducing: the useful states when no pass can merge them (no simulation, or more than
+    ``SIMULATION_LIMIT`` of them: acceptance clean-up keeps every accepting cycle, so no
+    later trim or renumbering drops a state); else None. Lets a candidate that cannot win
+    go unreduced (the 1,000-term U chain's counter tableau: 1,999 states, 1M edges)."""
+    useful = reachable(aut) & productive(aut)
+    if not useful & aut.initial:
+        return 1
+    if simulation and not aut.epsilon and len(useful) <= SIMULATION_LIMIT:
+        return None
+    return len(useful)
 
 
 def reduce(aut: Automaton, *, simulation: bool = True) -> Automaton:

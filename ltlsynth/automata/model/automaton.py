@@ -138,6 +138,18 @@ class Automaton:
                 seen |= e.guard
         return True
 
+    def known_deterministic(self) -> bool | None:
+        """``is_deterministic`` if it is already known (computed or remembered), else None."""
+        return self.__dict__.get("is_deterministic")
+
+    def remember_deterministic(self, value: bool | None) -> Automaton:
+        """This automaton, with ``is_deterministic`` set to ``value`` without the check (the
+        union of each state's guards: quadratic in a state's edges over deep guards, 500
+        a state on the 1,000-term U chain) by a construction that proved it; None: unknown."""
+        if value is not None:
+            object.__setattr__(self, "is_deterministic", value)
+        return self
+
     @property
     def is_complete(self) -> bool:
         """Every state has a labelled move on every letter."""

@@ -59,61 +59,94 @@ class Manager:
         return self.node(v, FALSE, TRUE)
 
     def neg(self, u: int) -> int:
-        """``¬u``."""
-        hit = self._not.get(u)
-        if hit is None:
-            hit = self.node(self.var[u], self.neg(self.low[u]), self.neg(self.high[u]))
-            self._not[u] = hit
-            self._not[hit] = u
-        return hit
+        """``¬u`` (children first on an explicit stack: no recursion limit on the depth)."""
+        memo = self._not
+        hit = memo.get(u)
+        if hit is not None:
+            return hit
+        var, low, high = self.var, self.low, self.high
+        todo = [u]
+        while todo:
+            x = todo[-1]
+            if x in memo:
+                todo.pop()
+                continue
+            lo, hi = low[x], high[x]
+            waiting = [c for c in (hi, lo) if c not in memo]
+            if waiting:
+                todo += waiting
+                continue
+            todo.pop()
+            y = self.node(var[x], memo[lo], memo[hi])
+            memo[x] = y
+            memo[y] = x
+        return memo[u]
 
     def conj(self, u: int, w: int) -> int:
         """``u ∧ w``."""
+        hit = self._conj_known(u, w)
+        return hit if hit is not None else self._apply(u, w, self._conj_known, self._conj)
+
+    def _conj_known(self, u: int, w: int) -> int | None:
+        """``u ∧ w`` when a terminal case or the memo gives it at once, else None."""
         if u == w or w == TRUE:
             return u
         if u == TRUE:
             return w
         if u == FALSE or w == FALSE:
             return FALSE
-        if u > w:
-            u, w = w, u
-        key = u << 32 | w
-        hit = self._conj.get(key)
-        if hit is None:
-            var, low, high, conj = self.var, self.low, self.high, self.conj
-            vu, vw = var[u], var[w]
-            if vu == vw:
-                hit = self.node(vu, conj(low[u], low[w]), conj(high[u], high[w]))
-            elif vu < vw:
-                hit = self.node(vu, conj(low[u], w), conj(high[u], w))
-            else:
-                hit = self.node(vw, conj(u, low[w]), conj(u, high[w]))
-            self._conj[key] = hit
-        return hit
+        return self._conj.get(u << 32 | w if u < w else w << 32 | u)
 
     def disj(self, u: int, w: int) -> int:
         """``u ∨ w``."""
+        hit = self._disj_known(u, w)
+        return hit if hit is not None else self._apply(u, w, self._disj_known, self._disj)
+
+    def _disj_known(self, u: int, w: int) -> int | None:
+        """``u ∨ w`` when a terminal case or the memo gives it at once, else None."""
         if u == w or w == FALSE:
             return u
         if u == FALSE:
             return w
         if u == TRUE or w == TRUE:
             return TRUE
-        if u > w:
-            u, w = w, u
-        key = u << 32 | w
-        hit = self._disj.get(key)
-        if hit is None:
-            var, low, high, disj = self.var, self.low, self.high, self.disj
-            vu, vw = var[u], var[w]
-            if vu == vw:
-                hit = self.node(vu, disj(low[u], low[w]), disj(high[u], high[w]))
-            elif vu < vw:
-                hit = self.node(vu, disj(low[u], w), disj(high[u], w))
+        return self._disj.get(u << 32 | w if u < w else w << 32 | u)
+
+    def _apply(
+        self,
+        u: int,
+        w: int,
+        known: Callable[[int, int], int | None],
+        memo: dict[int, int],
+    ) -> int:
+        """A commutative binary operation by Shannon expansion, low cofactors first, on an
+        explicit stack (a BDD over 1,000 propositions is deeper than Python's recursion
+        limit); ``known`` gives the terminal cases and memo hits, ``memo`` is filled."""
+        var, low, high = self.var, self.low, self.high
+        todo: list[tuple[int, int, int]] = [(u, w, -1)]  # (u, w, -1) to expand, (u, w, v) to join
+        done: list[int] = []
+        while todo:
+            a, b, v = todo.pop()
+            if v >= 0:
+                hi = done.pop()
+                r = self.node(v, done.pop(), hi)
+                memo[a << 32 | b] = r
+                done.append(r)
+                continue
+            hit = known(a, b)
+            if hit is not None:
+                done.append(hit)
+                continue
+            if a > b:
+                a, b = b, a
+            va, vb = var[a], var[b]
+            if va == vb:
+                todo += ((a, b, va), (high[a], high[b], -1), (low[a], low[b], -1))
+            elif va < vb:
+                todo += ((a, b, va), (high[a], b, -1), (low[a], b, -1))
             else:
-                hit = self.node(vw, disj(u, low[w]), disj(u, high[w]))
-            self._disj[key] = hit
-        return hit
+                todo += ((a, b, vb), (a, high[b], -1), (a, low[b], -1))
+        return done[0]
 
     def xor(self, u: int, w: int) -> int:
         """``u ⊕ w``."""
@@ -164,7 +197,31 @@ class Manager:
     def meets(self, u: int, w: int) -> bool:
         """``u ∧ w ≠ 0`` without building it: two cubes meet when no literal clashes, a clash
         of forced literals rules out any pair, and other pairs are decided by a walk that
-        builds no node and stops at the first common path."""
+        builds no node and stops at the first common path. The walk keeps its own stack:
+        a BDD over 1,000 propositions is deeper than Python's recursion limit."""
+        hit = self._meets_known(u, w)
+        if hit is not None:
+            return hit
+        memo = self._meets
+        stack = [(min(u, w) << 32 | max(u, w), iter(self._meets_pairs(u, w)))]
+        while stack:
+            key, pending = stack[-1]
+            for a, b in pending:
+                hit = self._meets_known(a, b)
+                if hit is None:
+                    stack.append((min(a, b) << 32 | max(a, b), iter(self._meets_pairs(a, b))))
+                    break
+                if hit:
+                    for k, _ in stack:  # a common path runs through every pair on the stack
+                        memo[k] = True
+                    return True
+            else:
+                memo[key] = False
+                stack.pop()
+        return False
+
+    def _meets_known(self, u: int, w: int) -> bool | None:
+        """Whether u and w meet when a test or a memo says it at once, else None."""
         if u == FALSE or w == FALSE:
             return False
         if u in (TRUE, w) or w == TRUE:
@@ -176,24 +233,23 @@ class Manager:
             return False
         if cu and cw:
             return True
-        if u > w:
-            u, w = w, u
-        key = u << 32 | w
+        key = min(u, w) << 32 | max(u, w)
         built = self._conj.get(key)
         if built is not None:
             return built != FALSE
-        hit = self._meets.get(key)
-        if hit is None:
-            var, low, high, meets = self.var, self.low, self.high, self.meets
-            vu, vw = var[u], var[w]
-            if vu == vw:
-                hit = meets(low[u], low[w]) or meets(high[u], high[w])
-            elif vu < vw:
-                hit = meets(low[u], w) or meets(high[u], w)
-            else:
-                hit = meets(u, low[w]) or meets(u, high[w])
-            self._meets[key] = hit
-        return hit
+        return self._meets.get(key)
+
+    def _meets_pairs(self, u: int, w: int) -> tuple[tuple[int, int], tuple[int, int]]:
+        """The two pairs of cofactors that u ∧ w ≠ 0 is the disjunction of (low first)."""
+        if u > w:
+            u, w = w, u
+        var, low, high = self.var, self.low, self.high
+        vu, vw = var[u], var[w]
+        if vu == vw:
+            return (low[u], low[w]), (high[u], high[w])
+        if vu < vw:
+            return (low[u], w), (high[u], w)
+        return (u, low[w]), (u, high[w])
 
     def implies(self, u: int, w: int) -> bool:
         """``u ⇒ w`` (``u ∧ ¬w = 0``) without building the difference."""
