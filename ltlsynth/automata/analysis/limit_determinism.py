@@ -63,8 +63,10 @@ def is_limit_deterministic(
     state that has two successors on which letters (``describe`` names a state)."""
     eps_out = {s for s, _ in aut.epsilon}
     why: dict[int, str] = {}
+    # a deterministic automaton (remembered from its construction) has no conflict to find
+    disjoint = aut.known_deterministic() is True
     for q in range(aut.num_states):
-        conflict = _first_conflict(aut, q)
+        conflict = None if disjoint else _first_conflict(aut, q)
         if conflict is not None:
             clash, a, b = conflict
             letters = format_guard(clash, aut.alphabet)
