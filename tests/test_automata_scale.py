@@ -38,6 +38,7 @@ def test_bdd_operations_deeper_than_the_recursion_limit() -> None:
     last = m.variable(n - 1)
     only_last = m.conj(last, m.neg(others))  # x2999 and no other variable
     assert m.meets(any_of, last) and not m.meets(none_of, last)
+    assert m.xor(any_of, none_of) == TRUE and m.cofactor(any_of, n - 1, False) == others
     assert m.evaluate(only_last, {v: v == n - 1 for v in range(n)})
     assert not m.evaluate(only_last, {v: v in (0, n - 1) for v in range(n)})
 
@@ -67,6 +68,10 @@ def test_bdd_operations_agree_with_the_truth_tables(data: st.DataObject) -> None
         assert m.evaluate(m.conj(u, w), values) == (a and b)
         assert m.evaluate(m.disj(u, w), values) == (a or b)
         assert m.evaluate(m.neg(u), values) == (not a)
+        assert m.evaluate(m.xor(u, w), values) == (a != b)
+        for v in range(4):
+            fixed = {**values, v: bits[0]}
+            assert m.evaluate(m.cofactor(u, v, bits[0]), values) == m.evaluate(u, fixed)
     together = [dict(enumerate(b)) for b in itertools.product((False, True), repeat=4)]
     assert m.meets(u, w) == any(m.evaluate(u, x) and m.evaluate(w, x) for x in together)
 

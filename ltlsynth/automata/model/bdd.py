@@ -150,6 +150,11 @@ class Manager:
 
     def xor(self, u: int, w: int) -> int:
         """``u ⊕ w``."""
+        hit = self._xor_known(u, w)
+        return hit if hit is not None else self._apply(u, w, self._xor_known, self._xor)
+
+    def _xor_known(self, u: int, w: int) -> int | None:
+        """``u ⊕ w`` when a terminal case or the memo gives it at once, else None."""
         if u == w:
             return FALSE
         if u == FALSE:
@@ -160,21 +165,7 @@ class Manager:
             return self.neg(w)
         if w == TRUE:
             return self.neg(u)
-        if u > w:
-            u, w = w, u
-        key = u << 32 | w
-        hit = self._xor.get(key)
-        if hit is None:
-            var, low, high, xor = self.var, self.low, self.high, self.xor
-            vu, vw = var[u], var[w]
-            if vu == vw:
-                hit = self.node(vu, xor(low[u], low[w]), xor(high[u], high[w]))
-            elif vu < vw:
-                hit = self.node(vu, xor(low[u], w), xor(high[u], w))
-            else:
-                hit = self.node(vw, xor(u, low[w]), xor(u, high[w]))
-            self._xor[key] = hit
-        return hit
+        return self._xor.get(u << 32 | w if u < w else w << 32 | u)
 
     def literals(self, u: int) -> tuple[int, int, bool]:
         """The literals every satisfying assignment of a non-false u shares: bitmasks of the
@@ -265,18 +256,34 @@ class Manager:
         return hit
 
     def cofactor(self, u: int, v: int, value: bool) -> int:
-        """``u`` with variable v fixed to ``value``."""
-        if self.var[u] > v:
-            return u
-        if self.var[u] == v:
-            return self.high[u] if value else self.low[u]
-        key = (u, v, value)
-        hit = self._cofactor.get(key)
-        if hit is None:
-            low = self.cofactor(self.low[u], v, value)
-            hit = self.node(self.var[u], low, self.cofactor(self.high[u], v, value))
-            self._cofactor[key] = hit
-        return hit
+        """``u`` with variable v fixed to ``value`` (children first on an explicit stack)."""
+        var, low, high, memo = self.var, self.low, self.high, self._cofactor
+
+        def known(x: int) -> int | None:
+            if var[x] > v:
+                return x
+            if var[x] == v:
+                return high[x] if value else low[x]
+            return memo.get((x, v, value))
+
+        hit = known(u)
+        if hit is not None:
+            return hit
+        todo = [u]
+        while todo:
+            x = todo[-1]
+            if known(x) is not None:
+                todo.pop()
+                continue
+            waiting = [c for c in (high[x], low[x]) if known(c) is None]
+            if waiting:
+                todo += waiting
+                continue
+            todo.pop()
+            lo, hi = known(low[x]), known(high[x])
+            assert lo is not None and hi is not None
+            memo[x, v, value] = self.node(var[x], lo, hi)
+        return memo[u, v, value]
 
     def support(self, u: int) -> frozenset[int]:
         """The variables u depends on."""
