@@ -90,8 +90,9 @@ SCALE = [(f"victoria n={n}, exclusive", _victoria(n), "all") for n in (12, 30, 6
     ("30 propositions: F(p0 & ... & p29)", "F(" + " & ".join(f"p{i}" for i in range(30)) + ")", ""),
 ]
 """The scale rows: (what, formula, exclusive propositions), with the default limits. The
-1,000-term distinct U chain is not a row yet: no step is cubic any more, but its 500,500
-edges go through every pass, about 50 CPU seconds (issue 16 asks < 5; docs/automata.md)."""
+1,000-term distinct U chain is not a row yet: no step is cubic and no BDD operation recurses,
+but its 500,500 edges go through every pass, about 36 CPU seconds (issue 16 asks < 5;
+docs/automata.md)."""
 
 TABLEAU_FACTOR = 50
 """The raw tableau is built up to this many times the LDBA's states, within the row's time

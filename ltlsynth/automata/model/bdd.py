@@ -83,8 +83,14 @@ class Manager:
         return memo[u]
 
     def conj(self, u: int, w: int) -> int:
-        """``u ∧ w``."""
-        hit = self._conj_known(u, w)
+        """``u ∧ w`` (the cases of ``_conj_known`` inline: this is the hot path)."""
+        if u == w or w == TRUE:
+            return u
+        if u == TRUE:
+            return w
+        if u == FALSE or w == FALSE:
+            return FALSE
+        hit = self._conj.get(u << 32 | w if u < w else w << 32 | u)
         return hit if hit is not None else self._apply(u, w, self._conj_known, self._conj)
 
     def _conj_known(self, u: int, w: int) -> int | None:
@@ -98,8 +104,14 @@ class Manager:
         return self._conj.get(u << 32 | w if u < w else w << 32 | u)
 
     def disj(self, u: int, w: int) -> int:
-        """``u ∨ w``."""
-        hit = self._disj_known(u, w)
+        """``u ∨ w`` (the cases of ``_disj_known`` inline: this is the hot path)."""
+        if u == w or w == FALSE:
+            return u
+        if u == FALSE:
+            return w
+        if u == TRUE or w == TRUE:
+            return TRUE
+        hit = self._disj.get(u << 32 | w if u < w else w << 32 | u)
         return hit if hit is not None else self._apply(u, w, self._disj_known, self._disj)
 
     def _disj_known(self, u: int, w: int) -> int | None:
@@ -189,11 +201,27 @@ class Manager:
         """``u ∧ w ≠ 0`` without building it: two cubes meet when no literal clashes, a clash
         of forced literals rules out any pair, and other pairs are decided by a walk that
         builds no node and stops at the first common path. The walk keeps its own stack:
-        a BDD over 1,000 propositions is deeper than Python's recursion limit."""
-        hit = self._meets_known(u, w)
+        a BDD over 1,000 propositions is deeper than Python's recursion limit. The cases of
+        ``_meets_known`` are inline: this is the hot path."""
+        if u == FALSE or w == FALSE:
+            return False
+        if u in (TRUE, w) or w == TRUE:
+            return True
+        lits = self._literals
+        pu, nu, cu = lits.get(u) or self.literals(u)
+        pw, nw, cw = lits.get(w) or self.literals(w)
+        if pu & nw or nu & pw:
+            return False
+        if cu and cw:
+            return True
+        key = min(u, w) << 32 | max(u, w)
+        built = self._conj.get(key)
+        if built is not None:
+            return built != FALSE
+        memo = self._meets
+        hit = memo.get(key)
         if hit is not None:
             return hit
-        memo = self._meets
         stack = [(min(u, w) << 32 | max(u, w), iter(self._meets_pairs(u, w)))]
         while stack:
             key, pending = stack[-1]
