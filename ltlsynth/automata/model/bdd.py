@@ -201,27 +201,11 @@ class Manager:
         """``u ∧ w ≠ 0`` without building it: two cubes meet when no literal clashes, a clash
         of forced literals rules out any pair, and other pairs are decided by a walk that
         builds no node and stops at the first common path. The walk keeps its own stack:
-        a BDD over 1,000 propositions is deeper than Python's recursion limit. The cases of
-        ``_meets_known`` are inline: this is the hot path."""
-        if u == FALSE or w == FALSE:
-            return False
-        if u in (TRUE, w) or w == TRUE:
-            return True
-        lits = self._literals
-        pu, nu, cu = lits.get(u) or self.literals(u)
-        pw, nw, cw = lits.get(w) or self.literals(w)
-        if pu & nw or nu & pw:
-            return False
-        if cu and cw:
-            return True
-        key = min(u, w) << 32 | max(u, w)
-        built = self._conj.get(key)
-        if built is not None:
-            return built != FALSE
-        memo = self._meets
-        hit = memo.get(key)
+        a BDD over 1,000 propositions is deeper than Python's recursion limit."""
+        hit = self._meets_known(u, w)
         if hit is not None:
             return hit
+        memo = self._meets
         stack = [(min(u, w) << 32 | max(u, w), iter(self._meets_pairs(u, w)))]
         while stack:
             key, pending = stack[-1]
