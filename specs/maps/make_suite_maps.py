@@ -478,7 +478,9 @@ def make_outpost(rng: np.random.Generator) -> Drawn:
 STREAKS_START = (30.5, 140.5)
 
 
-def streak(shape: tuple[int, int], a: tuple[float, float], b: tuple[float, float], width: float):
+def streak(
+    shape: tuple[int, int], a: tuple[float, float], b: tuple[float, float], width: float
+) -> np.ndarray:
     """A straight streak from a to b, ``width`` across, as a boolean mask."""
     (x0, y0), (x1, y1) = a, b
     length = math.hypot(x1 - x0, y1 - y0)
