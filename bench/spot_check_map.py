@@ -29,24 +29,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-RED, GREEN, BLUE = (40, 40, 214), (0, 200, 0), (255, 120, 0)  # BGR of #d62828, #00c800, #0078ff
-YELLOW = (0, 200, 240)  # BGR of #f0c800
-
-LEGEND = """image = "map.png"
-unit = "m"
-width = 300.0
-height = 200.0
-step_length = 5.0
-max_steps = 1500
-
-[start]
-kind = "random-safe"
-
-[labels]
-u = { colour = "#d62828", tolerance = 40 }
-a = { colour = "#00c800", tolerance = 40 }
-b = { colour = "#0078ff", tolerance = 40 }
-"""
+RED, GREEN, BLUE, YELLOW = (40, 40, 214), (0, 200, 0), (255, 120, 0), (0, 200, 240)  # BGR
 
 MISSIONS = {
     "patrol.ltl": "G F a & G F b & G !u\n",
@@ -55,38 +38,43 @@ MISSIONS = {
     "patrol3.ltl": "G F a & G F b & G F c & G !u\n",
 }
 
-ZIGZAG_LEGEND = """image = "zigzag.png"
-unit = "m"
-width = 250.0
-height = 180.0
-step_length = 6.0
+HEX = {RED: "#d62828", GREEN: "#00c800", BLUE: "#0078ff", YELLOW: "#f0c800"}  # as RGB
 
-[start]
-kind = "random-safe"
 
-[labels]
-u = { colour = "#d62828", tolerance = 40 }
-a = { colour = "#00c800", tolerance = 40 }
-b = { colour = "#0078ff", tolerance = 40 }
-c = { colour = "#f0c800", tolerance = 40 }
-"""
+def legend(
+    image: str,
+    size: tuple[float, float],
+    step: float,
+    labels: dict[str, tuple[int, int, int]],
+    *,
+    max_steps: int | None = None,
+    start: tuple[float, float] | None = None,
+) -> str:
+    """A legend TOML in metres: random safe starts unless ``start`` (a point); no
+    ``max_steps`` key for None (the limit is then planned for the mission)."""
+    lines = [f'image = "{image}"', 'unit = "m"', f"width = {size[0]:.1f}"]
+    lines += [f"height = {size[1]:.1f}", f"step_length = {step:.1f}"]
+    lines += [] if max_steps is None else [f"max_steps = {max_steps}"]
+    lines += ["", "[start]"]
+    if start is None:
+        lines.append('kind = "random-safe"')
+    else:
+        lines += ['kind = "point"', f"at = [{start[0]:.1f}, {start[1]:.1f}]"]
+    lines += ["", "[labels]"]
+    lines += [f'{name} = {{ colour = "{HEX[c]}", tolerance = 40 }}' for name, c in labels.items()]
+    return "\n".join(lines) + "\n"
 
-STREAKS_LEGEND = """image = "streaks.png"
-unit = "m"
-width = 200.0
-height = 145.0
-step_length = 10.0
-max_steps = 800
 
-[start]
-kind = "point"
-at = [40.0, 20.0]
-
-[labels]
-unsafe = { colour = "#d62828", tolerance = 40 }
-goal1 = { colour = "#00c800", tolerance = 40 }
-goal2 = { colour = "#0078ff", tolerance = 40 }
-"""
+LEGEND = legend("map.png", (300, 200), 5, {"u": RED, "a": GREEN, "b": BLUE}, max_steps=1500)
+ZIGZAG_LEGEND = legend("zigzag.png", (250, 180), 6, {"u": RED, "a": GREEN, "b": BLUE, "c": YELLOW})
+STREAKS_LEGEND = legend(
+    "streaks.png",
+    (200, 145),
+    10,
+    {"unsafe": RED, "goal1": GREEN, "goal2": BLUE},
+    max_steps=800,
+    start=(40, 20),
+)
 
 
 def draw() -> np.ndarray:

@@ -166,9 +166,10 @@ def run(args: argparse.Namespace) -> int:
         if v is not None
     }
     env_cfg = dataclasses.replace(env_cfg, **env_given)
-    env_cfg = planned_env_config(mission, env_cfg, args.map)  # the same again on a resume
     own_config = args.resume and not (given or args.config or args.preset)
     own_env = args.resume and not (env_given or args.config)
+    if not own_env:  # a resume without settings keeps the run's own limit, planned or not
+        env_cfg = planned_env_config(mission, env_cfg, args.map)  # the same on a resume
     if args.episodes is None and args.steps is None and seconds is None:
         seconds = DEFAULT_TIME
     if until is None and args.until is None and cfg.eval_every and not args.resume:
