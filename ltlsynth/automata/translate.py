@@ -7,8 +7,10 @@ propositions prune the tableau itself, ahead of every reduction.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -97,6 +99,28 @@ def translate(
     LDBA is still trimmed and completed). Raises ``TooManyStatesError`` beyond
     ``state_bound(formula, max_states)`` states.
     """
+    with _cyclic_gc_paused():
+        return _translate(formula, exclusive, max_states, simplify)
+
+
+@contextlib.contextmanager
+def _cyclic_gc_paused() -> Iterator[None]:
+    """Pause Python's cyclic garbage collector (reference counting still frees everything).
+    A translation holds millions of edges, guards and tuples, and the collector walks all of
+    them again and again while it builds more: 14 of the 35 s of the 1,000-term U chain."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _translate(
+    formula: Formula, exclusive: str | Iterable[str], max_states: int | None, simplify: bool
+) -> Translation:
+    """``translate`` with the collector paused."""
     max_states = state_bound(formula, max_states)
     timings: dict[str, float] = {}
     clock = time.perf_counter()

@@ -131,12 +131,11 @@ def bfs_order(aut: Automaton) -> list[int]:
     order = []
     seen = set(aut.initial)
     todo = deque(sorted(aut.initial))
+    lowest = aut.alphabet.space.lowest  # on the guards' nodes: once per edge, the hot call
     while todo:
         q = todo.popleft()
         order.append(q)
-        nexts = [
-            e.dst for e in sorted(aut.out(q), key=lambda e: (aut.alphabet.lowest(e.guard), e.dst))
-        ]
+        nexts = [e.dst for e in sorted(aut.out(q), key=lambda e: (lowest(e.guard.node), e.dst))]
         for d in nexts + sorted(aut.epsilon_targets(q)):
             if d not in seen:
                 seen.add(d)

@@ -10,9 +10,8 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import networkx as nx
-
-from ltlsynth.automata.analysis.graph import graph, has_internal_letter_edge
+from ltlsynth.automata.analysis.graph import has_internal_letter_edge, successors
+from ltlsynth.automata.analysis.scc import strong_components
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.guards import format_guard
@@ -74,13 +73,17 @@ def is_limit_deterministic(
         elif q in eps_out:
             why[q] = "has an ε-edge"
     bad = set(why)
-    g = graph(aut)
-    rev = g.reverse(copy=False)
+    pred: list[list[int]] = [[] for _ in range(aut.num_states)]  # labelled edges first
+    for e in aut.edges:
+        pred[e.dst].append(e.src)
+    for s, d in aut.epsilon:
+        if s not in pred[d]:
+            pred[d].append(s)
     todo = list(bad)
     parent: dict[int, int] = {}
     while todo:
         p = todo.pop()
-        for q in rev.successors(p):
+        for q in pred[p]:
             if q not in bad:
                 bad.add(q)
                 parent[q] = p
@@ -107,18 +110,17 @@ def is_limit_deterministic(
 def sink_components(aut: Automaton) -> frozenset[int]:
     """The set N of Def. 5: union of the SCCs that miss some accepting set and cannot be left.
 
-    "Cannot be escaped" is read on the condensation: a component is a sink when no edge
+    "Cannot be escaped": a component is a sink when no edge
     (labelled or ε) leaves it — a bottom SCC — and it does not meet every F_j (or it
     carries no cycle at all, e.g. a dead end). On trimmed automata (``reduce.trim``), these are
     exactly the states from which no accepting cycle is reachable, i.e. the sink.
     """
-    g = graph(aut)
-    cond = nx.condensation(g)
+    succ = successors(aut)
     result: set[int] = set()
-    for c in cond.nodes:
-        if cond.out_degree(c):
-            continue
-        members = frozenset(cond.nodes[c]["members"])
+    for comp in strong_components(range(aut.num_states), succ.__getitem__):
+        members = frozenset(comp)
+        if any(d not in members for q in comp for d in succ[q]):
+            continue  # an edge leaves the component
         accepting = has_internal_letter_edge(aut, members) and all(
             members & f for f in aut.acceptance
         )

@@ -2,24 +2,25 @@
 
 The exact checks (product emptiness, merge verification) build many small graphs and ask for
 their SCCs once each; an iterative Tarjan (Tarjan, SIAM J. Comput. 1972) over adjacency
-lists is an order of magnitude faster there than building ``networkx`` graphs.
+lists is an order of magnitude faster there than building ``networkx`` graphs, and on the
+large automata (500,000 edges) it needs no graph object at all.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Hashable, Iterable, Sequence
 
-__all__ = ["cyclic_sccs"]
+__all__ = ["cyclic_sccs", "strong_components"]
 
 
-def cyclic_sccs(
+def strong_components(
     nodes: Iterable[Hashable],
     succ: Callable[[Hashable], Sequence[Hashable]],
     roots: Iterable[Hashable] | None = None,
 ) -> list[list[Hashable]]:
-    """The SCCs of the graph on ``nodes`` (edges to other nodes ignored) that carry a cycle:
-    more than one node, or one node with a self-loop. With ``roots``, only the SCCs
-    reachable from those (within ``nodes``)."""
+    """Every SCC of the graph on ``nodes`` (edges to other nodes ignored), a component after
+    every component it reaches (reverse topological order: Tarjan's order of completion).
+    With ``roots``, only the SCCs reachable from those (within ``nodes``)."""
     allowed = set(nodes)
     index: dict[Hashable, int] = {}
     low: dict[Hashable, int] = {}
@@ -54,9 +55,22 @@ def cyclic_sccs(
                     comp.append(w)
                     if w == v:
                         break
-                if len(comp) > 1 or v in nexts:
-                    found.append(comp)
+                found.append(comp)
             if work:
                 u = work[-1][0]
                 low[u] = min(low[u], low[v])
     return found
+
+
+def cyclic_sccs(
+    nodes: Iterable[Hashable],
+    succ: Callable[[Hashable], Sequence[Hashable]],
+    roots: Iterable[Hashable] | None = None,
+) -> list[list[Hashable]]:
+    """The SCCs of ``strong_components`` that carry a cycle: more than one node, or one
+    node with a self-loop."""
+    return [
+        comp
+        for comp in strong_components(nodes, succ, roots)
+        if len(comp) > 1 or comp[0] in succ(comp[0])
+    ]

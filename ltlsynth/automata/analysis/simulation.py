@@ -163,18 +163,31 @@ def _candidates(moves: list[dict[int, int]], marked: list[int], sure: list[int])
     """The pairs the refinement starts from: p may simulate q when p is in every accepting
     set q is in (``marked``) and p moves on every letter q moves on (``sim[q]``: a bitset of
     such p). A covering pair (``sure``) moves on q's letters by definition: only the others
-    ask the implication, the one that costs a whole walk when it holds."""
+    ask the implication, the one that costs a whole walk when it holds, and only when p
+    moves on at least as many letters (the 1,000-term U chain: 500,000 pairs, none of them
+    candidates, each a 1,000-deep walk otherwise)."""
     n = len(moves)
     support = [FALSE] * n
     for q in range(n):
         for g in moves[q].values():
             support[q] = BDD.disj(support[q], g)
     sim = list(sure)
+    letters: list[int] = []  # an implication needs no more letters on the left
     for q in range(n):
         for p in bits(marked[q] & ~sure[q]):
-            if BDD.implies(support[q], support[p]):
+            if not letters:
+                letters = _letter_counts(support)
+            if letters[q] <= letters[p] and BDD.implies(support[q], support[p]):
                 sim[q] |= 1 << p
     return sim
+
+
+def _letter_counts(nodes: list[int]) -> list[int]:
+    """The nodes' densities (``BDD.density``) as integers over one common power of two:
+    exact, and compared far faster than fractions."""
+    density = [BDD.density(u) for u in nodes]
+    scale = max(d.denominator for d in density)
+    return [d.numerator * (scale // d.denominator) for d in density]
 
 
 def _covering(moves: list[dict[int, int]], pred: list[set[int]], sim: list[int]) -> list[int]:

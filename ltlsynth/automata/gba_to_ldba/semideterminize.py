@@ -128,14 +128,7 @@ def semi_determinize(
     def det_state(q: int) -> int:
         return b.state(("d", q), gmarks[q], False)
 
-    shapes = sorted(
-        (
-            (-len(gba.out(d)), d, frozenset((e.dst, e.guard) for e in gba.out(d)))
-            for d in det
-            if gba.out(d)
-        ),
-        key=lambda x: x[:2],
-    )
+    shapes: list[tuple[int, int, frozenset[tuple[int, Guard]]]] = []  # made when first needed
 
     def entry_states(q: int) -> list[int]:
         """Entry states for q's moves into D: first whole copies of a D state's moves (these
@@ -143,6 +136,17 @@ def semi_determinize(
         into = frozenset((e.dst, e.guard) for e in gba.out(q) if e.dst in det)
         if not into:
             return []
+        if not shapes:
+            shapes.extend(
+                sorted(
+                    (
+                        (-len(gba.out(d)), d, frozenset((e.dst, e.guard) for e in gba.out(d)))
+                        for d in det
+                        if gba.out(d)
+                    ),
+                    key=lambda x: x[:2],
+                )
+            )
         groups: list[list[tuple[int, Guard]]] = []
         remaining = set(into)
         for _, _, shape in shapes:

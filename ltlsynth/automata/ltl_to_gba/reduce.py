@@ -51,27 +51,6 @@ SIMULATION_LIMIT = 1500
 """Above this many states the (quadratic) simulation step is skipped; the rest still runs."""
 
 
-def _subautomaton(aut: Automaton, keep: list[int], acceptance=None) -> Automaton:
-    """The automaton restricted to ``keep``, states numbered in that order."""
-    new = {q: i for i, q in enumerate(keep)}
-    edges = [(new[e.src], new[e.dst], e.guard) for e in aut.edges if e.src in new and e.dst in new]
-    acc = aut.acceptance if acceptance is None else acceptance
-    names = [aut.names[q] for q in keep] if aut.names else []
-    sub = Automaton.build(
-        aut.alphabet,
-        len(keep),
-        [new[q] for q in aut.initial if q in new],
-        edges,
-        [[new[q] for q in f if q in new] for f in acc],
-        epsilon=[(new[s], new[d]) for s, d in aut.epsilon if s in new and d in new],
-        names=names,
-    )
-    # a state's edges are a subset of its old ones: disjoint guards stay disjoint
-    return sub.remember_deterministic(
-        True if aut.known_deterministic() and len(sub.initial) == 1 else None
-    )
-
-
 def empty_automaton(aut: Automaton) -> Automaton:
     """The one-state automaton with no edges: the empty language over ``aut``'s alphabet."""
     return Automaton.build(aut.alphabet, 1, [0], [], [[] for _ in aut.acceptance] or [[]])
@@ -84,7 +63,7 @@ def trim(aut: Automaton) -> Automaton:
         return empty_automaton(aut)
     if len(useful) == aut.num_states:
         return aut
-    return _subautomaton(aut, sorted(aut.initial & useful) + sorted(useful - aut.initial))
+    return aut.restricted(sorted(aut.initial & useful) + sorted(useful - aut.initial))
 
 
 def clean_acceptance(aut: Automaton) -> Automaton:
@@ -105,14 +84,7 @@ def clean_acceptance(aut: Automaton) -> Automaton:
         kept = [inside]
     if tuple(kept) == aut.acceptance:
         return aut
-    return Automaton.build(
-        aut.alphabet,
-        aut.num_states,
-        aut.initial,
-        [(e.src, e.dst, e.guard) for e in aut.edges],
-        kept,
-        names=aut.names,
-    ).remember_deterministic(aut.known_deterministic())
+    return aut.with_acceptance(kept)
 
 
 def simulation_reduce(aut: Automaton) -> Automaton:
@@ -227,7 +199,7 @@ def renumber(aut: Automaton) -> Automaton:
     order = bfs_order(aut)
     if order == list(range(aut.num_states)):
         return aut
-    return _subautomaton(aut, order)
+    return aut.restricted(order)
 
 
 def _size(aut: Automaton) -> tuple:

@@ -121,8 +121,12 @@ class Implication:
         return f.children if isinstance(f, And | Or) and f not in self._guards else ()
 
     def __call__(self, f: Formula, g: Formula) -> bool:
-        """Is f ⇒ g provable by the syntactic rules?"""
-        return run(self._call(f, g))
+        """Is f ⇒ g provable by the syntactic rules? (A known answer without the stackless
+        machinery: the cover subsumption asks millions of them, nearly all known.)"""
+        if f is g or g is TRUE or f is FALSE:
+            return True
+        hit = self._memo.get((f, g))
+        return hit if hit is not None else run(self._call(f, g))
 
     def _call(self, f: Formula, g: Formula) -> Step[bool]:
         """``self(f, g)`` as a stackless step (``logic.stackless``): formulas of any depth."""
@@ -219,6 +223,7 @@ class Expander:
         self._negation: dict[Formula, Formula] = {}
         self._covers: dict[frozenset[Formula], list[Cover]] = {}
         self._set_keys: dict[frozenset[Formula], tuple] = {}
+        self._set_implied: dict[tuple[frozenset[Formula], frozenset[Formula]], bool] = {}
         self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
         self.text = Abbreviator(NAME_LIMIT)
 
@@ -381,8 +386,15 @@ class Expander:
         return hit
 
     def set_implies(self, stronger: frozenset[Formula], weaker: frozenset[Formula]) -> bool:
-        """∧stronger ⇒ ∧weaker, member by member."""
-        return all(f in stronger or any(self.covering(h, f) for h in stronger) for f in weaker)
+        """∧stronger ⇒ ∧weaker, member by member (remembered: the subsumption of every
+        state's covers compares the same next-obligation sets again and again)."""
+        key = (stronger, weaker)
+        hit = self._set_implied.get(key)
+        if hit is None:
+            covering = self.covering
+            hit = all(f in stronger or any(covering(h, f) for h in stronger) for f in weaker)
+            self._set_implied[key] = hit
+        return hit
 
     def subsume(self, covers: list[Cover]) -> list[Cover]:
         """Remove from each cover the letters on which a better cover exists (LTL2BA).
@@ -415,6 +427,12 @@ class Expander:
         hit = self._covers.get(state)
         if hit is not None:
             return hit
+        (f,) = state if len(state) == 1 else (None,)
+        if f is not None and not isinstance(f, Next | Globally):
+            # the product below would merge and subsume one formula's covers again, which
+            # ends in those covers: all but X and G end with a merge and a subsumption
+            covers = self._covers[state] = self.expand(f)
+            return covers
         covers: list[Cover] = [(self.alphabet.true, frozenset(), frozenset())]
         for f in sorted(state, key=self.order):
             covers = self.product(covers, self.expand(f))
@@ -440,7 +458,9 @@ def _postponing_within(
         found = [by_postponed.get(part, ()) for part in subsets]
     else:
         found = [js for p, js in by_postponed.items() if p <= postponed]
-    return sorted(j for js in found for j in js)
+    found = [js for js in found if js]
+    # ascending: the better covers come first, so a guard is used up sooner
+    return list(found[0]) if len(found) == 1 else sorted(j for js in found for j in js)
 
 
 def tableau(

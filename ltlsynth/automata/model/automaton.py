@@ -10,17 +10,19 @@ they read no letter, and an agent following the automaton chooses whether to tak
 from __future__ import annotations
 
 import functools
+import itertools
 import operator
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from ltlsynth.automata.model.alphabet import Alphabet, Guard
+from ltlsynth.automata.model.bdd import FALSE
 from ltlsynth.errors import AutomatonError
 
 __all__ = ["Edge", "Automaton"]
 
-_pair = operator.itemgetter(0)  # the (source, target) of a merged edge: its sort key
+_target = operator.itemgetter(1)  # the target of an edge: the order of a state's edges
 
 
 class Edge(NamedTuple):
@@ -51,35 +53,31 @@ class Automaton:
         n = self.num_states
         if not self.initial:
             raise AutomatonError("an automaton needs at least one initial state")
-        bad = [q for q in self.initial if not 0 <= q < n]
-        late = [q for f in self.acceptance for q in f if not 0 <= q < n]
-        late += [q for e in self.epsilon for q in e if not 0 <= q < n]
-        out: list[list[Edge]] = [[] for _ in range(n)]
-        pairs: set[tuple[int, int]] = set()
-        space = self.alphabet.space
-        twice = empty = foreign = False
-        for e in sorted(self.edges):  # one pass: the checks, and the edges by source
-            src, dst, guard = e
-            if not (0 <= src < n and 0 <= dst < n):
-                bad.append(src if not 0 <= src < n else dst)
-                continue
-            twice = twice or (src, dst) in pairs
-            pairs.add((src, dst))
-            empty = empty or not guard
-            foreign = foreign or guard.space is not space
-            out[src].append(e)
-        bad += late
-        if bad:
-            raise AutomatonError(f"state {bad[0]} out of range 0..{n - 1}")
+        edges = self.edges
+        srcs = [e[0] for e in edges]
+        dsts = [e[1] for e in edges]
+        states = [*self.initial, *srcs, *dsts]
+        states += [q for f in self.acceptance for q in f]
+        states += [q for e in self.epsilon for q in e]
+        if min(states) < 0 or max(states) >= n:
+            bad = next(q for q in states if not 0 <= q < n)
+            raise AutomatonError(f"state {bad} out of range 0..{n - 1}")
         if self.names and len(self.names) != n:
             raise AutomatonError(f"{len(self.names)} state names for {n} states")
-        if twice:
+        if len({s * n + d for s, d in zip(srcs, dsts, strict=True)}) != len(edges):
             raise AutomatonError("two edges share a (source, target) pair; merge their guards")
-        if empty:
+        guards = [e[2] for e in edges]
+        if FALSE in {g.node for g in guards}:
             raise AutomatonError("an edge with an unsatisfiable guard")
-        if foreign:
+        if any(space is not self.alphabet.space for space in {g.space for g in guards}):
             raise AutomatonError("an edge guard over another alphabet")
-        object.__setattr__(self, "_out", tuple(tuple(es) for es in out))
+        out: list[list[Edge]] = [[] for _ in range(n)]
+        for e in edges:  # the edges by source, each source's by target
+            out[e[0]].append(e)
+        for es in out:
+            es.sort(key=_target)
+        object.__setattr__(self, "_out", tuple(map(tuple, out)))
+        object.__setattr__(self, "edges", tuple(itertools.chain.from_iterable(out)))
 
     @classmethod
     def build(
@@ -93,19 +91,62 @@ class Automaton:
         names: Iterable[str] = (),
     ) -> Automaton:
         """Make an automaton from raw triples, merging parallel edges and dropping empty ones."""
-        merged: dict[tuple[int, int], Guard] = {}
+        by_src: dict[int, dict[int, Guard]] = {}
         for src, dst, guard in edges:
-            before = merged.get((src, dst))
-            merged[src, dst] = guard if before is None else before | guard
+            outs = by_src.get(src)
+            if outs is None:
+                outs = by_src[src] = {}
+            before = outs.get(dst)
+            outs[dst] = guard if before is None else before | guard
         return cls(
             alphabet=alphabet,
             num_states=num_states,
             initial=frozenset(initial),
-            edges=tuple(Edge(s, d, g) for (s, d), g in sorted(merged.items(), key=_pair) if g),
+            edges=tuple(
+                Edge(s, d, g) for s, outs in by_src.items() for d, g in outs.items() if g.node
+            ),
             acceptance=tuple(frozenset(f) for f in acceptance),
             epsilon=tuple(sorted(set(epsilon))),
             names=tuple(names),
         )
+
+    def restricted(self, keep: Sequence[int], names: Sequence[str] | None = None) -> Automaton:
+        """The automaton on the distinct states ``keep``, numbered in that order: what touches
+        another state goes; nothing needs merging, so nothing is rebuilt but the numbers.
+        ``names`` (one per old state; empty: none) replaces the automaton's own names. A
+        deterministic automaton stays so."""
+        names = self.names if names is None else names
+        new = {q: i for i, q in enumerate(keep)}
+        get = new.get
+        edges = []
+        for src, dst, guard in self.edges:
+            a, b = get(src), get(dst)
+            if a is not None and b is not None:
+                edges.append(Edge(a, b, guard))
+        jumps = [(new[s], new[d]) for s, d in self.epsilon if s in new and d in new]
+        sub = Automaton(
+            alphabet=self.alphabet,
+            num_states=len(keep),
+            initial=frozenset(new[q] for q in self.initial if q in new),
+            edges=tuple(edges),
+            acceptance=tuple(frozenset(new[q] for q in f if q in new) for f in self.acceptance),
+            epsilon=tuple(sorted(jumps)),
+            names=tuple(names[q] for q in keep) if names else (),
+        )
+        # a state's edges are a subset of its old ones: disjoint guards stay disjoint
+        deterministic = self.known_deterministic() and len(sub.initial) == 1
+        return sub.remember_deterministic(True if deterministic else None)
+
+    def with_acceptance(self, acceptance: Iterable[Iterable[int]]) -> Automaton:
+        """The same automaton with other accepting sets: its edges, their order by source and
+        its remembered determinism kept, nothing rebuilt (only the new sets are checked)."""
+        sets = tuple(frozenset(f) for f in acceptance)
+        late = [q for f in sets for q in f if not 0 <= q < self.num_states]
+        if late:
+            raise AutomatonError(f"state {late[0]} out of range 0..{self.num_states - 1}")
+        other = object.__new__(Automaton)
+        other.__dict__.update(self.__dict__, acceptance=sets)
+        return other
 
     def out(self, q: int) -> tuple[Edge, ...]:
         """Outgoing labelled edges of state q, sorted by target."""

@@ -39,6 +39,7 @@ class Manager:
         self._meets: dict[int, bool] = {}  # u << 32 | w (u <= w) -> u ∧ w ≠ 0
         self._literals: dict[int, tuple[int, int, bool]] = {TRUE: (0, 0, True)}
         self._not: dict[int, int] = {FALSE: TRUE, TRUE: FALSE}
+        self._density: dict[int, Fraction] = {FALSE: Fraction(0), TRUE: Fraction(1)}
 
     def node(self, v: int, low: int, high: int) -> int:
         """The node testing variable v with these cofactors (reduced, hash-consed)."""
@@ -130,10 +131,12 @@ class Manager:
         w: int,
         known: Callable[[int, int], int | None],
         memo: dict[int, int],
+        commutative: bool = True,
     ) -> int:
-        """A commutative binary operation by Shannon expansion, low cofactors first, on an
-        explicit stack (a BDD over 1,000 propositions is deeper than Python's recursion
-        limit); ``known`` gives the terminal cases and memo hits, ``memo`` is filled."""
+        """A binary operation by Shannon expansion, low cofactors first, on an explicit
+        stack (a BDD over 1,000 propositions is deeper than Python's recursion limit);
+        ``known`` gives the terminal cases and memo hits, ``memo`` (keyed ``u << 32 | w``,
+        u ≤ w when ``commutative``) is filled."""
         var, low, high = self.var, self.low, self.high
         todo: list[tuple[int, int, int]] = [(u, w, -1)]  # (u, w, -1) to expand, (u, w, v) to join
         done: list[int] = []
@@ -149,7 +152,7 @@ class Manager:
             if hit is not None:
                 done.append(hit)
                 continue
-            if a > b:
+            if commutative and a > b:
                 a, b = b, a
             va, vb = var[a], var[b]
             if va == vb:
@@ -259,13 +262,20 @@ class Manager:
         return u == w or w == TRUE or not self.meets(u, self.neg(w))
 
     def diff(self, u: int, w: int) -> int:
-        """``u ∧ ¬w`` (one memo look-up when repeated)."""
-        key = u << 32 | w
-        hit = self._diff.get(key)
-        if hit is None:
-            hit = self.conj(u, self.neg(w))
-            self._diff[key] = hit
-        return hit
+        """``u ∧ ¬w``, by its own Shannon expansion: ``¬w`` is never built (the little
+        brothers of the 1,000-term U chain take 500,000 differences of deep unions)."""
+        hit = self._diff_known(u, w)
+        return hit if hit is not None else self._apply(u, w, self._diff_known, self._diff, False)
+
+    def _diff_known(self, u: int, w: int) -> int | None:
+        """``u ∧ ¬w`` when a terminal case or the memo gives it at once, else None."""
+        if u in (FALSE, w) or w == TRUE:
+            return FALSE
+        if w == FALSE:
+            return u
+        if u == TRUE:
+            return self.neg(w)
+        return self._diff.get(u << 32 | w)
 
     def cofactor(self, u: int, v: int, value: bool) -> int:
         """``u`` with variable v fixed to ``value`` (children first on an explicit stack)."""
@@ -318,8 +328,12 @@ class Manager:
         return u == TRUE
 
     def density(self, u: int) -> Fraction:
-        """The fraction of all assignments that satisfy u."""
-        memo: dict[int, Fraction] = {FALSE: Fraction(0), TRUE: Fraction(1)}
+        """The fraction of all assignments that satisfy u (exact, remembered per node): a
+        cheap necessary condition for ``implies``, u ⇒ w only if density(u) ≤ density(w)."""
+        memo = self._density
+        hit = memo.get(u)
+        if hit is not None:
+            return hit
         return self._bottom_up(u, memo, lambda x, lo, hi: (memo[lo] + memo[hi]) / 2)
 
     def _bottom_up(
@@ -372,16 +386,24 @@ class PathWeights:
     def extreme(self, u: int, highest: bool) -> int:
         """The largest (``highest``) or smallest weight sum over the assignments of u ≠ 0."""
         m, weights, memo = self.manager, self.weights, self._memo[highest]
-        pick = max if highest else min
+        hit = memo.get(u)
+        if hit is not None and not highest:
+            return hit
 
         def combine(x: int, lo: int, hi: int) -> int:
             v = m.var[x]
             options = []
             for child, bit in ((lo, 0), (hi, weights.get(v, 0))):
                 if child != FALSE:
-                    gap = self.between(v, m.var[child]) if highest else 0
-                    options.append(bit + gap + memo[child])
-            return pick(options)
+                    options.append(bit + self.between(v, m.var[child]) + memo[child])
+            return max(options)
 
-        best = m._bottom_up(u, memo, combine, skip=FALSE)
+        def lowest(x: int, lo: int, hi: int) -> int:  # skipped variables are set to 0
+            if lo == FALSE:
+                return weights.get(m.var[x], 0) + memo[hi]
+            if hi == FALSE:
+                return memo[lo]
+            return min(memo[lo], weights.get(m.var[x], 0) + memo[hi])
+
+        best = m._bottom_up(u, memo, combine if highest else lowest, skip=FALSE)
         return best + (self.between(-1, m.var[u]) if highest else 0)

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.alphabet import BDD, Alphabet
 from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.bdd import FALSE
 from ltlsynth.errors import AutomatonError
 
 __all__ = ["LDBA"]
@@ -42,20 +43,22 @@ class LDBA:
         for src, dst in aut.epsilon:
             if src not in self.q_n or dst not in self.q_d:
                 raise AutomatonError(f"ε-edge {src} -> {dst} does not jump from Q_N into Q_D")
-        alphabet = aut.alphabet
+        alphabet, space = aut.alphabet, aut.alphabet.space
+        conj, disj = BDD.conj, BDD.disj  # on the guards' nodes: 500,000 edges, no wrappers
         for q in range(aut.num_states):
-            seen = alphabet.false
+            seen = FALSE
             for e in aut.out(q):
-                clash = seen & e.guard
-                if clash:
-                    letter = sorted(alphabet.letter_aps(alphabet.lowest(clash)))
+                clash = conj(seen, e.guard.node)
+                if clash != FALSE:
+                    letter = sorted(alphabet.letter_aps(space.lowest(clash)))
                     raise AutomatonError(f"state {q} has two moves on letter {letter}")
-                seen |= e.guard
-                if q in self.q_d and e.dst not in self.q_d:
-                    raise AutomatonError(f"edge {q} -> {e.dst} leaves Q_D")
-            missing = ~seen
-            if missing:
-                letter = sorted(alphabet.letter_aps(alphabet.lowest(missing)))
+                seen = disj(seen, e.guard.node)
+            if q in self.q_d and not self.q_d.issuperset(e.dst for e in aut.out(q)):
+                dst = next(e.dst for e in aut.out(q) if e.dst not in self.q_d)
+                raise AutomatonError(f"edge {q} -> {dst} leaves Q_D")
+            missing = BDD.diff(space.care, seen)
+            if missing != FALSE:
+                letter = sorted(alphabet.letter_aps(space.lowest(missing)))
                 raise AutomatonError(f"state {q} has no move on letter {letter}")
 
     @property

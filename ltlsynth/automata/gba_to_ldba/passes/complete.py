@@ -28,15 +28,7 @@ def complete(part: PartialLDBA) -> LDBA:
     names += [SINK_NAME] * (aut.num_states - len(names))
     order = bfs_order(aut)
     new = {q: i for i, q in enumerate(order)}
-    aut = Automaton.build(
-        aut.alphabet,
-        len(order),
-        [new[q] for q in aut.initial],
-        [(new[e.src], new[e.dst], e.guard) for e in aut.edges if e.src in new],
-        [[new[q] for q in f if q in new] for f in aut.acceptance],
-        [(new[s], new[d]) for s, d in aut.epsilon if s in new],
-        names=[names[q] for q in order],
-    )
+    aut = aut.restricted(order, names)
     q_n = frozenset(new[q] for q in part.q_n if q in new)
     q_d = frozenset(range(aut.num_states)) - q_n
     return LDBA(aut, q_n, q_d, sink_components(aut))

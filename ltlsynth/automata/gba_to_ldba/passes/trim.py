@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from ltlsynth.automata.analysis.graph import productive, reachable
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
-from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["trim"]
 
@@ -22,9 +21,5 @@ def trim(part: PartialLDBA) -> PartialLDBA:
     if keep == list(range(aut.num_states)) and aut.initial == {0} and not aut.names:
         return part  # nothing goes and the initial state is 0: the same automaton
     new = {q: i for i, q in enumerate(keep)}
-    edges = [(new[e.src], new[e.dst], e.guard) for e in aut.edges if e.src in new and e.dst in new]
-    epsilon = [(new[s], new[d]) for s, d in aut.epsilon if s in new and d in new]
-    acceptance = [[new[q] for q in f if q in new] for f in aut.acceptance]
-    trimmed = Automaton.build(aut.alphabet, len(keep), [0], edges, acceptance, epsilon)
     q_n = frozenset(new[q] for q in part.q_n if q in new)
-    return PartialLDBA(trimmed, q_n, tuple(part.names[q] for q in keep))
+    return PartialLDBA(aut.restricted(keep, names=()), q_n, tuple(part.names[q] for q in keep))
