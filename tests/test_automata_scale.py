@@ -1,26 +1,34 @@
 """What the 1,000-term U chain needs (issue 16): BDD operations deeper than Python's recursion
-limit, a reduced size known without reducing, and determinism remembered by the reductions
-(each checked against its definition)."""
+limit, a reduced size known without reducing, determinism remembered by the reductions, and
+the shortcuts that keep 500,000 edges cheap (each checked against its definition or against
+the longer way it replaces)."""
 
 from __future__ import annotations
 
 import dataclasses
+import gc
 import itertools
+from fractions import Fraction
 from unittest import mock
 
+import networkx as nx
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import formulas
 from test_automata_direct_simulation import automata
 
+from ltlsynth.automata.analysis import simulation as simulation_module
+from ltlsynth.automata.analysis.limit_determinism import sink_components
+from ltlsynth.automata.analysis.scc import strong_components
 from ltlsynth.automata.ltl_to_gba import reduce as reduce_module
 from ltlsynth.automata.ltl_to_gba.reduce import reduce, settled_states, simulation_reduce
-from ltlsynth.automata.ltl_to_gba.tableau import tableau
+from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.bdd import FALSE, TRUE, Manager
 from ltlsynth.automata.translate import translate
+from ltlsynth.errors import TooManyStatesError
 from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.parser import parse
 
@@ -69,11 +77,15 @@ def test_bdd_operations_agree_with_the_truth_tables(data: st.DataObject) -> None
         assert m.evaluate(m.disj(u, w), values) == (a or b)
         assert m.evaluate(m.neg(u), values) == (not a)
         assert m.evaluate(m.xor(u, w), values) == (a != b)
+        assert m.evaluate(m.diff(u, w), values) == (a and not b)
         for v in range(4):
             fixed = {**values, v: bits[0]}
             assert m.evaluate(m.cofactor(u, v, bits[0]), values) == m.evaluate(u, fixed)
     together = [dict(enumerate(b)) for b in itertools.product((False, True), repeat=4)]
     assert m.meets(u, w) == any(m.evaluate(u, x) and m.evaluate(w, x) for x in together)
+    assert m.density(u) == Fraction(sum(m.evaluate(u, x) for x in together), 16)
+    if m.implies(u, w):  # the necessary condition that direct simulation tests first
+        assert m.density(u) <= m.density(w)
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
@@ -118,3 +130,125 @@ def test_a_chain_of_simulated_targets_is_known_deterministic() -> None:
 def test_thousand_term_u_chain_compiles() -> None:
     tr = translate(parse(" U ".join(f"p{i}" for i in range(1000))))
     assert tr.ldba.num_states == 1001
+
+
+@st.composite
+def graphs(draw: st.DrawFn) -> list[list[int]]:
+    """A random directed graph on up to 9 nodes, as adjacency lists."""
+    n = draw(st.integers(1, 9))
+    return [sorted(draw(st.sets(st.integers(0, n - 1), max_size=3))) for _ in range(n)]
+
+
+@settings(max_examples=200, deadline=None)
+@given(graphs())
+def test_strong_components_are_networkx_s_in_reverse_topological_order(succ) -> None:
+    g = nx.DiGraph()
+    g.add_nodes_from(range(len(succ)))
+    g.add_edges_from((q, d) for q, ds in enumerate(succ) for d in ds)
+    found = strong_components(range(len(succ)), succ.__getitem__)
+    assert {frozenset(c) for c in found} == {
+        frozenset(c) for c in nx.strongly_connected_components(g)
+    }
+    place = {q: i for i, comp in enumerate(found) for q in comp}
+    assert all(place[d] <= place[q] for q, ds in enumerate(succ) for d in ds)  # successors first
+
+
+def _sinks_by_condensation(aut: Automaton) -> frozenset[int]:
+    """``sink_components`` as it was defined on networkx's condensation."""
+    g = nx.DiGraph()
+    g.add_nodes_from(range(aut.num_states))
+    g.add_edges_from((e.src, e.dst) for e in aut.edges)
+    g.add_edges_from(aut.epsilon)
+    cond = nx.condensation(g)
+    result: set[int] = set()
+    for c in cond.nodes:
+        members = frozenset(cond.nodes[c]["members"])
+        inside = any(e.dst in members for q in members for e in aut.out(q))
+        if not cond.out_degree(c) and not (inside and all(members & f for f in aut.acceptance)):
+            result |= members
+    return frozenset(result)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata(), st.randoms(use_true_random=False))
+def test_sink_components_as_on_the_condensation(aut, rng) -> None:
+    jumps = [(rng.randrange(aut.num_states), rng.randrange(aut.num_states)) for _ in range(2)]
+    with_jumps = Automaton.build(
+        aut.alphabet, aut.num_states, aut.initial, aut.edges, aut.acceptance, jumps
+    )
+    for a in (aut, with_jumps):
+        assert sink_components(a) == _sinks_by_condensation(a)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata(), st.randoms(use_true_random=False))
+def test_restricted_is_the_rebuilt_automaton(aut, rng) -> None:
+    keep = rng.sample(range(aut.num_states), rng.randint(1, aut.num_states))
+    new = {q: i for i, q in enumerate(keep)}
+    names = [f"q{q}" for q in range(aut.num_states)]
+    rebuilt = (
+        Automaton.build(
+            aut.alphabet,
+            len(keep),
+            [new[q] for q in aut.initial if q in new],
+            [(new[s], new[d], g) for s, d, g in aut.edges if s in new and d in new],
+            [[new[q] for q in f if q in new] for f in aut.acceptance],
+            names=[names[q] for q in keep],
+        )
+        if set(aut.initial) & set(keep)
+        else None
+    )
+    if rebuilt is None:
+        return  # no initial state left: not an automaton
+    restricted = aut.restricted(keep, names)
+    assert restricted == rebuilt and restricted.out(0) == rebuilt.out(0)
+    _remembered_is_right(
+        dataclasses.replace(aut).remember_deterministic(aut.is_deterministic).restricted(keep)
+    )
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata(), st.randoms(use_true_random=False))
+def test_edges_are_held_in_one_order_and_acceptance_changes_alone(aut, rng) -> None:
+    shuffled = list(aut.edges)
+    rng.shuffle(shuffled)
+    again = dataclasses.replace(aut, edges=tuple(shuffled))
+    assert again == aut and again.edges == aut.edges
+    sets = [frozenset(range(aut.num_states))]
+    assert aut.with_acceptance(sets) == dataclasses.replace(aut, acceptance=tuple(sets))
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata(), st.sampled_from([0.0, 2.0]))
+def test_direct_simulation_with_and_without_the_quotient(aut, share) -> None:
+    with mock.patch.object(simulation_module, "QUOTIENT_BELOW", share):
+        assert simulation_module.direct_simulation(aut) == simulation_module.direct_simulation(
+            dataclasses.replace(aut)
+        )
+    with mock.patch.object(simulation_module, "QUOTIENT_BELOW", 2.0 - share):
+        other = simulation_module.direct_simulation(aut)
+    assert other == simulation_module.direct_simulation(aut)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(formulas(ATOMS, 14))
+def test_covers_of_one_formula_are_those_of_the_product(f) -> None:
+    alphabet = Alphabet.of(ATOMS, frozenset())
+    f = to_nnf(f, fold_constants=True)
+    ex = Expander(alphabet)
+    longer = ex.subsume(ex.product([(alphabet.true, frozenset(), frozenset())], ex.expand(f)))
+    assert ex.covers_of(frozenset((f,))) == longer
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_translation_pauses_the_cyclic_collector_and_restores_it(enabled: bool) -> None:
+    before = gc.isenabled()
+    try:
+        (gc.enable if enabled else gc.disable)()
+        translate(parse("a U b"))
+        assert gc.isenabled() is enabled
+        with pytest.raises(TooManyStatesError):
+            translate(parse(" & ".join(f"F(a{i} & X b{i})" for i in range(6))), max_states=3)
+        assert gc.isenabled() is enabled
+    finally:
+        (gc.enable if before else gc.disable)()

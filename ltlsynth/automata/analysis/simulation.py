@@ -29,6 +29,10 @@ __all__ = [
 ]
 
 
+QUOTIENT_BELOW = 0.9
+"""``direct_simulation`` works on the bisimulation quotient when it has fewer than this share
+of the states, else on the automaton itself (the same relation either way)."""
+
 _COVER_GUARDS = 32
 """``_covering`` compares the distinct guards into one target pairwise up to this many."""
 
@@ -49,7 +53,8 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     automaton again (a reduction's last round, the tableaux of two forms).
     """
     block = bisimulation_classes(aut)
-    if max(block, default=-1) + 1 == aut.num_states:
+    if max(block, default=-1) + 1 >= QUOTIENT_BELOW * aut.num_states:
+        # hardly anything merges: the quotient would cost a rebuild and save no pair
         return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
     quotient = _quotient(aut, block)
     on_classes = _simulation(
@@ -74,6 +79,8 @@ def bisimulation_classes(aut: Automaton) -> list[int]:
     state, as on a chain; each round is one pass over the edges)."""
     n = aut.num_states
     marks = [tuple(q in f for f in aut.acceptance) for q in range(n)]
+    moves = [[(e.dst, e.guard.node) for e in aut.out(q)] for q in range(n)]
+    disj = BDD.disj
     block = [0] * n
     count = 1
     for _ in range(n + 1):
@@ -81,8 +88,9 @@ def bisimulation_classes(aut: Automaton) -> list[int]:
         new = []
         for q in range(n):
             into: dict[int, int] = {}  # class -> the letters q moves on into it (a BDD node)
-            for e in aut.out(q):
-                into[block[e.dst]] = BDD.disj(into.get(block[e.dst], FALSE), e.guard.node)
+            for dst, node in moves[q]:
+                b = block[dst]
+                into[b] = disj(into[b], node) if b in into else node
             key = (block[q], marks[q], frozenset(into.items()))
             new.append(signatures.setdefault(key, len(signatures)))
         if len(signatures) == count:

@@ -237,6 +237,8 @@ def semi_determinize(
                 b.edges.append((src, bp_state(bp_normal(ci, r2, b2, j)), g))
     acceptance = [[q for q in range(len(b.keys)) if j in b.marks[q]] for j in range(f)]
     aut = Automaton.build(gba.alphabet, len(b.keys), [0], b.edges, acceptance, b.eps)
+    # case 1 of the module docstring: the GBA's own moves, as deterministic as they were
+    aut.remember_deterministic(True if not b.part_n and gba.known_deterministic() else None)
     return PartialLDBA(aut, frozenset(b.part_n), tuple(_Key(gba, k) for k in b.keys))
 
 

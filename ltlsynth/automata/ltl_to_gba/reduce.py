@@ -33,8 +33,9 @@ from ltlsynth.automata.analysis.simulation import (
     mutual_classes,
     strictly_above,
 )
-from ltlsynth.automata.model.alphabet import Guard
+from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.bdd import FALSE
 from ltlsynth.errors import AutomatonError
 
 __all__ = [
@@ -109,20 +110,19 @@ def simulation_reduce(aut: Automaton) -> Automaton:
         cls, reps = mutual_classes(sim)
         better = strictly_above(sim, reps)
     m = len(reps)
-    merged: dict[tuple[int, int], Guard] = {}
-    for e in aut.edges:
-        key = (cls[e.src], cls[e.dst])
-        merged[key] = merged[key] | e.guard if key in merged else e.guard
-    by_src: dict[int, dict[int, Guard]] = {}
-    for (s, d), g in merged.items():
-        by_src.setdefault(s, {})[d] = g
+    by_src: dict[int, dict[int, int]] = {}  # class -> target class -> the letters (a node)
+    for src, dst, guard in aut.edges:
+        outs = by_src.setdefault(cls[src], {})
+        d = cls[dst]
+        outs[d] = BDD.disj(outs[d], guard.node) if d in outs else guard.node
     order = _Ranked(better)
+    space = aut.alphabet.space
     edges = []
     chains = True  # every state's kept targets totally ordered by strict simulation
     for s, outs in by_src.items():
-        kept = _without_little_brothers(outs, order, aut.alphabet.false)
+        kept = _without_little_brothers(outs, order)
         chains = chains and _one_chain([d for d, _ in kept], order)
-        edges += [(s, d, g) for d, g in kept]
+        edges += [(s, d, Guard(g, space)) for d, g in kept]
     # members of a class simulate each other, so they lie in the same accepting sets
     acceptance = [{c for c in range(m) if reps[c] in f} for f in aut.acceptance]
     names = [aut.names[q] for q in reps] if aut.names else []
@@ -161,11 +161,10 @@ class _Ranked:
             self.above[r] = mask
 
 
-def _without_little_brothers(
-    outs: dict[int, Guard], order: _Ranked, false: Guard
-) -> list[tuple[int, Guard]]:
-    """One state's moves (target -> guard), each without the letters on which a sibling move
-    reaches a strictly simulating target.
+def _without_little_brothers(outs: dict[int, int], order: _Ranked) -> list[tuple[int, int]]:
+    """One state's moves (target -> its letters, a BDD node), each without the letters on
+    which a sibling move reaches a strictly simulating target (on nodes, not guards: the
+    1,000-term U chain has 500,000 moves).
 
     Strict simulation is transitive, so the letters that reach a target above d are those of
     the lowest targets above d together with the letters above *them*: computed from the top
@@ -176,20 +175,21 @@ def _without_little_brothers(
     present = 0
     for d in outs:
         present |= 1 << rank[d]
-    reaching_above: dict[int, Guard] = {}  # d -> the letters of the moves into targets above d
+    reaching_above: dict[int, int] = {}  # d -> the letters of the moves into targets above d
+    disj, diff = BDD.disj, BDD.diff
     kept = []
     for r in sorted(rank[d] for d in outs):
         d = at[r]
         left = order.above[r] & present
-        letters = false
+        letters = FALSE
         while left:
             top = left.bit_length() - 1  # a lowest target above d
             d2 = at[top]
-            letters |= outs[d2] | reaching_above[d2]
+            letters = disj(letters, disj(outs[d2], reaching_above[d2]))
             left &= ~(order.above[top] | 1 << top)
         reaching_above[d] = letters
-        g = outs[d] - letters
-        if g:
+        g = diff(outs[d], letters)
+        if g != FALSE:
             kept.append((d, g))
     return kept
 

@@ -45,10 +45,16 @@ class LDBA:
                 raise AutomatonError(f"ε-edge {src} -> {dst} does not jump from Q_N into Q_D")
         alphabet, space = aut.alphabet, aut.alphabet.space
         conj, disj = BDD.conj, BDD.disj  # on the guards' nodes: 500,000 edges, no wrappers
+        disjoint = aut.known_deterministic() is True  # proved by the construction
+        sinks = self.sinks
         for q in range(aut.num_states):
             seen = FALSE
-            for e in aut.out(q):
-                clash = conj(seen, e.guard.node)
+            # the moves into the sink last: the other moves' union is then the one that
+            # ``complete`` took to find them (remembered), not a new one
+            outs = aut.out(q)
+            moves = [e for e in outs if e.dst not in sinks] + [e for e in outs if e.dst in sinks]
+            for e in moves:
+                clash = FALSE if disjoint else conj(seen, e.guard.node)
                 if clash != FALSE:
                     letter = sorted(alphabet.letter_aps(space.lowest(clash)))
                     raise AutomatonError(f"state {q} has two moves on letter {letter}")

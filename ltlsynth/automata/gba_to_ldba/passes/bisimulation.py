@@ -71,6 +71,8 @@ def minimise(part: PartialLDBA) -> PartialLDBA:
     new_aut = Automaton.build(
         aut.alphabet, m, {block[q] for q in aut.initial}, edges, acceptance, epsilon
     )
+    # a class moves as its representative, whose moves into one class are joined
+    new_aut.remember_deterministic(True if aut.known_deterministic() else None)
     named = [keys[r] for r in rep]
     for q in aut.initial:  # the initial state's class is named after the whole task
         named[block[q]] = keys[q]

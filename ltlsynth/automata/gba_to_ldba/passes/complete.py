@@ -60,4 +60,6 @@ def _with_sink(aut: Automaton) -> Automaton:
     if not existing:
         edges.append((sink, sink, full))
     n = aut.num_states + (0 if existing else 1)
-    return Automaton.build(aut.alphabet, n, aut.initial, edges, aut.acceptance, aut.epsilon)
+    done = Automaton.build(aut.alphabet, n, aut.initial, edges, aut.acceptance, aut.epsilon)
+    # the added moves take only letters a state had no move on
+    return done.remember_deterministic(True if aut.known_deterministic() else None)
