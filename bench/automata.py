@@ -83,16 +83,15 @@ SCALE = [(f"victoria n={n}, exclusive", _victoria(n), "all") for n in (12, 30, 6
     ("X chain, depth 10,000", "X " * 10_000 + "p", ""),
     ("U chain, 100 terms over 5 propositions", " U ".join(f"p{i % 5}" for i in range(100)), ""),
     ("U chain, 200 distinct terms", " U ".join(f"p{i}" for i in range(200)), ""),
+    ("U chain, 1,000 distinct terms", " U ".join(f"p{i}" for i in range(1000)), ""),
     ("GF p0 & ... & GF p9", " & ".join(f"G F p{i}" for i in range(10)), ""),
     ("GF p0 & ... & GF p19", " & ".join(f"G F p{i}" for i in range(20)), ""),
     ("victoria n=16, not exclusive", _victoria(16), ""),
     ("victoria n=40, not exclusive", _victoria(40), ""),
     ("30 propositions: F(p0 & ... & p29)", "F(" + " & ".join(f"p{i}" for i in range(30)) + ")", ""),
 ]
-"""The scale rows: (what, formula, exclusive propositions), with the default limits. The
-1,000-term distinct U chain is not a row yet: no step is cubic and no BDD operation recurses,
-but its 500,500 edges go through every pass, about 36 CPU seconds (issue 16 asks < 5;
-docs/automata.md)."""
+"""The scale rows: (what, formula, exclusive propositions), with the default limits (issue
+16's targets; docs/automata.md has the table)."""
 
 TABLEAU_FACTOR = 50
 """The raw tableau is built up to this many times the LDBA's states, within the row's time

@@ -77,7 +77,12 @@ def successors(aut: Automaton) -> list[list[int]]:
 
 
 def accepting_sccs(aut: Automaton) -> list[frozenset[int]]:
-    """SCCs that carry an accepting cycle: a letter-reading edge inside and a state of every F_j."""
+    """SCCs that carry an accepting cycle: a letter-reading edge inside and a state of every F_j
+    (remembered by the automaton)."""
+    return list(aut.remembered("accepting_sccs", _accepting_sccs))
+
+
+def _accepting_sccs(aut: Automaton) -> list[frozenset[int]]:
     result = []
     for comp in cyclic_sccs(range(aut.num_states), successors(aut).__getitem__):
         scc = frozenset(comp)
@@ -87,7 +92,12 @@ def accepting_sccs(aut: Automaton) -> list[frozenset[int]]:
 
 
 def productive(aut: Automaton) -> frozenset[int]:
-    """States from which some accepting cycle can be reached (all others are useless)."""
+    """States from which some accepting cycle can be reached (all others are useless;
+    remembered by the automaton)."""
+    return aut.remembered("productive", _productive)
+
+
+def _productive(aut: Automaton) -> frozenset[int]:
     seen = set().union(*accepting_sccs(aut)) if aut.num_states else set()
     pred: list[list[int]] = [[] for _ in range(aut.num_states)]
     for q, nexts in enumerate(successors(aut)):

@@ -73,10 +73,7 @@ class _Builder:
         q = self.index.get(key)
         if q is None:
             if len(self.keys) >= self.max_states:
-                raise TooManyStatesError(
-                    f"the LDBA needs more than {self.max_states:,} states "
-                    f"(from a GBA of {self.gba.num_states} states); raise --max-states"
-                )
+                raise _too_many(self.gba, self.max_states)
             q = len(self.keys)
             self.index[key] = q
             self.keys.append(key)
@@ -107,8 +104,18 @@ def semi_determinize(
     With ``lazy``, a Q_N state is a subset plus the D states its last letter reached; it
     jumps to those (after the letter, so no entry state checks it) and forgets them.
     """
-    info = is_limit_deterministic(gba)
-    det = info.q_d
+    if len(gba.initial) != 1:
+        raise AutomatonError("to_ldba expects a GBA with one initial state")
+    (q0,) = gba.initial
+    det = is_limit_deterministic(gba).q_d
+    if q0 in det:
+        # case 1: only D states, each with its own moves: the GBA on the states reachable
+        # from q0, numbered as the loop below would find them (no edge rebuilt)
+        order = _found_order(gba, q0)
+        if len(order) > max_states:
+            raise _too_many(gba, max_states)
+        aut = gba.restricted(order, names=())
+        return PartialLDBA(aut, frozenset(), tuple(_Key(gba, ("d", q)) for q in order))
     f = len(gba.acceptance)
     b = _Builder(gba, max_states)
     gmarks = [
@@ -184,13 +191,7 @@ def semi_determinize(
             return b.state(("n", rest, frozenset(top)), frozenset(), True)
         return b.state(("n", rest | frozenset(top), frozenset()), frozenset(), True)
 
-    if len(gba.initial) != 1:
-        raise AutomatonError("to_ldba expects a GBA with one initial state")
-    (q0,) = gba.initial
-    if q0 in det:
-        det_state(q0)
-    else:
-        b.state(("n", frozenset((q0,)), frozenset()), frozenset(), True)
+    b.state(("n", frozenset((q0,)), frozenset()), frozenset(), True)
 
     while b.todo:
         key = b.todo.popleft()
@@ -237,9 +238,28 @@ def semi_determinize(
                 b.edges.append((src, bp_state(bp_normal(ci, r2, b2, j)), g))
     acceptance = [[q for q in range(len(b.keys)) if j in b.marks[q]] for j in range(f)]
     aut = Automaton.build(gba.alphabet, len(b.keys), [0], b.edges, acceptance, b.eps)
-    # case 1 of the module docstring: the GBA's own moves, as deterministic as they were
-    aut.remember_deterministic(True if not b.part_n and gba.known_deterministic() else None)
     return PartialLDBA(aut, frozenset(b.part_n), tuple(_Key(gba, k) for k in b.keys))
+
+
+def _too_many(gba: Automaton, max_states: int) -> TooManyStatesError:
+    return TooManyStatesError(
+        f"the LDBA needs more than {max_states:,} states "
+        f"(from a GBA of {gba.num_states} states); raise --max-states"
+    )
+
+
+def _found_order(gba: Automaton, q0: int) -> list[int]:
+    """The states reachable from q0 breadth-first, each state's moves by target."""
+    order = [q0]
+    seen = {q0}
+    todo = deque(order)
+    while todo:
+        for e in gba.out(todo.popleft()):
+            if e.dst not in seen:
+                seen.add(e.dst)
+                order.append(e.dst)
+                todo.append(e.dst)
+    return order
 
 
 class _Key:

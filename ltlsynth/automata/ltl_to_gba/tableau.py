@@ -443,6 +443,9 @@ class Expander:
         return covers
 
 
+_NOTHING: frozenset[Formula] = frozenset()
+
+
 def _postponing_within(
     by_postponed: dict[frozenset[Formula], list[int]], postponed: frozenset[Formula]
 ) -> list[int]:
@@ -450,12 +453,13 @@ def _postponing_within(
     subsets looked up when they are fewer than the distinct sets, else every set tested."""
     if 1 << len(postponed) < len(by_postponed):
         members = tuple(postponed)
-        subsets = (
-            frozenset(part)
-            for size in range(len(members) + 1)
-            for part in itertools.combinations(members, size)
-        )
-        found = [by_postponed.get(part, ()) for part in subsets]
+        found = [by_postponed.get(postponed, ())]  # then the empty set and the proper subsets
+        if members:
+            found.append(by_postponed.get(_NOTHING, ()))
+        for size in range(1, len(members)):
+            found += [
+                by_postponed.get(frozenset(p), ()) for p in itertools.combinations(members, size)
+            ]
     else:
         found = [js for p, js in by_postponed.items() if p <= postponed]
     found = [js for js in found if js]

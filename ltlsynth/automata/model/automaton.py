@@ -12,15 +12,17 @@ from __future__ import annotations
 import functools
 import itertools
 import operator
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import NamedTuple
+from typing import NamedTuple, TypeVar
 
 from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.automata.model.bdd import FALSE
 from ltlsynth.errors import AutomatonError
 
 __all__ = ["Edge", "Automaton"]
+
+T = TypeVar("T")
 
 _target = operator.itemgetter(1)  # the target of an edge: the order of a state's edges
 
@@ -48,6 +50,7 @@ class Automaton:
     epsilon: tuple[tuple[int, int], ...] = ()
     names: tuple[str, ...] = ()
     _out: tuple[tuple[Edge, ...], ...] = field(init=False, repr=False, compare=False)
+    _memo: dict[str, object] = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         n = self.num_states
@@ -145,8 +148,15 @@ class Automaton:
         if late:
             raise AutomatonError(f"state {late[0]} out of range 0..{self.num_states - 1}")
         other = object.__new__(Automaton)
-        other.__dict__.update(self.__dict__, acceptance=sets)
+        other.__dict__.update(self.__dict__, acceptance=sets, _memo={})
         return other
+
+    def remembered(self, key: str, compute: Callable[[Automaton], T]) -> T:
+        """``compute(self)``, computed once per automaton under ``key``: an automaton never
+        changes, so neither do its analyses (trimming asks them again of an unchanged one)."""
+        if key not in self._memo:
+            self._memo[key] = compute(self)
+        return self._memo[key]  # type: ignore[return-value]
 
     def out(self, q: int) -> tuple[Edge, ...]:
         """Outgoing labelled edges of state q, sorted by target."""

@@ -13,7 +13,7 @@ import networkx as nx
 
 from ltlsynth.automata.analysis.graph import graph, transient_states
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
-from ltlsynth.automata.model.alphabet import Guard
+from ltlsynth.automata.model.alphabet import BDD
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["SWEEP_AFTER", "minimise"]
@@ -87,11 +87,12 @@ def _same_partition(a: list[int], b: list[int]) -> bool:
 def _signature(
     aut: Automaton, q: int, q_n: frozenset[int], eps: list[list[int]], block: list[int]
 ) -> tuple:
-    """The part of q, its letter moves into classes and its ε-jumps into classes."""
-    succ: dict[int, Guard] = {}
+    """The part of q, its letter moves into classes (the letters as BDD nodes, canonical)
+    and its ε-jumps into classes."""
+    succ: dict[int, int] = {}
     for e in aut.out(q):
         b = block[e.dst]
-        succ[b] = succ[b] | e.guard if b in succ else e.guard
+        succ[b] = BDD.disj(succ[b], e.guard.node) if b in succ else e.guard.node
     return (q in q_n, tuple(sorted(succ.items())), frozenset(block[d] for d in eps[q]))
 
 
