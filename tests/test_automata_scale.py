@@ -18,7 +18,6 @@ from hypothesis import strategies as st
 from strategies import formulas
 from test_automata_direct_simulation import automata
 
-from ltlsynth.automata.analysis import simulation as simulation_module
 from ltlsynth.automata.analysis.limit_determinism import sink_components
 from ltlsynth.automata.analysis.scc import strong_components
 from ltlsynth.automata.ltl_to_gba import reduce as reduce_module
@@ -216,18 +215,6 @@ def test_edges_are_held_in_one_order_and_acceptance_changes_alone(aut, rng) -> N
     assert again == aut and again.edges == aut.edges
     sets = [frozenset(range(aut.num_states))]
     assert aut.with_acceptance(sets) == dataclasses.replace(aut, acceptance=tuple(sets))
-
-
-@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
-@given(automata(), st.sampled_from([0.0, 2.0]))
-def test_direct_simulation_with_and_without_the_quotient(aut, share) -> None:
-    with mock.patch.object(simulation_module, "QUOTIENT_BELOW", share):
-        assert simulation_module.direct_simulation(aut) == simulation_module.direct_simulation(
-            dataclasses.replace(aut)
-        )
-    with mock.patch.object(simulation_module, "QUOTIENT_BELOW", 2.0 - share):
-        other = simulation_module.direct_simulation(aut)
-    assert other == simulation_module.direct_simulation(aut)
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))

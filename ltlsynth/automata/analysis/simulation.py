@@ -29,10 +29,6 @@ __all__ = [
 ]
 
 
-QUOTIENT_BELOW = 0.9
-"""``direct_simulation`` works on the bisimulation quotient when it has fewer than this share
-of the states, else on the automaton itself (the same relation either way)."""
-
 _COVER_GUARDS = 32
 """``_covering`` compares the distinct guards into one target pairwise up to this many."""
 
@@ -53,8 +49,7 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     automaton again (a reduction's last round, the tableaux of two forms).
     """
     block = bisimulation_classes(aut)
-    if max(block, default=-1) + 1 >= QUOTIENT_BELOW * aut.num_states:
-        # hardly anything merges: the quotient would cost a rebuild and save no pair
+    if max(block, default=-1) + 1 == aut.num_states:
         return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
     quotient = _quotient(aut, block)
     on_classes = _simulation(

@@ -106,7 +106,10 @@ class Automaton:
             num_states=num_states,
             initial=frozenset(initial),
             edges=tuple(
-                Edge(s, d, g) for s, outs in by_src.items() for d, g in outs.items() if g.node
+                Edge(s, d, g)
+                for s, outs in by_src.items()
+                for d, g in outs.items()
+                if g.node != FALSE
             ),
             acceptance=tuple(frozenset(f) for f in acceptance),
             epsilon=tuple(sorted(set(epsilon))),
