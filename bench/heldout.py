@@ -139,7 +139,7 @@ def measure(family: str, formula: Formula, seed: int) -> dict:
     row["ldba_states"] = tr.ldba.num_states
     row["core"] = core_states(tr.ldba)
     row["q_n"] = len(tr.ldba.q_n)
-    try:
+    try:  # none when the G F / F G fragment's LDBA won without a tableau: no GBA to build on
         raw = trim(semi_determinize(tr.gba, 20_000))
         row["breakpoint"] = raw.num_states + 1
     except LtlsynthError:

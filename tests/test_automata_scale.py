@@ -20,6 +20,7 @@ from test_automata_direct_simulation import automata
 
 from ltlsynth.automata.analysis.limit_determinism import sink_components
 from ltlsynth.automata.analysis.scc import strong_components
+from ltlsynth.automata.gba_to_ldba.semideterminize import semi_determinize
 from ltlsynth.automata.ltl_to_gba import reduce as reduce_module
 from ltlsynth.automata.ltl_to_gba.reduce import reduce, settled_states, simulation_reduce
 from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau
@@ -27,7 +28,7 @@ from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.bdd import FALSE, TRUE, Manager
 from ltlsynth.automata.translate import translate
-from ltlsynth.errors import TooManyStatesError
+from ltlsynth.errors import AutomatonError, TooManyStatesError
 from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.parser import parse
 
@@ -239,3 +240,11 @@ def test_translation_pauses_the_cyclic_collector_and_restores_it(enabled: bool) 
         assert gc.isenabled() is enabled
     finally:
         (gc.enable if before else gc.disable)()
+
+
+def test_semi_determinize_refuses_an_automaton_with_jumps() -> None:
+    alphabet = Alphabet.of(("a",))
+    edges = [(0, 0, alphabet.true), (1, 1, alphabet.ap("a"))]
+    ldba = Automaton.build(alphabet, 2, [0], edges, [[1]], epsilon=[(0, 1)])  # F G a
+    with pytest.raises(AutomatonError, match="without ε-edges"):
+        semi_determinize(ldba, 100)

@@ -106,6 +106,8 @@ def semi_determinize(
     """
     if len(gba.initial) != 1:
         raise AutomatonError("to_ldba expects a GBA with one initial state")
+    if gba.epsilon:  # an LDBA already (the G F / F G fragment's): nothing to build from
+        raise AutomatonError("semi_determinize expects a GBA without ε-edges")
     (q0,) = gba.initial
     det = is_limit_deterministic(gba).q_d
     if q0 in det:
