@@ -185,10 +185,13 @@ def _translate(
     # each G F g of a term is fulfilled now or postponed, so the tableau's first state alone
     # has 2^k covers for k of them (GF p0 & … & GF p19: 2^20): hopeless beside the fragment
     skip = fragment is not None and sum(1 << len(gs) for _, gs in terms or ()) > 8 * bound
+    # beside the fragment's LDBA a tableau is built only as far as it could still win
+    # (gh-r=7: 145 states, against 11 s for a tableau past the 10,000-state limit)
+    cap = max_states if fragment is None else min(max_states, 8 * bound)
     for form in [] if skip else forms:
         expander = Expander(alphabet)  # the covers, shared by the tableaux of one form
         try:
-            raw = tableau(form, alphabet, max_states=max_states, expander=expander)
+            raw = tableau(form, alphabet, max_states=cap, expander=expander)
         except TooManyStatesError as exc:
             too_big = too_big or exc
             lap("tableau")
