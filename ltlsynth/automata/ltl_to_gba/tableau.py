@@ -223,7 +223,6 @@ class Expander:
         self._negation: dict[Formula, Formula] = {}
         self._covers: dict[frozenset[Formula], list[Cover]] = {}
         self._set_keys: dict[frozenset[Formula], tuple] = {}
-        self._set_implied: dict[tuple[frozenset[Formula], frozenset[Formula]], bool] = {}
         self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
         self.text = Abbreviator(NAME_LIMIT)
 
@@ -386,15 +385,8 @@ class Expander:
         return hit
 
     def set_implies(self, stronger: frozenset[Formula], weaker: frozenset[Formula]) -> bool:
-        """∧stronger ⇒ ∧weaker, member by member (remembered: the subsumption of every
-        state's covers compares the same next-obligation sets again and again)."""
-        key = (stronger, weaker)
-        hit = self._set_implied.get(key)
-        if hit is None:
-            covering = self.covering
-            hit = all(f in stronger or any(covering(h, f) for h in stronger) for f in weaker)
-            self._set_implied[key] = hit
-        return hit
+        """∧stronger ⇒ ∧weaker, member by member."""
+        return all(f in stronger or any(self.covering(h, f) for h in stronger) for f in weaker)
 
     def subsume(self, covers: list[Cover]) -> list[Cover]:
         """Remove from each cover the letters on which a better cover exists (LTL2BA).
