@@ -25,6 +25,7 @@ __all__ = [
     "bfs_order",
     "graph",
     "has_internal_letter_edge",
+    "predecessors",
     "productive",
     "reachable",
     "successors",
@@ -65,15 +66,31 @@ def has_internal_letter_edge(aut: Automaton, scc: frozenset[int]) -> bool:
     return any(e.dst in scc for q in scc for e in aut.out(q))
 
 
-def successors(aut: Automaton) -> list[list[int]]:
-    """Each state's targets by labelled or ε-edges (once each), as adjacency lists."""
+def successors(aut: Automaton) -> tuple[tuple[int, ...], ...]:
+    """Each state's targets by labelled or ε-edges (once each), as adjacency lists
+    (remembered by the automaton: the SCC questions of one automaton each ask for them)."""
+    return aut.remembered("successors", _successors)
+
+
+def _successors(aut: Automaton) -> tuple[tuple[int, ...], ...]:
     succ: list[list[int]] = [[] for _ in range(aut.num_states)]
     for e in aut.edges:
         succ[e.src].append(e.dst)
     for s, d in aut.epsilon:
         if d not in succ[s]:
             succ[s].append(d)
-    return succ
+    return tuple(map(tuple, succ))
+
+
+def predecessors(aut: Automaton) -> list[list[int]]:
+    """Each state's sources by labelled edges (in edge order), then by ε-edges (once each)."""
+    pred: list[list[int]] = [[] for _ in range(aut.num_states)]
+    for e in aut.edges:
+        pred[e.dst].append(e.src)
+    for s, d in aut.epsilon:
+        if s not in pred[d]:
+            pred[d].append(s)
+    return pred
 
 
 def accepting_sccs(aut: Automaton) -> list[frozenset[int]]:
@@ -99,10 +116,7 @@ def productive(aut: Automaton) -> frozenset[int]:
 
 def _productive(aut: Automaton) -> frozenset[int]:
     seen = set().union(*accepting_sccs(aut)) if aut.num_states else set()
-    pred: list[list[int]] = [[] for _ in range(aut.num_states)]
-    for q, nexts in enumerate(successors(aut)):
-        for d in nexts:
-            pred[d].append(q)
+    pred = predecessors(aut)
     todo = list(seen)
     while todo:
         for u in pred[todo.pop()]:

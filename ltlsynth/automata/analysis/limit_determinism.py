@@ -10,7 +10,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from ltlsynth.automata.analysis.graph import has_internal_letter_edge, successors
+from ltlsynth.automata.analysis.graph import (
+    has_internal_letter_edge,
+    predecessors,
+    successors,
+)
 from ltlsynth.automata.analysis.scc import strong_components
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
@@ -73,12 +77,7 @@ def is_limit_deterministic(
         elif q in eps_out:
             why[q] = "has an ε-edge"
     bad = set(why)
-    pred: list[list[int]] = [[] for _ in range(aut.num_states)]  # labelled edges first
-    for e in aut.edges:
-        pred[e.dst].append(e.src)
-    for s, d in aut.epsilon:
-        if s not in pred[d]:
-            pred[d].append(s)
+    pred = predecessors(aut)
     todo = list(bad)
     parent: dict[int, int] = {}
     while todo:

@@ -419,12 +419,14 @@ class Expander:
         hit = self._covers.get(state)
         if hit is not None:
             return hit
-        (f,) = state if len(state) == 1 else (None,)
-        if f is not None and not isinstance(f, Next | Globally):
-            # the product below would merge and subsume one formula's covers again, which
-            # ends in those covers: all but X and G end with a merge and a subsumption
-            covers = self._covers[state] = self.expand(f)
-            return covers
+        if len(state) == 1:
+            (f,) = state
+            if not isinstance(f, Next | Globally):
+                # the product below would merge and subsume one formula's covers again,
+                # which ends in those covers: all but X and G end with a merge and a
+                # subsumption
+                covers = self._covers[state] = self.expand(f)
+                return covers
         covers: list[Cover] = [(self.alphabet.true, frozenset(), frozenset())]
         for f in sorted(state, key=self.order):
             covers = self.product(covers, self.expand(f))
