@@ -89,7 +89,7 @@ def formulas(
             if kind == "unary":
                 return draw(unary_ops)(build(budget - 1))
             left = build(draw(st.integers(1, budget - 2)))
-            right = build(draw(st.integers(1, budget - 1 - left.size)))
+            right = build(draw(st.integers(1, max(1, budget - 1 - left.size))))
             return draw(binary_ops)(left, right)
 
         return build(draw(st.integers(1, max(1, max_nodes))))

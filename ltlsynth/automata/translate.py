@@ -16,6 +16,7 @@ from types import MappingProxyType
 
 from ltlsynth.automata.gba_to_ldba.gf_fg import gf_fg_ldba, gf_fg_terms
 from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
+from ltlsynth.automata.ltl_to_gba.progression import progression_dba
 from ltlsynth.automata.ltl_to_gba.reduce import reduce, settled_states
 from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau
 from ltlsynth.automata.model.alphabet import Alphabet, natural_key
@@ -231,9 +232,6 @@ def _translate(
                 lap("reduce")
                 if cyclic.num_states <= counter_states:
                     candidates.append((form, cyclic))
-    if not candidates and fragment is None:
-        assert too_big is not None
-        raise too_big
 
     # only a non-deterministic GBA's LDBA uses the complement (jumps, the DBAs of to_ldba):
     # the 1,000-term U chain's counter tableau (2,000 states, not simulation-reduced) is
@@ -257,9 +255,21 @@ def _translate(
     if fragment is not None:  # last: the tableau's LDBA (better names) wins ties
         results.append((normalized, None, fragment))
     lap("ldba")
-    if not results:
-        assert failure is not None
-        raise failure
+    best = _choose(results)[2] if results else None
+    if simplify and (best is None or best.q_n):
+        # a deterministic LDBA from the tableau went through the same minimisation, and on
+        # the 863 formulas of the benchmarks it was never beaten: tried only beside one that
+        # guesses, and kept only where strictly smaller (elsewhere the tableau's names stay)
+        smallest = max_states if best is None else best.num_states
+        limit = min(max_states, 4 * smallest + 16)
+        results.extend(
+            r for r in _progressed(forms, alphabet, limit, max_states) if r[2].num_states < smallest
+        )
+        lap("progression")
+    if not results:  # every tableau passed its limit, and no progression DBA was built
+        error = failure or too_big
+        assert error is not None
+        raise error
     normalized, chosen, ldba = _choose(results)
     if chosen is not None:
         gba = chosen
@@ -276,6 +286,20 @@ def _translate(
         sinks=ldba.sinks,
         timings=MappingProxyType(timings),
     )
+
+
+def _progressed(
+    forms: list[Formula], alphabet: Alphabet, limit: int, max_states: int
+) -> list[tuple[Formula, Automaton | None, LDBA]]:
+    """The LDBAs of the progression DBAs of the forms in its fragment (none past ``limit``
+    states): deterministic by construction, often far smaller than a breakpoint LDBA."""
+    out: list[tuple[Formula, Automaton | None, LDBA]] = []
+    for form in forms:
+        dba = progression_dba(form, alphabet, limit)
+        if dba is not None:
+            with contextlib.suppress(TooManyStatesError):
+                out.append((form, dba, to_ldba(dba, max_states=max_states)))
+    return out
 
 
 def _optional_tableau(
