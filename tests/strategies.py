@@ -1,4 +1,5 @@
-"""Hypothesis strategies shared by the test suite: random LTL formulas and random lasso words.
+"""Hypothesis strategies shared by the test suite: random LTL formulas and random lasso words
+(and all short lassos, for exhaustive checks).
 
 ``formulas(atoms, max_nodes)`` draws syntax trees of at most ``max_nodes`` nodes over every
 operator of the AST (or the subsets given); ``lassos(atoms, max_prefix, max_loop)`` draws
@@ -7,6 +8,7 @@ ultimately periodic words u·v^ω with |u| <= max_prefix and 1 <= |v| <= max_loo
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 
 from hypothesis import strategies as st
@@ -32,7 +34,7 @@ from ltlsynth.logic.formula import (
 )
 from ltlsynth.logic.semantics import Lasso
 
-__all__ = ["BINARY", "NNF_BINARY", "NNF_UNARY", "UNARY", "formulas", "lassos"]
+__all__ = ["BINARY", "NNF_BINARY", "NNF_UNARY", "UNARY", "all_lassos", "formulas", "lassos"]
 
 UNARY: tuple[type[Formula], ...] = (Not, Next, Finally, Globally)
 BINARY: tuple[type[Formula], ...] = (
@@ -107,3 +109,16 @@ def lassos(
         st.lists(letter, max_size=max_prefix).map(tuple),
         st.lists(letter, min_size=1, max_size=max(1, max_loop)).map(tuple),
     )
+
+
+def all_lassos(atoms: Sequence[str], n: int) -> list[Lasso]:
+    """Every lasso u·v^ω over subsets of ``atoms`` with |u| + |v| <= n (exhaustive checks)."""
+    letters = [
+        frozenset(c) for k in range(len(atoms) + 1) for c in itertools.combinations(atoms, k)
+    ]
+    return [
+        Lasso(word[:cut], word[cut:])
+        for total in range(1, n + 1)
+        for word in itertools.product(letters, repeat=total)
+        for cut in range(total)
+    ]

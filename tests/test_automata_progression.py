@@ -6,12 +6,10 @@ those) and checked against the lasso semantics, the oracle of every automaton te
 
 from __future__ import annotations
 
-import itertools
-
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from strategies import formulas, lassos
+from strategies import all_lassos, formulas, lassos
 
 from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.ltl_to_gba import progression
@@ -73,16 +71,6 @@ def test_fragment_language_is_exact(f, words):
         assert accepts(dba, w) == satisfies(f, w), w
 
 
-def _all_lassos(aps: tuple[str, ...], n: int) -> list[Lasso]:
-    letters = [frozenset(c) for k in range(len(aps) + 1) for c in itertools.combinations(aps, k)]
-    out = []
-    for total in range(1, n + 1):
-        for word in itertools.product(letters, repeat=total):
-            for cut in range(total):
-                out.append(Lasso(word[:cut], word[cut:]))
-    return out
-
-
 @pytest.mark.parametrize(
     "text",
     [
@@ -99,7 +87,7 @@ def test_known_formulas_on_every_short_lasso(text):
     aps = tuple(sorted(f.atoms))
     dba = progression_dba(to_nnf(f, fold_constants=True), Alphabet.of(aps), 1_000)
     assert dba is not None and dba.is_deterministic
-    for w in _all_lassos(aps, 3 if len(aps) == 3 else 4):
+    for w in all_lassos(aps, 3 if len(aps) == 3 else 4):
         assert accepts(dba, w) == satisfies(f, w), (text, w)
 
 
@@ -128,12 +116,13 @@ def test_state_limit_gives_none():
     assert progression_dba(f, alphabet, 5) is None
 
 
-def test_syntactic_residuals_that_blow_up_give_none(monkeypatch):
-    """``p0 U (p1 U … U p29)``: one syntactic residual per set of propositions; the work
-    bound stops it instead of enumerating them."""
+def test_work_bound_gives_none(monkeypatch):
+    """Past WORK joined classes and implications the construction gives up (None)."""
     f = parse(" U ".join(f"p{i}" for i in range(30)))
-    monkeypatch.setattr(progression, "WORK", 2_000)
-    assert progression_dba(f, Alphabet.of(sorted(f.atoms)), 10_000) is None
+    alphabet = Alphabet.of(sorted(f.atoms))
+    assert progression_dba(f, alphabet, 10_000) is not None
+    monkeypatch.setattr(progression, "WORK", 100)
+    assert progression_dba(f, alphabet, 10_000) is None
 
 
 def test_residuals_drop_implied_terms():
@@ -177,5 +166,5 @@ def test_translate_keeps_the_smaller_progression_ldba(text, states):
     t = translate(parse(text))
     assert t.ldba.num_states == states
     assert t.gba.is_deterministic
-    for w in _all_lassos(tuple(sorted(t.formula.atoms)), 2):
+    for w in all_lassos(tuple(sorted(t.formula.atoms)), 2):
         assert accepts(t.ldba.automaton, w) == satisfies(t.formula, w)

@@ -10,12 +10,13 @@ from __future__ import annotations
 import contextlib
 import gc
 import time
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
 from ltlsynth.automata.gba_to_ldba.gf_fg import gf_fg_ldba, gf_fg_terms
 from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
+from ltlsynth.automata.ltl_to_gba.master import master_gba
 from ltlsynth.automata.ltl_to_gba.progression import progression_dba
 from ltlsynth.automata.ltl_to_gba.reduce import reduce, settled_states
 from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau
@@ -255,17 +256,19 @@ def _translate(
     if fragment is not None:  # last: the tableau's LDBA (better names) wins ties
         results.append((normalized, None, fragment))
     lap("ldba")
-    best = _choose(results)[2] if results else None
-    if simplify and (best is None or best.q_n):
-        # a deterministic LDBA from the tableau went through the same minimisation, and on
-        # the 863 formulas of the benchmarks it was never beaten: tried only beside one that
-        # guesses, and kept only where strictly smaller (elsewhere the tableau's names stay)
+    # where the best LDBA still guesses (has Q_N), the constructions by progression may do
+    # better; a deterministic LDBA from the tableau went through the same minimisation and
+    # on the 863 formulas of the benchmarks was never beaten. Each is kept only where
+    # strictly smaller (elsewhere the tableau's LDBA and its names stay).
+    for name, construct in (("progression", _progressed), ("master", _guessed)):
+        best = _choose(results)[2] if results else None
+        if not simplify or (best is not None and not best.q_n):
+            break
         smallest = max_states if best is None else best.num_states
         limit = min(max_states, 4 * smallest + 16)
-        results.extend(
-            r for r in _progressed(forms, alphabet, limit, max_states) if r[2].num_states < smallest
-        )
-        lap("progression")
+        built = construct(forms, alphabet, limit, max_states, complement)
+        results.extend(r for r in built if r[2].num_states < smallest)
+        lap(name)
     if not results:  # every tableau passed its limit, and no progression DBA was built
         error = failure or too_big
         assert error is not None
@@ -289,7 +292,11 @@ def _translate(
 
 
 def _progressed(
-    forms: list[Formula], alphabet: Alphabet, limit: int, max_states: int
+    forms: list[Formula],
+    alphabet: Alphabet,
+    limit: int,
+    max_states: int,
+    complement: Callable[[], Automaton],
 ) -> list[tuple[Formula, Automaton | None, LDBA]]:
     """The LDBAs of the progression DBAs of the forms in its fragment (none past ``limit``
     states): deterministic by construction, often far smaller than a breakpoint LDBA."""
@@ -300,6 +307,28 @@ def _progressed(
             with contextlib.suppress(TooManyStatesError):
                 out.append((form, dba, to_ldba(dba, max_states=max_states)))
     return out
+
+
+def _guessed(
+    forms: list[Formula],
+    alphabet: Alphabet,
+    limit: int,
+    max_states: int,
+    complement: Callable[[], Automaton],
+) -> list[tuple[Formula, Automaton | None, LDBA]]:
+    """The LDBA of the Master Theorem's GBA of the normal form (``forms[0]``), reduced:
+    it guesses which subformulas hold infinitely often or from some time on, which on nested
+    patterns is far smaller than a breakpoint construction. Only the direct construction:
+    the variants and DBAs of ``to_ldba`` cost seconds on its hundreds of states."""
+    gba = master_gba(forms[0], alphabet, limit)
+    if gba is None:
+        return []
+    reduced = reduce(gba, simulation=True)
+    try:
+        ldba = to_ldba(reduced, max_states=max_states, negation=complement(), quick=True)
+    except TooManyStatesError:
+        return []
+    return [(forms[0], reduced, ldba)]
 
 
 def _optional_tableau(

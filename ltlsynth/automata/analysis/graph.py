@@ -12,17 +12,20 @@ them at most once, so their marks are moot).
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Hashable, Iterable
+from collections.abc import Callable, Hashable, Iterable
+from typing import TypeVar
 
 import networkx as nx
 
 from ltlsynth.automata.analysis.scc import cyclic_sccs
+from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = [
     "accepting_sccs",
     "backward_reachable",
     "bfs_order",
+    "explore",
     "graph",
     "has_internal_letter_edge",
     "predecessors",
@@ -165,3 +168,35 @@ def bfs_order(aut: Automaton) -> list[int]:
                 seen.add(d)
                 todo.append(d)
     return order
+
+
+K = TypeVar("K", bound=Hashable)
+
+
+def explore(
+    start: K, moves: Callable[[K], Iterable[tuple[Guard, K]]], limit: int
+) -> tuple[list[K], list[tuple[int, int, Guard]], dict[int, tuple[int, int]]] | None:
+    """The states reachable from ``start`` in BFS order (each state's ``moves`` in their
+    order), the edges (source, target, guard) between their numbers, and for each state but
+    the first the number and lowest letter it was first reached from; None beyond ``limit``
+    states."""
+    index = {start: 0}
+    order = [start]
+    parent: dict[int, tuple[int, int]] = {}
+    edges: list[tuple[int, int, Guard]] = []
+    todo = deque([start])
+    while todo:
+        key = todo.popleft()
+        src = index[key]
+        for g, nxt in moves(key):
+            dst = index.get(nxt)
+            if dst is None:
+                if len(order) >= limit:
+                    return None
+                dst = len(order)
+                index[nxt] = dst
+                order.append(nxt)
+                parent[dst] = (src, g.lowest())
+                todo.append(nxt)
+            edges.append((src, dst, g))
+    return order, edges, parent

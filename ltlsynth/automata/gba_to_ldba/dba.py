@@ -16,11 +16,10 @@ so it is correct for every input, and simply not used when the property is no ob
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable, Hashable, Iterable
-from typing import TypeVar
 
 import networkx as nx
 
+from ltlsynth.automata.analysis.graph import explore
 from ltlsynth.automata.analysis.language import intersection_empty
 from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.gba_to_ldba.subsets import letter_classes, settle_round, subset_name
@@ -165,44 +164,12 @@ def buchi_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton | No
     return None
 
 
-K = TypeVar("K", bound=Hashable)
-
-
-def _explore(
-    start: K, moves: Callable[[K], Iterable[tuple[Guard, K]]], limit: int
-) -> tuple[list[K], list[tuple[int, int, Guard]], dict[int, tuple[int, int]]] | None:
-    """The states reachable from ``start`` in BFS order (each state's ``moves`` in their
-    order), the edges (source, target, guard) between their numbers, and for each state but
-    the first the number and lowest letter it was first reached from; None beyond ``limit``
-    states."""
-    index = {start: 0}
-    order = [start]
-    parent: dict[int, tuple[int, int]] = {}
-    edges: list[tuple[int, int, Guard]] = []
-    todo = deque([start])
-    while todo:
-        key = todo.popleft()
-        src = index[key]
-        for g, nxt in moves(key):
-            dst = index.get(nxt)
-            if dst is None:
-                if len(order) >= limit:
-                    return None
-                dst = len(order)
-                index[nxt] = dst
-                order.append(nxt)
-                parent[dst] = (src, g.lowest())
-                todo.append(nxt)
-            edges.append((src, dst, g))
-    return order, edges, parent
-
-
 def _powerset(
     gba: Automaton, limit: int
 ) -> tuple[list[frozenset[int]], list[tuple[int, int, Guard]], dict[int, tuple[int, int]]] | None:
-    """The reachable subsets of ``gba`` (from its single initial state) by ``_explore``."""
+    """The reachable subsets of ``gba`` (from its single initial state) by ``explore``."""
     (q0,) = gba.initial
-    return _explore(frozenset((q0,)), lambda s: _classes(gba, s), limit)
+    return explore(frozenset((q0,)), lambda s: _classes(gba, s), limit)
 
 
 def _misses_some_set(a: Automaton, d: Automaton) -> bool:
@@ -267,7 +234,7 @@ def breakpoint_dba(gba: Automaton, negation: Automaton, limit: int) -> Automaton
         ]
 
     start = normal(frozenset((q0,)), frozenset((q0,)) & gba.acceptance[0], 0)
-    built = _explore(start, moves, limit)
+    built = explore(start, moves, limit)
     if built is None:
         return None
     order, edges, _ = built

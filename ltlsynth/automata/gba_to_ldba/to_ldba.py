@@ -20,13 +20,20 @@ VARIANT_LIMIT = 64
 """LDBAs with Q_N up to this size are also built in the other variants; the smallest wins."""
 
 
-def to_ldba(gba: Automaton, *, max_states: int = 10_000, negation: Automaton | None = None) -> LDBA:
+def to_ldba(
+    gba: Automaton,
+    *,
+    max_states: int = 10_000,
+    negation: Automaton | None = None,
+    quick: bool = False,
+) -> LDBA:
     """A complete LDBA with the same language as ``gba`` (see the module docstring).
 
     With ``negation`` (a GBA of the complement language) the jumps are redirected under exact
     checks, and a non-deterministic GBA is also tried through the DBAs of ``dba`` (weak, then
     Büchi, then breakpoint: the first that exists); the smaller result is kept (ties: the
-    one without ε).
+    one without ε). ``quick``: the direct construction only (no variants, no DBAs), for a
+    GBA that is only a second opinion.
     """
     if gba.epsilon:
         raise AutomatonError("to_ldba expects a GBA without ε-edges")
@@ -38,6 +45,8 @@ def to_ldba(gba: Automaton, *, max_states: int = 10_000, negation: Automaton | N
             [(e.src, e.dst, e.guard) for e in gba.edges],
             [range(gba.num_states)],
         )
+    if quick:
+        return finish(semi_determinize(gba, max_states), negation)
     ldba = _smallest_variant(gba, max_states, negation)
     if negation is not None and not gba.is_deterministic and len(gba.initial) == 1:
         limit = min(max_states, 4 * gba.num_states + 16)

@@ -24,10 +24,10 @@ this is an extra candidate beside the tableau's (``translate``), never a reason 
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import dataclass
 
+from ltlsynth.automata.analysis.graph import explore
 from ltlsynth.automata.ltl_to_gba.tableau import Implication
 from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.automata.model.automaton import Automaton
@@ -50,6 +50,8 @@ from ltlsynth.logic.formula import (
 
 __all__ = [
     "FF",
+    "MU",
+    "NU",
     "NODES",
     "PIECES",
     "TT",
@@ -67,9 +69,9 @@ PIECES = 256
 syntactic residuals are blowing up (``p0 U (p1 U … U p999)`` has one per subset of the
 propositions), and the construction gives up."""
 
-WORK = 200_000
+WORK = 2_000_000
 """At most this many pairs of letter classes joined and implications asked in one
-construction (about a second):
+construction (about 2 s; ``G(p1 -> p1 U (p2 & p2 U (… p5 U p6)))`` asks 574,000):
 the candidate is tried beside the tableau's on every formula in the fragment, and must not
 cost more than the translation it may improve."""
 
@@ -112,7 +114,7 @@ class Progression:
         self.syntactic = syntactic  # terms compared as sets only: af up to propositional ≡
         self._atom_moves: dict[Formula, list[tuple[Guard, Residual]]] = {}
         self._moves: dict[Residual, list[tuple[Guard, Residual]]] = {}
-        self.work = 0  # pairs of letter classes joined so far, against WORK
+        self.work = 0  # letter classes joined and implications asked so far, against WORK
 
     # -- residuals ------------------------------------------------------------------------
 
@@ -263,8 +265,10 @@ class Progression:
 
 # -- the fragment ---------------------------------------------------------------------------
 
-_MU = (Until, Finally, StrongRelease)
-_NU = (Globally, Release, WeakUntil)
+MU = (Until, StrongRelease, Finally)
+"""The least-fixpoint operators: what they promise must happen within finite time."""
+NU = (WeakUntil, Release, Globally)
+"""The greatest-fixpoint operators: what they forbid must never happen."""
 
 
 def _without(f: Formula, kinds: tuple[type, ...]) -> bool:
@@ -411,9 +415,9 @@ def _degeneralized(part: _Component) -> _Component:
 
 def _component(p: Progression, f: Formula) -> _Component | None:
     """The deterministic automaton of f, or None when f is outside the fragment."""
-    if _without(f, _NU):
+    if _without(f, NU):
         return _plain(p, f, cosafe=True)
-    if _without(f, _MU):
+    if _without(f, MU):
         return _plain(p, f, cosafe=False)
     safety: list[Formula] = []
     cosafety: list[Formula] = []
@@ -422,15 +426,15 @@ def _component(p: Progression, f: Formula) -> _Component | None:
     for c in _flatten(f, And):
         if isinstance(c, Globally):
             for b in _flatten(c.arg, And):
-                if _without(b, _MU):
+                if _without(b, MU):
                     safety.append(Globally(b))
-                elif _without(b, _NU):
+                elif _without(b, NU):
                     bodies.append(b)
                 else:
                     others.append(Globally(b))
-        elif _without(c, _NU):
+        elif _without(c, NU):
             cosafety.append(c)
-        elif _without(c, _MU):
+        elif _without(c, MU):
             safety.append(c)
         else:
             others.append(c)
@@ -468,24 +472,12 @@ def progression_dba(formula: Formula, alphabet: Alphabet, limit: int) -> Automat
         comp = _component(p, formula)
         if comp is None:
             return None
-        index: dict[Hashable, int] = {comp.start: 0}
-        order: list[Hashable] = [comp.start]
-        edges: list[tuple[int, int, Guard]] = []
-        todo = deque([comp.start])
-        while todo:
-            key = todo.popleft()
-            src = index[key]
-            for g, nxt in comp.moves(key):
-                dst = index.get(nxt)
-                if dst is None:
-                    if len(order) >= limit:
-                        return None
-                    dst = index[nxt] = len(order)
-                    order.append(nxt)
-                    todo.append(nxt)
-                edges.append((src, dst, g))
+        built = explore(comp.start, comp.moves, limit)
     except TooBig:
         return None
+    if built is None:
+        return None
+    order, edges, _ = built
     acceptance = [[i for i, key in enumerate(order) if test(key)] for test in comp.sets]
     acceptance = [f for f in acceptance if len(f) < len(order)] or [range(len(order))]
     if any(not f for f in acceptance):
