@@ -60,6 +60,7 @@ from ltlsynth.logic.formula import (
     postorder,
 )
 from ltlsynth.logic.nnf import to_nnf
+from ltlsynth.logic.printer import to_string
 
 __all__ = ["GUESSED", "master_gba"]
 
@@ -145,7 +146,8 @@ class _Guess:
         self.fresh = tuple(
             p.lift(to_nnf(Finally(_assume(psi, y, nu=False)), fold_constants=True)) for psi in xs
         )
-        self.label = ", ".join([*(f"G F {psi}" for psi in xs), *(f"F G {psi}" for psi in ys)])
+        assumed = [*(f"G F ({to_string(a)})" for a in xs), *(f"F G ({to_string(a)})" for a in ys)]
+        self.label = ", ".join(assumed)
 
 
 def master_gba(formula: Formula, alphabet: Alphabet, limit: int) -> Automaton | None:

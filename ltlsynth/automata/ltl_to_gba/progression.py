@@ -34,6 +34,7 @@ from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.formula import (
     TRUE,
     And,
+    Binary,
     Const,
     Finally,
     Formula,
@@ -47,6 +48,7 @@ from ltlsynth.logic.formula import (
     is_propositional,
     postorder,
 )
+from ltlsynth.logic.printer import to_string
 
 __all__ = [
     "FF",
@@ -301,13 +303,21 @@ class _Component:
 
 
 def residual_text(r: Residual) -> str:
-    """A residual as text, for state names."""
+    """A residual as text, for state names: its terms joined by | and their members by &."""
     if r == TT:
         return "true"
     if r == FF:
         return "false"
-    terms = [" & ".join(sorted(str(a) for a in t)) for t in r]
-    return " | ".join(sorted(f"({t})" if len(r) > 1 and "&" in t else t for t in terms))
+
+    def member(f: Formula, alone: bool) -> str:
+        text = to_string(f)
+        return text if alone or not isinstance(f, Binary) else f"({text})"
+
+    terms = []
+    for t in r:
+        text = " & ".join(sorted(member(f, len(t) == 1 and len(r) == 1) for f in t))
+        terms.append(f"({text})" if len(t) > 1 and len(r) > 1 else text)
+    return " | ".join(sorted(terms))
 
 
 def _plain(p: Progression, f: Formula, *, cosafe: bool) -> _Component:
@@ -339,7 +349,8 @@ def _generations(p: Progression, body: Formula) -> _Component:
 
     def name(key: Hashable) -> str:
         old, new, done = key  # type: ignore[misc]
-        text = f"{Globally(body)}; pending: {residual_text(old)}; since: {residual_text(new)}"
+        text = f"{to_string(Globally(body))}; pending: {residual_text(old)}; "
+        text += f"since: {residual_text(new)}"
         return text + ("  [round complete]" if done else "")
 
     return _Component((TT, TT, False), moves, ((lambda key: key[2]),), name)  # type: ignore[index]
