@@ -260,13 +260,16 @@ def _translate(
     # better; a deterministic LDBA from the tableau went through the same minimisation and
     # on the 863 formulas of the benchmarks was never beaten. Each is kept only where
     # strictly smaller (elsewhere the tableau's LDBA and its names stay).
-    for name, construct in (("progression", _progressed), ("master", _guessed)):
+    constructions: list[tuple[str, Callable[[int], list]]] = [
+        ("progression", lambda limit: _progressed(forms, alphabet, limit, max_states)),
+        ("master", lambda limit: _guessed(normalized, alphabet, limit, max_states, complement)),
+    ]
+    for name, construct in constructions if simplify else []:
         best = _choose(results)[2] if results else None
-        if not simplify or (best is not None and not best.q_n):
+        if best is not None and not best.q_n:
             break
         smallest = max_states if best is None else best.num_states
-        limit = min(max_states, 4 * smallest + 16)
-        built = construct(forms, alphabet, limit, max_states, complement)
+        built = construct(min(max_states, 4 * smallest + 16))
         results.extend(r for r in built if r[2].num_states < smallest)
         lap(name)
     if not results:  # every tableau passed its limit, and no progression DBA was built
@@ -292,11 +295,7 @@ def _translate(
 
 
 def _progressed(
-    forms: list[Formula],
-    alphabet: Alphabet,
-    limit: int,
-    max_states: int,
-    complement: Callable[[], Automaton],
+    forms: list[Formula], alphabet: Alphabet, limit: int, max_states: int
 ) -> list[tuple[Formula, Automaton | None, LDBA]]:
     """The LDBAs of the progression DBAs of the forms in its fragment (none past ``limit``
     states): deterministic by construction, often far smaller than a breakpoint LDBA."""
@@ -310,17 +309,17 @@ def _progressed(
 
 
 def _guessed(
-    forms: list[Formula],
+    form: Formula,
     alphabet: Alphabet,
     limit: int,
     max_states: int,
     complement: Callable[[], Automaton],
 ) -> list[tuple[Formula, Automaton | None, LDBA]]:
-    """The LDBA of the Master Theorem's GBA of the normal form (``forms[0]``), reduced:
-    it guesses which subformulas hold infinitely often or from some time on, which on nested
-    patterns is far smaller than a breakpoint construction. Only the direct construction:
-    the variants and DBAs of ``to_ldba`` cost seconds on its hundreds of states."""
-    gba = master_gba(forms[0], alphabet, limit)
+    """The LDBA of the Master Theorem's GBA of ``form``, reduced: it guesses which
+    subformulas hold infinitely often or from some time on, which on nested patterns is far
+    smaller than a breakpoint construction. Only the direct construction: the variants and
+    DBAs of ``to_ldba`` cost seconds on its hundreds of states."""
+    gba = master_gba(form, alphabet, limit)
     if gba is None:
         return []
     reduced = reduce(gba, simulation=True)
@@ -328,7 +327,7 @@ def _guessed(
         ldba = to_ldba(reduced, max_states=max_states, negation=complement(), quick=True)
     except TooManyStatesError:
         return []
-    return [(forms[0], reduced, ldba)]
+    return [(form, reduced, ldba)]
 
 
 def _optional_tableau(

@@ -39,7 +39,9 @@ from ltlsynth.logic.formula import (
     StrongRelease,
     Until,
     WeakUntil,
+    chain,
     is_propositional,
+    operands,
     postorder,
 )
 from ltlsynth.logic.nnf import to_nnf
@@ -61,39 +63,17 @@ def _closed(f: Formula) -> bool:
     return True
 
 
-def _parts(cls: type, f: Formula) -> list[Formula]:
-    """The operands of a chain of ``cls`` nodes (any nesting), left to right."""
-    out: list[Formula] = []
-    todo = [f]
-    while todo:
-        node = todo.pop()
-        if isinstance(node, cls):
-            todo += [node.right, node.left]
-        else:
-            out.append(node)
-    return out
-
-
 def _operands(f: Formula) -> list[Formula] | tuple[Formula, ...]:
     """The formulas ``_Rewriter.step`` rewrites first: a disjunction's whole chain of
     operands, the children of any other temporal or & node."""
     if isinstance(f, Or):
-        return _parts(Or, f)
+        return operands(Or, f)
     if isinstance(f, _REWRITTEN):
         return f.children
     return ()
 
 
 _REWRITTEN = (Next, Globally, Finally, Until, And, WeakUntil, Release, StrongRelease)
-
-
-def _join(cls: type, parts: list[Formula], empty: Formula) -> Formula:
-    if not parts:
-        return empty
-    out = parts[0]
-    for p in parts[1:]:
-        out = cls(out, p)
-    return out
 
 
 Equivalence = Callable[[Formula, Formula], bool]
@@ -134,22 +114,22 @@ class _Rewriter:
                 return Globally(go(a))
             case Finally(arg=a):
                 a = go(a)
-                conj = _parts(And, a)
+                conj = operands(And, a)
                 props = [c for c in conj if is_propositional(c)]
                 rest = [c for c in conj if not is_propositional(c)]
                 if props and rest and all(_closed(r) for r in rest):
-                    return Until(to_nnf(Not(_join(And, props, TRUE)), fold_constants=True), a)
+                    return Until(to_nnf(Not(chain(And, props, TRUE)), fold_constants=True), a)
                 return Finally(a)
             case Until(left=a, right=b):
                 a, b = go(a), go(b)
-                disj = _parts(Or, b)
+                disj = operands(Or, b)
                 for i, d in enumerate(disj):
                     if isinstance(d, Globally) and self.same(d.arg, a):
-                        return WeakUntil(a, _join(Or, disj[:i] + disj[i + 1 :], FALSE))
+                        return WeakUntil(a, chain(Or, disj[:i] + disj[i + 1 :], FALSE))
                 return Until(a, b)
             case Or(left=a, right=b):
-                disj = [go(d) for d in _parts(Or, f)]
-                return _join(Or, self.merge_weak(disj), FALSE)
+                disj = [go(d) for d in operands(Or, f)]
+                return chain(Or, self.merge_weak(disj), FALSE)
             case And(left=a, right=b):
                 return And(go(a), go(b))
             case WeakUntil(left=a, right=b):

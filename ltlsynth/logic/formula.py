@@ -18,6 +18,8 @@ __all__ = [
     "Formula",
     "postorder",
     "is_propositional",
+    "operands",
+    "chain",
     "Const",
     "Atom",
     "Unary",
@@ -326,6 +328,29 @@ def postorder(
             stack.append((node, True))
             below = node.children if children is None else tuple(children(node))
             stack.extend((c, False) for c in reversed(below) if c not in seen)
+
+
+def operands(cls: type[Binary], f: Formula) -> list[Formula]:
+    """The operands of a nest of ``cls`` nodes (``And`` or ``Or``, any nesting), left to
+    right: ``a & (b & c)`` and ``(a & b) & c`` both give ``[a, b, c]``."""
+    out: list[Formula] = []
+    stack = [f]
+    while stack:
+        node = stack.pop()
+        if type(node) is cls:
+            stack.append(node.right)  # type: ignore[attr-defined]
+            stack.append(node.left)  # type: ignore[attr-defined]
+        else:
+            out.append(node)
+    return out
+
+
+def chain(cls: type[Binary], parts: Iterable[Formula], empty: Formula) -> Formula:
+    """The left-nested ``cls`` chain of ``parts`` (``empty`` when there are none)."""
+    out: Formula | None = None
+    for part in parts:
+        out = part if out is None else cls(out, part)
+    return empty if out is None else out
 
 
 def _uncached_children(node: Formula) -> tuple[Formula, ...]:

@@ -41,6 +41,7 @@ from ltlsynth.logic.formula import (
     Until,
     WeakUntil,
     Xor,
+    operands,
     postorder,
 )
 from ltlsynth.logic.nnf import to_nnf
@@ -366,7 +367,7 @@ def finally_absorbs_inner(f: Formula) -> Formula | None:
     """F (F a | b) = F (a | b)  (F distributes over |, and F F a = F a)."""
     if not isinstance(f.arg, Or):
         return None
-    parts = _flatten(Or, f.arg)
+    parts = operands(Or, f.arg)
     if not any(isinstance(p, Finally) for p in parts):
         return None
     return _make(Finally, _make_chain(Or, [p.arg if isinstance(p, Finally) else p for p in parts]))
@@ -427,7 +428,7 @@ def globally_absorbs_inner(f: Formula) -> Formula | None:
     """G (G a & b) = G (a & b)  (G distributes over &, and G G a = G a)."""
     if not isinstance(f.arg, And):
         return None
-    parts = _flatten(And, f.arg)
+    parts = operands(And, f.arg)
     if not any(isinstance(p, Globally) for p in parts):
         return None
     return _make(
@@ -456,7 +457,7 @@ def _split_step(f: Formula, cls: type, inner: type) -> Step[tuple[Formula | None
         goals.append(f.arg)
     elif type(f) is cls:
         kept = []
-        for part in _flatten(cls, f):
+        for part in operands(cls, f):
             r, gs = yield _split_step(part, cls, inner)
             goals += gs
             if r is not None:
@@ -518,7 +519,7 @@ def finally_suffix_invariant(f: Formula) -> Formula | None:
     """F (a & q) = F a & q  for q = G F c or F G c (q holds on a word iff on its suffixes)."""
     if not isinstance(f.arg, And):
         return None
-    parts = _flatten(And, f.arg)
+    parts = operands(And, f.arg)
     fixed = [p for p in parts if _is_suffix_invariant(p)]
     if not fixed:
         return None
@@ -532,7 +533,7 @@ def globally_suffix_invariant(f: Formula) -> Formula | None:
     """G (a | q) = G a | q  for q = G F c or F G c (q holds on a word iff on its suffixes)."""
     if not isinstance(f.arg, Or):
         return None
-    parts = _flatten(Or, f.arg)
+    parts = operands(Or, f.arg)
     fixed = [p for p in parts if _is_suffix_invariant(p)]
     if not fixed:
         return None
@@ -542,20 +543,6 @@ def globally_suffix_invariant(f: Formula) -> Formula | None:
 
 
 # --- conjunction and disjunction (n-ary view of the left-nested chains) ------------------
-
-
-def _flatten(cls: type, f: Formula) -> list[Formula]:
-    """The operands of a chain of ``cls`` nodes (any nesting), left to right."""
-    out: list[Formula] = []
-    stack = [f]
-    while stack:
-        node = stack.pop()
-        if type(node) is cls:
-            stack.append(node.right)
-            stack.append(node.left)
-        else:
-            out.append(node)
-    return out
 
 
 def _chain(cls: type, parts: Iterable[Formula]) -> Formula:
@@ -593,7 +580,7 @@ def _arg_of(cls: type) -> Callable[[Formula], Formula | None]:
 def _normal_junction(f: Formula, cls: type, unit: Const, zero: Const) -> Formula | None:
     """Shared by & (unit true, zero false) and | (unit false, zero true)."""
     dual = Or if cls is And else And
-    parts = _flatten(cls, f)
+    parts = operands(cls, f)
     # constant folding:   a & true = a, a & false = false  (dually for |)
     if zero in parts:
         return zero
@@ -606,7 +593,7 @@ def _normal_junction(f: Formula, cls: type, unit: Const, zero: Const) -> Formula
             kept.append(p)
 
     def covered(x: Formula) -> bool:  # x is one of the parts, or a sub-chain of them
-        return x in seen or (type(x) is cls and all(r in seen for r in _flatten(cls, x)))
+        return x in seen or (type(x) is cls and all(r in seen for r in operands(cls, x)))
 
     # complement: a & !a = false, a | !a = true
     if any(isinstance(p, Not) and covered(p.arg) for p in kept):
@@ -617,7 +604,7 @@ def _normal_junction(f: Formula, cls: type, unit: Const, zero: Const) -> Formula
     # a & F a = a,  G a & a = G a   (dually  a | G a = a,  F a | a = F a)
     weak, strong = (Finally, Globally) if cls is And else (Globally, Finally)
     kept = [p for p in kept if not (type(p) is weak and covered(p.arg))]
-    implied = {r for p in kept if type(p) is strong for r in _flatten(cls, p.arg)}
+    implied = {r for p in kept if type(p) is strong for r in operands(cls, p.arg)}
     kept = [p for p in kept if p not in implied]
     # G a & G b = G (a & b),  X a & X b = X (a & b),  F G a & F G b = F G (a & b)
     # (dually  F a | F b = F (a | b),  X a | X b = X (a | b),  G F a | G F b = G F (a | b))
@@ -644,7 +631,7 @@ def _normal_junction(f: Formula, cls: type, unit: Const, zero: Const) -> Formula
 
 def _absorb(parts: list[Formula], covered: Callable[[Formula], bool], dual: type) -> list[Formula]:
     """Drop each dual-chain part with an operand the other parts already imply."""
-    duals = {p: frozenset(_flatten(dual, p)) for p in parts if type(p) is dual}
+    duals = {p: frozenset(operands(dual, p)) for p in parts if type(p) is dual}
     if not duals:
         return parts
     kept: list[Formula] = []

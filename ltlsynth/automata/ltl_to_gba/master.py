@@ -57,6 +57,7 @@ from ltlsynth.logic.formula import (
     StrongRelease,
     Until,
     WeakUntil,
+    chain,
     postorder,
 )
 from ltlsynth.logic.nnf import to_nnf
@@ -121,16 +122,9 @@ def _assume(f: Formula, chosen: frozenset[Formula], *, nu: bool) -> Formula:
 
 
 def _formula(r: Residual) -> Formula:
-    """A residual as a formula (a disjunction of conjunctions)."""
-    if r == TT:
-        return TRUE
-    out: Formula = FALSE
-    for term in sorted(r, key=lambda t: sorted(map(str, t))):
-        conj: Formula = TRUE
-        for atom in sorted(term, key=str):
-            conj = atom if conj is TRUE else And(conj, atom)
-        out = conj if out is FALSE else Or(out, conj)
-    return out
+    """A residual as a formula (a disjunction of conjunctions), in a fixed order."""
+    terms = sorted((sorted(t, key=str) for t in r), key=lambda t: [str(a) for a in t])
+    return chain(Or, (chain(And, t, TRUE) for t in terms), FALSE)
 
 
 class _Guess:
@@ -200,10 +194,10 @@ def master_gba(formula: Formula, alphabet: Alphabet, limit: int) -> Automaton | 
                 return inside(safe, k, cur)
             rho = key[1]
             out: list[tuple[Guard, tuple]] = [(g, ("wait", r)) for g, r in p.moves(rho) if r != FF]
-            for k, g in enumerate(guesses):
+            for k, guess in enumerate(guesses):
                 safe = entry(rho, k)
                 if safe != FF:
-                    out.extend(inside(safe, k, g.fresh))
+                    out.extend(inside(safe, k, guess.fresh))
             return out
 
         built = explore(("wait", p.lift(formula)), moves, limit)

@@ -45,7 +45,9 @@ from ltlsynth.logic.formula import (
     StrongRelease,
     Until,
     WeakUntil,
+    chain,
     is_propositional,
+    operands,
     postorder,
 )
 from ltlsynth.logic.printer import to_string
@@ -68,8 +70,8 @@ __all__ = [
 
 PIECES = 256
 """At most this many letter classes per state, and as many terms per residual: beyond, the
-syntactic residuals are blowing up (``p0 U (p1 U … U p999)`` has one per subset of the
-propositions), and the construction gives up."""
+residuals are blowing up (without the implications between them, ``p0 U (p1 U … U pn)``
+has one per set of propositions), and the construction gives up."""
 
 WORK = 2_000_000
 """At most this many pairs of letter classes joined and implications asked in one
@@ -195,7 +197,7 @@ class Progression:
 
     # -- moves ----------------------------------------------------------------------------
 
-    def _combine(
+    def combine(
         self,
         xs: list[tuple[Guard, Residual]],
         ys: list[tuple[Guard, Residual]],
@@ -226,8 +228,8 @@ class Progression:
         for term in r:
             part = [(self.alphabet.true, TT)]
             for atom in term:
-                part = self._combine(part, self.atom_moves(atom), self.conj)
-            result = self._combine(result, part, self.disj)
+                part = self.combine(part, self.atom_moves(atom), self.conj)
+            result = self.combine(result, part, self.disj)
         result = [(g, s) for g, s in result if g]
         self._moves[r] = result
         return result
@@ -253,15 +255,15 @@ class Progression:
             case Next(a):
                 return [(true, self.lift(a))]
             case Finally(a):
-                return self._combine(self.moves(self.lift(a)), me, self.disj)
+                return self.combine(self.moves(self.lift(a)), me, self.disj)
             case Globally(a):
-                return self._combine(self.moves(self.lift(a)), me, self.conj)
+                return self.combine(self.moves(self.lift(a)), me, self.conj)
             case Until(a, b) | WeakUntil(a, b):
-                now = self._combine(self.moves(self.lift(a)), me, self.conj)
-                return self._combine(self.moves(self.lift(b)), now, self.disj)
+                now = self.combine(self.moves(self.lift(a)), me, self.conj)
+                return self.combine(self.moves(self.lift(b)), now, self.disj)
             case Release(a, b) | StrongRelease(a, b):
-                now = self._combine(self.moves(self.lift(a)), me, self.disj)
-                return self._combine(self.moves(self.lift(b)), now, self.conj)
+                now = self.combine(self.moves(self.lift(a)), me, self.disj)
+                return self.combine(self.moves(self.lift(b)), now, self.conj)
         raise ValueError(f"not a formula in negation normal form: {f!r}")
 
 
@@ -275,19 +277,6 @@ NU = (WeakUntil, Release, Globally)
 
 def _without(f: Formula, kinds: tuple[type, ...]) -> bool:
     return not any(isinstance(node, kinds) for node in postorder(f))
-
-
-def _flatten(f: Formula, kind: type) -> list[Formula]:
-    """The operands of a nest of ``kind`` (And or Or), left to right."""
-    out: list[Formula] = []
-    stack = [f]
-    while stack:
-        node = stack.pop()
-        if isinstance(node, kind):
-            stack.extend((node.right, node.left))  # type: ignore[attr-defined]
-        else:
-            out.append(node)
-    return out
 
 
 @dataclass(frozen=True)
@@ -336,15 +325,15 @@ def _generations(p: Progression, body: Formula) -> _Component:
 
     def moves(key: Hashable) -> Moves:
         old, new, _ = key  # type: ignore[misc]
+        newer = [(h, n) for h, n in p.combine(p.moves(new), p.moves(fresh), p.conj) if n != FF]
         out: Moves = []
         for g, o in p.moves(old):
             if o == FF:
                 continue
-            for h, n in p._combine(p.moves(new), p.moves(fresh), p.conj):
+            for h, n in newer:
                 both = g & h
-                if not both or n == FF:
-                    continue
-                out.append((both, (n, TT, True) if o == TT else (o, n, False)))
+                if both:
+                    out.append((both, (n, TT, True) if o == TT else (o, n, False)))
         return out
 
     def name(key: Hashable) -> str:
@@ -434,9 +423,9 @@ def _component(p: Progression, f: Formula) -> _Component | None:
     cosafety: list[Formula] = []
     bodies: list[Formula] = []
     others: list[Formula] = []
-    for c in _flatten(f, And):
+    for c in operands(And, f):
         if isinstance(c, Globally):
-            for b in _flatten(c.arg, And):
+            for b in operands(And, c.arg):
                 if _without(b, MU):
                     safety.append(Globally(b))
                 elif _without(b, NU):
@@ -449,27 +438,20 @@ def _component(p: Progression, f: Formula) -> _Component | None:
             safety.append(c)
         else:
             others.append(c)
-    parts = [_plain(p, _joined(safety), cosafe=False)] if safety else []
+    parts = [_plain(p, chain(And, safety, TRUE), cosafe=False)] if safety else []
     if cosafety:
-        parts.append(_plain(p, _joined(cosafety), cosafe=True))
+        parts.append(_plain(p, chain(And, cosafety, TRUE), cosafe=True))
     if bodies:
-        parts.append(_generations(p, _joined(bodies)))
+        parts.append(_generations(p, chain(And, bodies, TRUE)))
     for c in others:
         if not isinstance(c, Or):
             return None
-        alternatives = [_component(p, d) for d in _flatten(c, Or)]
+        alternatives = [_component(p, d) for d in operands(Or, c)]
         if any(a is None for a in alternatives):
             return None
         alternatives = [_degeneralized(a) for a in alternatives]  # type: ignore[arg-type]
         parts.append(_product(alternatives, p.alphabet.true, union=True))  # type: ignore[arg-type]
     return parts[0] if len(parts) == 1 else _product(parts, p.alphabet.true, union=False)
-
-
-def _joined(fs: list[Formula]) -> Formula:
-    out = fs[0]
-    for f in fs[1:]:
-        out = And(out, f)
-    return out
 
 
 def progression_dba(formula: Formula, alphabet: Alphabet, limit: int) -> Automaton | None:
