@@ -155,6 +155,14 @@ def test_deep_and_wide_formulas():
     assert progression_dba(parse("X " * 10_000 + "a"), Alphabet.of(("a",)), 20_000) is None
 
 
+def test_deep_alternation_of_and_and_or_gives_none():
+    """∨ under ∧ 280 levels deep (1,991 nodes) passed the recursion limit; now None."""
+    f = Globally(Finally(Atom("a")))
+    while f.size < 1_990:
+        f = Or(Globally(Finally(Atom("b"))), And(Finally(Atom("c")), f))
+    assert progression_dba(f, Alphabet.of(APS), 100) is None
+
+
 @pytest.mark.parametrize(
     ("text", "states"),
     [

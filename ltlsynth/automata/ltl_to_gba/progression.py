@@ -56,6 +56,7 @@ __all__ = [
     "FF",
     "MU",
     "NU",
+    "NESTING",
     "NODES",
     "PIECES",
     "TT",
@@ -82,6 +83,10 @@ cost more than the translation it may improve."""
 NODES = 2_000
 """Formulas of more nodes are not tried: each syntactic implication may walk the formula,
 and the residuals ask for many (a chain 10,000 deep took minutes, for no automaton)."""
+
+NESTING = 50
+"""At most this many levels of ∨ under ∧ between the parts: the product is built by one call
+per level, and a formula within ``NODES`` could otherwise pass Python's recursion limit."""
 
 Term = frozenset[Formula]  # a conjunction of non-Boolean subformulas
 Residual = frozenset[Term]  # a disjunction of terms, none implying another
@@ -413,8 +418,11 @@ def _degeneralized(part: _Component) -> _Component:
     return _Component(settle(part.start, 0), moves, ((lambda key: key[2]),), name)  # type: ignore[index]
 
 
-def _component(p: Progression, f: Formula) -> _Component | None:
-    """The deterministic automaton of f, or None when f is outside the fragment."""
+def _component(p: Progression, f: Formula, depth: int = 0) -> _Component | None:
+    """The deterministic automaton of f, or None when f is outside the fragment or nests
+    ∨ under ∧ more than ``NESTING`` times (each level is a call)."""
+    if depth > NESTING:
+        return None
     if _without(f, NU):
         return _plain(p, f, cosafe=True)
     if _without(f, MU):
@@ -446,7 +454,7 @@ def _component(p: Progression, f: Formula) -> _Component | None:
     for c in others:
         if not isinstance(c, Or):
             return None
-        alternatives = [_component(p, d) for d in operands(Or, c)]
+        alternatives = [_component(p, d, depth + 1) for d in operands(Or, c)]
         if any(a is None for a in alternatives):
             return None
         alternatives = [_degeneralized(a) for a in alternatives]  # type: ignore[arg-type]
