@@ -1,6 +1,7 @@
 """Hypothesis strategies shared by the test suite: random LTL formulas and random lasso words
 (and all short lassos, for exhaustive checks).
 
+``automata()`` draws small ε-free automata over two propositions (``AUTOMATON_ALPHABET``);
 ``formulas(atoms, max_nodes)`` draws syntax trees of at most ``max_nodes`` nodes over every
 operator of the AST (or the subsets given); ``lassos(atoms, max_prefix, max_loop)`` draws
 ultimately periodic words u·v^ω with |u| <= max_prefix and 1 <= |v| <= max_loop.
@@ -13,6 +14,8 @@ from collections.abc import Sequence
 
 from hypothesis import strategies as st
 
+from ltlsynth.automata.model.alphabet import Alphabet
+from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.logic.formula import (
     FALSE,
     TRUE,
@@ -122,3 +125,18 @@ def all_lassos(atoms: Sequence[str], n: int) -> list[Lasso]:
         for word in itertools.product(letters, repeat=total)
         for cut in range(total)
     ]
+
+
+AUTOMATON_ALPHABET = Alphabet.of(("a", "b"))
+"""The alphabet of ``automata``: two propositions, four letters."""
+
+
+@st.composite
+def automata(draw: st.DrawFn) -> Automaton:
+    """A random ε-free automaton over two propositions: up to 7 states, 1 or 2 accepting sets."""
+    n = draw(st.integers(1, 7))
+    state = st.integers(0, n - 1)
+    edges = draw(st.lists(st.tuples(state, state, st.integers(1, 15)), max_size=3 * n))
+    sets = draw(st.lists(st.frozensets(state), min_size=1, max_size=2))
+    triples = [(s, d, AUTOMATON_ALPHABET.from_table(table)) for s, d, table in edges]
+    return Automaton.build(AUTOMATON_ALPHABET, n, [0], triples, sets)

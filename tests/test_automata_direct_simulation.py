@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from strategies import AUTOMATON_ALPHABET as ALPHABET
+from strategies import automata
 
 from ltlsynth.automata.analysis.simulation import (
     _covering,
@@ -14,22 +16,9 @@ from ltlsynth.automata.analysis.simulation import (
     strictly_above,
 )
 from ltlsynth.automata.ltl_to_gba.reduce import simulation_reduce
-from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 
-ALPHABET = Alphabet.of(("a", "b"))
 LETTERS = range(ALPHABET.size)
-
-
-@st.composite
-def automata(draw: st.DrawFn) -> Automaton:
-    """A random ε-free automaton over two propositions: up to 7 states, 1 or 2 accepting sets."""
-    n = draw(st.integers(1, 7))
-    state = st.integers(0, n - 1)
-    edges = draw(st.lists(st.tuples(state, state, st.integers(1, 15)), max_size=3 * n))
-    sets = draw(st.lists(st.frozensets(state), min_size=1, max_size=2))
-    triples = [(s, d, ALPHABET.from_table(table)) for s, d, table in edges]
-    return Automaton.build(ALPHABET, n, [0], triples, sets)
 
 
 def _letterwise_simulation(aut: Automaton) -> set[tuple[int, int]]:
@@ -175,3 +164,45 @@ def test_bisimulation_classes_of_a_chain_longer_than_a_few_rounds():
     assert {(q, p) for q in range(n) for p in range(n) if sim[q] >> p & 1} == (
         _letterwise_simulation(aut)
     )
+
+
+def _letterwise_bisimulation(aut: Automaton) -> set[tuple[int, int]]:
+    """The pairs of bisimilar states: same marks, and on every letter the same classes."""
+    n = aut.num_states
+    marks = [tuple(q in f for f in aut.acceptance) for q in range(n)]
+    block = marks
+    while True:
+        keys = [
+            (block[q], tuple(frozenset(block[d] for d in aut.successors(q, a)) for a in LETTERS))
+            for q in range(n)
+        ]
+        if len(set(keys)) == len(set(block)):
+            return {(q, p) for q in range(n) for p in range(n) if block[q] == block[p]}
+        block = keys
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata())
+def test_bisimulation_classes_are_the_letterwise_bisimulation(aut):
+    block = bisimulation_classes(aut)
+    n = aut.num_states
+    found = {(q, p) for q in range(n) for p in range(n) if block[q] == block[p]}
+    assert found == _letterwise_bisimulation(aut)
+    assert block[0] == 0 and max(block) + 1 == len(set(block))  # numbered by first member
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata())
+def test_simulation_reduce_remembers_the_letters_each_state_moves_on(aut):
+    # the quotient remembers each class's domain (its representative's) instead of taking the
+    # union of its pruned moves again: both must agree
+    reduced = simulation_reduce(aut)
+    rebuilt = Automaton.build(
+        ALPHABET,
+        reduced.num_states,
+        reduced.initial,
+        [(e.src, e.dst, e.guard) for e in reduced.edges],
+        reduced.acceptance,
+    )
+    for q in range(reduced.num_states):
+        assert reduced.domain(q) == rebuilt.domain(q)

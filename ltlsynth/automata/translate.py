@@ -18,7 +18,7 @@ from ltlsynth.automata.gba_to_ldba.gf_fg import gf_fg_ldba, gf_fg_terms
 from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
 from ltlsynth.automata.ltl_to_gba.master import master_gba
 from ltlsynth.automata.ltl_to_gba.progression import progression_dba
-from ltlsynth.automata.ltl_to_gba.reduce import reduce, settled_states
+from ltlsynth.automata.ltl_to_gba.reduce import reduce, renumber, settled_states
 from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau
 from ltlsynth.automata.model.alphabet import Alphabet, natural_key
 from ltlsynth.automata.model.automaton import Automaton
@@ -204,8 +204,14 @@ def _translate(
                 candidates.append((form, reduce(raw, simulation=False)))
                 lap("reduce")
             continue
-        candidates.append((form, reduce(raw, simulation=simplify)))
+        reduced = reduce(raw, simulation=simplify)
+        candidates.append((form, reduced))
         lap("reduce")
+        if _accepts_by_reaching_true(reduced):
+            # a DBA that accepts once it reaches ``true``: a degeneralized tableau can only
+            # give another such DBA, with no more sets worth rewarding (on the 863 benchmark
+            # formulas never a smaller one; the 1,000-term U chain's took a second)
+            continue
         if len(raw.acceptance) > 1:
             # the counter-degeneralized tableau (one Büchi set) is often far smaller for
             # GF a & GF b & GF c ...; `_choose` keeps the several-set LDBA on ties
@@ -245,10 +251,9 @@ def _translate(
     for form, cand in candidates:
         if far_bigger(cand.num_states):
             continue
-        shape = (cand.num_states, cand.initial, cand.edges, cand.acceptance, cand.epsilon)
-        if shape in built:
+        if cand.shape in built:
             continue  # forms often reduce to one GBA: its LDBA again, which loses the tie
-        built.add(shape)
+        built.add(cand.shape)
         try:
             results.append((form, cand, to_ldba(cand, max_states=max_states, negation=negation)))
         except TooManyStatesError as exc:
@@ -294,6 +299,20 @@ def _translate(
     )
 
 
+def _accepts_by_reaching_true(aut: Automaton) -> bool:
+    """Is ``aut`` deterministic with every accepting state a ``true`` self-loop (one that
+    accepts whatever follows), so that its language is co-safety?"""
+    if not aut.is_deterministic or not aut.acceptance:
+        return False
+    true = aut.alphabet.true
+    for f in aut.acceptance:
+        for q in f:
+            out = aut.out(q)
+            if len(out) != 1 or out[0].dst != q or out[0].guard != true:
+                return False
+    return True
+
+
 def _progressed(
     forms: list[Formula], alphabet: Alphabet, limit: int, max_states: int
 ) -> list[tuple[Formula, Automaton | None, LDBA]]:
@@ -303,6 +322,7 @@ def _progressed(
     for form in forms:
         dba = progression_dba(form, alphabet, limit)
         if dba is not None:
+            dba = renumber(dba)  # numbered as a reduced GBA is, not in the order of its sets
             with contextlib.suppress(TooManyStatesError):
                 out.append((form, dba, to_ldba(dba, max_states=max_states)))
     return out

@@ -11,6 +11,7 @@ depth can be built, compared, printed with ``repr``, pickled and inspected.
 from __future__ import annotations
 
 import weakref
+import zlib
 from collections.abc import Callable, Iterable, Iterator
 from typing import ClassVar
 
@@ -42,6 +43,27 @@ __all__ = [
 ]
 
 
+def _stable_hash(cls: type, values: tuple) -> int:
+    """A node's hash from its class's name and its fields, the same in every process: no
+    ``id`` of the class and no salted string hash, so sets of formulas iterate in one order
+    and a construction that walks them builds the same automaton every run."""
+    code = _CLASS_CODES.get(cls)
+    if code is None:
+        code = _CLASS_CODES[cls] = zlib.crc32(cls.__name__.encode())
+    parts = [code]
+    for v in values:
+        if isinstance(v, Formula):
+            parts.append(v._hash)
+        elif isinstance(v, str):
+            parts.append(zlib.crc32(v.encode()))
+        else:
+            parts.append(hash(v))
+    return hash(tuple(parts))
+
+
+_CLASS_CODES: dict[type, int] = {}
+
+
 class Formula:
     """Base class of all formula nodes; never instantiated directly."""
 
@@ -62,7 +84,7 @@ class Formula:
         node = object.__new__(cls)
         for field, value in zip(cls._fields, values, strict=True):
             object.__setattr__(node, field, value)
-        object.__setattr__(node, "_hash", hash(key))
+        object.__setattr__(node, "_hash", _stable_hash(cls, values))
         children = node.children
         object.__setattr__(node, "_size", 1 + sum(c._size for c in children))
         object.__setattr__(node, "_atoms", None)

@@ -23,7 +23,6 @@ from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = [
     "accepting_sccs",
-    "backward_reachable",
     "bfs_order",
     "explore",
     "graph",
@@ -127,20 +126,6 @@ def _productive(aut: Automaton) -> frozenset[int]:
                 seen.add(u)
                 todo.append(u)
     return frozenset(seen)
-
-
-def backward_reachable(g: nx.DiGraph, targets: Iterable[Hashable]) -> set[Hashable]:
-    """``targets`` and every node of ``g`` with a path into one of them."""
-    seen = set(targets)
-    todo = list(seen)
-    rev = g.reverse(copy=False)
-    while todo:
-        v = todo.pop()
-        for u in rev.successors(v):
-            if u not in seen:
-                seen.add(u)
-                todo.append(u)
-    return seen
 
 
 def transient_states(aut: Automaton) -> frozenset[int]:

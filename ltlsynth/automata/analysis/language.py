@@ -16,17 +16,15 @@ Both are the standard product constructions for inclusion/emptiness (e.g. Baier 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 
-import networkx as nx
-
-from ltlsynth.automata.analysis.graph import backward_reachable
 from ltlsynth.automata.analysis.scc import cyclic_sccs
 from ltlsynth.automata.model.alphabet import Guard
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = [
     "BOTTOM",
+    "Product",
     "deterministic_inclusions",
     "deterministic_moves",
     "intersection_empty",
@@ -72,81 +70,102 @@ def meeting_pairs(xs: tuple[Guard, ...], ys: tuple[Guard, ...]) -> tuple[tuple[i
     return tuple(sorted(pairs))
 
 
-def _bad_sccs(
-    g: nx.DiGraph, left: Iterable[frozenset[int]], ok: Callable[[tuple[int, int]], bool]
-) -> list[frozenset]:
-    """Non-trivial SCCs of ``g`` restricted to nodes passing ``ok`` that meet every ``left``
-    set on the first component."""
-    sub = g.subgraph([v for v in g.nodes if ok(v)])
-    found = []
-    sets = list(left)
-    for comp in nx.strongly_connected_components(sub):
-        if len(comp) == 1:
-            (v,) = comp
-            if not sub.has_edge(v, v):
-                continue
-        if all(any(x in f for x, _ in comp) for f in sets):
-            found.append(frozenset(comp))
-    return found
-
-
 def deterministic_inclusions(
     aut: Automaton, det: frozenset[int], left: Iterable[int] | None = None
 ) -> dict[int, frozenset[int]]:
     """``incl[t]`` = the states d of ``det`` with L(t) ⊆ L(d), for t in ``left`` (default:
     ``det``; any states, ε-free from there on). ``det`` must be closed under successors,
-    ε-free and deterministic."""
-    g = nx.DiGraph()
+    ε-free and deterministic. The pair graph is plain adjacency lists (``analysis.scc``):
+    ``redirect_jumps`` asks this of every LDBA it sees."""
     left = sorted(det if left is None else left)
-    for t in left:
-        for d in det:
-            g.add_node((t, d))
-    todo = list(g.nodes)
-    seen = set(todo)
-    while todo:
-        x, y = node = todo.pop()
-        for e in aut.out(x):
-            for _, y2 in deterministic_moves(aut, y, e.guard):
-                nxt = (e.dst, y2)
-                g.add_edge(node, nxt)
-                if nxt not in seen:
-                    seen.add(nxt)
-                    todo.append(nxt)
-    bad: set = set()
-    for f in aut.acceptance:
-        for comp in _bad_sccs(g, aut.acceptance, lambda v, f=f: v[1] not in f):
-            bad |= comp
-    bad = backward_reachable(g, bad)
-    return {t: frozenset(d for d in det if (t, d) not in bad) for t in left}
-
-
-def intersection_empty(a: Automaton, b: Automaton) -> bool:
-    """Is L(a) ∩ L(b) empty? ``a`` may have ε-edges (they move a alone), ``b`` has none.
-
-    The product is accepting on an SCC that reads a letter and meets every set of both."""
-    eps: dict[int, list[int]] = {}
-    for s, d in a.epsilon:
-        eps.setdefault(s, []).append(d)
+    after: dict[tuple[int, int], list[int]] = {}  # (y, a guard's node) -> y's targets on it
     succ: dict[tuple[int, int], list[tuple[int, int]]] = {}
-    letter: dict[tuple[int, int], set[tuple[int, int]]] = {}
-    todo = [(x, y) for x in a.initial for y in b.initial]
+    todo = [(t, d) for t in left for d in det]
     seen = set(todo)
     while todo:
         x, y = node = todo.pop()
-        moves = {(e.dst, h.dst) for e in a.out(x) for h in b.out(y) if e.guard.meets(h.guard)}
-        nexts = sorted(moves | {(x2, y) for x2 in eps.get(x, ())})
-        succ[node] = nexts
-        letter[node] = moves
+        nexts = succ[node] = []
+        for e in aut.out(x):
+            ys = after.get((y, e.guard.node))
+            if ys is None:
+                ys = after[y, e.guard.node] = [y2 for _, y2 in deterministic_moves(aut, y, e.guard)]
+            nexts += [(e.dst, y2) for y2 in ys]
         for nxt in nexts:
             if nxt not in seen:
                 seen.add(nxt)
                 todo.append(nxt)
-    for comp in cyclic_sccs(succ, succ.__getitem__):
-        if not all(any(x in f for x, _ in comp) for f in a.acceptance):
-            continue
-        if not all(any(y in f for _, y in comp) for f in b.acceptance):
-            continue
-        inside = set(comp)
-        if any(v in inside for u in comp for v in letter[u]):
-            return False
-    return True
+    # a word of L(t) \ L(d): a cycle meeting every set on t's side and avoiding one on d's
+    bad: set[tuple[int, int]] = set()
+    for f in aut.acceptance:
+        avoiding = [v for v in succ if v[1] not in f]
+        for comp in cyclic_sccs(avoiding, succ.__getitem__):
+            if all(any(x in g for x, _ in comp) for g in aut.acceptance):
+                bad.update(comp)
+    pred: dict[tuple[int, int], list[tuple[int, int]]] = {}
+    for u, nexts in succ.items():
+        for v in nexts:
+            pred.setdefault(v, []).append(u)
+    todo = list(bad)
+    while todo:
+        for u in pred.get(todo.pop(), ()):
+            if u not in bad:
+                bad.add(u)
+                todo.append(u)
+    return {t: frozenset(d for d in det if (t, d) not in bad) for t in left}
+
+
+def intersection_empty(a: Automaton, b: Automaton) -> bool:
+    """Is L(a) ∩ L(b) empty? ``a`` may have ε-edges (they move a alone), ``b`` has none."""
+    return Product(a, b).empty(a.epsilon)
+
+
+class Product:
+    """The product of ``a``'s labelled edges with ε-free ``b``, for emptiness checks under
+    changing ε-jumps of ``a``: each pair's letter moves are found once (a guard test per pair
+    of edges) and shared by every check (``redirect_jumps`` asks up to 40 jump sets of one
+    LDBA)."""
+
+    def __init__(self, a: Automaton, b: Automaton) -> None:
+        self.a, self.b = a, b
+        self._moves: dict[tuple[int, int], list[tuple[int, int]]] = {}
+
+    def moves(self, node: tuple[int, int]) -> list[tuple[int, int]]:
+        """The pairs one letter leads to from ``node`` (both automata move on it)."""
+        hit = self._moves.get(node)
+        if hit is None:
+            x, y = node
+            out = self.b.out(y)
+            hit = self._moves[node] = sorted(
+                {(e.dst, h.dst) for e in self.a.out(x) for h in out if e.guard.meets(h.guard)}
+            )
+        return hit
+
+    def empty(self, jumps: Iterable[tuple[int, int]]) -> bool:
+        """Is L(a) ∩ L(b) empty when ``a``'s ε-jumps are ``jumps`` (its own ones ignored)?
+        The product accepts on an SCC that reads a letter and meets every set of both."""
+        a, b = self.a, self.b
+        eps: dict[int, list[int]] = {}
+        for s, d in jumps:
+            eps.setdefault(s, []).append(d)
+        succ: dict[tuple[int, int], list[tuple[int, int]]] = {}
+        todo = [(x, y) for x in a.initial for y in b.initial]
+        seen = set(todo)
+        while todo:
+            x, y = node = todo.pop()
+            nexts = self.moves(node)
+            if x in eps:
+                nexts = sorted({*nexts, *((x2, y) for x2 in eps[x])})
+            succ[node] = nexts
+            for nxt in nexts:
+                if nxt not in seen:
+                    seen.add(nxt)
+                    todo.append(nxt)
+        for comp in cyclic_sccs(succ, succ.__getitem__):
+            if not all(any(x in f for x, _ in comp) for f in a.acceptance):
+                continue
+            if not all(any(y in f for _, y in comp) for f in b.acceptance):
+                continue
+            inside = set(comp)
+            if any(v in inside for u in comp for v in self.moves(u)):
+                return False
+        return True

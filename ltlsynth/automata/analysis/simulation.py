@@ -20,6 +20,7 @@ from ltlsynth.automata.model.automaton import Automaton, Edge
 from ltlsynth.automata.model.bdd import FALSE
 
 __all__ = [
+    "QUOTIENT_GAIN",
     "bisimulation_classes",
     "bits",
     "direct_simulation",
@@ -28,6 +29,12 @@ __all__ = [
     "strictly_above",
 ]
 
+
+QUOTIENT_GAIN = 10
+"""The simulation runs on the bisimulation quotient only when that has at most 1 - 1/10 of
+the states: building the quotient is a pass over every edge, and the simulation's pairs
+fall with the square of the states (the 1,000-term U chain's tableau, 500,000 edges, has
+one bisimilar pair: its quotient took longer than the pairs it saved)."""
 
 _COVER_GUARDS = 32
 """``_covering`` compares the distinct guards into one target pairwise up to this many."""
@@ -49,7 +56,7 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     automaton again (a reduction's last round, the tableaux of two forms).
     """
     block = bisimulation_classes(aut)
-    if max(block, default=-1) + 1 == aut.num_states:
+    if (max(block, default=-1) + 1) * QUOTIENT_GAIN > aut.num_states * (QUOTIENT_GAIN - 1):
         return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
     quotient = _quotient(aut, block)
     on_classes = _simulation(
@@ -70,15 +77,20 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
 def bisimulation_classes(aut: Automaton) -> list[int]:
     """The coarsest partition of the states (classes numbered by first member) in which
     members share their marks and move on the same letters into the same classes: rounds of
-    signature refinement until the number of classes stops growing (at most one round per
-    state, as on a chain; each round is one pass over the edges)."""
+    signature refinement until the number of classes stops growing or every state is alone
+    (at most one round per state, as on a chain; each round is one pass over the edges, but
+    the first, which reads each state's remembered domain)."""
     n = aut.num_states
     marks = [tuple(q in f for f in aut.acceptance) for q in range(n)]
+    # the first round: one class, into which each state moves on its domain (remembered)
+    first: dict[tuple, int] = {}
+    block = [first.setdefault((marks[q], aut.domain(q).node), len(first)) for q in range(n)]
+    count = len(first)
+    if count in (1, n):  # one class: nothing tells states apart; n: nothing left to split
+        return block
     moves = [[(e.dst, e.guard.node) for e in aut.out(q)] for q in range(n)]
     disj = BDD.disj
-    block = [0] * n
-    count = 1
-    for _ in range(n + 1):
+    for _ in range(n):
         signatures: dict[tuple, int] = {}
         new = []
         for q in range(n):
@@ -91,6 +103,8 @@ def bisimulation_classes(aut: Automaton) -> list[int]:
         if len(signatures) == count:
             return block
         block, count = new, len(signatures)
+        if count == n:  # every state alone: nothing left to split (the U chain: one round)
+            return block
     return block
 
 

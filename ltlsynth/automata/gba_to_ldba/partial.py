@@ -34,6 +34,12 @@ class PartialLDBA:
             )
 
     @property
+    def shape(self) -> tuple:
+        """The LDBA under construction names aside (``Automaton.shape`` and Q_N): passes
+        read no names, so equal shapes give equal results."""
+        return (self.automaton.shape, self.q_n)
+
+    @property
     def num_states(self) -> int:
         """Number of states (no sink yet, unless a construction made one)."""
         return self.automaton.num_states

@@ -88,7 +88,8 @@ def finish(raw: PartialLDBA, negation: Automaton | None) -> LDBA:
 
 
 def _run(step: Pass, part: PartialLDBA) -> PartialLDBA:
-    """``part`` after one pass (see ``Pass``), each change trimmed and shrunk."""
+    """``part`` after one pass (see ``Pass``), each change trimmed and shrunk; the rounds
+    stop early when a change shrinks back to the same LDBA (another round would repeat it)."""
     for _ in range(step.rounds):
         changed = step.apply(part)
         if changed is part:
@@ -96,7 +97,9 @@ def _run(step: Pass, part: PartialLDBA) -> PartialLDBA:
         candidate = shrink(trim(changed))
         if step.only_if_smaller and candidate.num_states >= part.num_states:
             break
-        part = candidate
+        part, before = candidate, part
+        if part.shape == before.shape:
+            break
     return part
 
 

@@ -11,8 +11,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
-from ltlsynth.automata.model.alphabet import Guard
+from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.bdd import FALSE
 
 __all__ = ["letter_classes", "obligation", "one_of", "settle_round", "subset_name"]
 
@@ -22,27 +23,40 @@ def letter_classes(
 ) -> list[tuple[Guard, tuple[frozenset[int], ...]]]:
     """The letters of ``within`` (default: all) split by the successor set of each group:
     ``(guard, successors of each group)`` with disjoint guards, ordered by the successor sets
-    (a class where a group has no successor is kept)."""
+    (a class where a group has no successor is kept).
+
+    The letters are split once per distinct guard, on BDD nodes: the states of a subset
+    share most of their guards (a breakpoint state's B is inside its R), so splitting per
+    edge repeated the same splits (the dac-nest patterns: 4,700 calls, 9 million splits)."""
     start = aut.alphabet.true if within is None else within
-    parts: list[tuple[Guard, tuple[frozenset[int], ...]]] = [
-        (start, tuple(frozenset() for _ in groups))
-    ]
+    empty = tuple(frozenset() for _ in groups)
+    reached: dict[int, list[set[int]]] = {}  # guard node -> the targets of each group on it
     for i, states in enumerate(groups):
-        for q in sorted(states):
+        for q in states:
             for e in aut.out(q):
-                nxt = []
-                for g, targets in parts:
-                    inside, outside = g & e.guard, g - e.guard
-                    if inside:
-                        grown = (*targets[:i], targets[i] | {e.dst}, *targets[i + 1 :])
-                        nxt.append((inside, grown))
-                    if outside:
-                        nxt.append((outside, targets))
-                parts = nxt
-    merged: dict[tuple[frozenset[int], ...], Guard] = {}
-    for g, targets in parts:
-        merged[targets] = merged[targets] | g if targets in merged else g
-    return sorted(((g, t) for t, g in merged.items()), key=lambda x: [sorted(t) for t in x[1]])
+                targets = reached.get(e.guard.node)
+                if targets is None:
+                    targets = reached[e.guard.node] = [set() for _ in groups]
+                targets[i].add(e.dst)
+    conj, diff = BDD.conj, BDD.diff
+    parts: list[tuple[int, tuple[frozenset[int], ...]]] = [(start.node, empty)]
+    for g, more in reached.items():
+        nxt = []
+        for letters, targets in parts:
+            inside = conj(letters, g)
+            if inside != FALSE:
+                nxt.append((inside, tuple(t | m for t, m in zip(targets, more, strict=True))))
+                if inside != letters:
+                    nxt.append((diff(letters, g), targets))
+            else:
+                nxt.append((letters, targets))
+        parts = nxt
+    merged: dict[tuple[frozenset[int], ...], int] = {}
+    for letters, targets in parts:
+        merged[targets] = BDD.disj(merged[targets], letters) if targets in merged else letters
+    space = start.space
+    classes = [(Guard(node, space), targets) for targets, node in merged.items()]
+    return sorted(classes, key=lambda x: [sorted(t) for t in x[1]])
 
 
 def settle_round(

@@ -65,14 +65,21 @@ def to_ldba(
 
 
 def _smallest_variant(gba: Automaton, max_states: int, negation: Automaton | None = None) -> LDBA:
-    """The direct variant, and when it has a small Q_N also the others; the smallest wins."""
-    best = finish(semi_determinize(gba, max_states), negation)
+    """The direct variant, and when it has a small Q_N also the others; the smallest wins
+    (a variant that builds a raw LDBA already finished, names aside, is not finished again:
+    it would only tie)."""
+    raw = semi_determinize(gba, max_states)
+    best = finish(raw, negation)
     if best.q_n and best.num_states <= VARIANT_LIMIT:
+        finished = {raw.shape}
         for direct, full, lazy in ((False, False, False), (True, True, False), (True, False, True)):
             if (full or lazy) and gba.num_states > VARIANT_LIMIT:
                 continue
             try:
                 raw = semi_determinize(gba, max_states, direct=direct, full=full, lazy=lazy)
+                if raw.shape in finished:
+                    continue
+                finished.add(raw.shape)
                 other = finish(raw, negation)
             except TooManyStatesError:
                 continue

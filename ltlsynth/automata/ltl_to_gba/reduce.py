@@ -129,6 +129,9 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     result = Automaton.build(
         aut.alphabet, m, {cls[q] for q in aut.initial}, edges, acceptance, names=names
     )
+    # members of a class move on the same letters, and a little brother's letters stay with
+    # the move that pruned it: each class moves on its representative's letters
+    result.remember_domains((c, aut.domain(q)) for c, q in enumerate(reps))
     # a kept move avoids the letters of every move into a target above its own, so moves
     # into a chain of targets have disjoint guards (a deterministic quotient stays so)
     return result.remember_deterministic(True if chains and len(result.initial) == 1 else None)

@@ -141,6 +141,9 @@ class Automaton:
         )
         # a state's edges are a subset of its old ones: disjoint guards stay disjoint
         deterministic = self.known_deterministic() and len(sub.initial) == 1
+        if len(keep) == self.num_states:  # renumbered only: every state keeps its letters
+            known = self._domains()
+            sub._domains().update((new[q], g) for q, g in known.items())
         return sub.remember_deterministic(True if deterministic else None)
 
     def with_acceptance(self, acceptance: Iterable[Iterable[int]]) -> Automaton:
@@ -171,8 +174,23 @@ class Automaton:
         return tuple(e.dst for e in self._out[q] if holds(e.guard, letter))
 
     def domain(self, q: int) -> Guard:
-        """The letters on which q has a labelled move."""
-        return self.alphabet.union(e.guard for e in self._out[q])
+        """The letters on which q has a labelled move (remembered per state: merging,
+        joining and completing ask it of the same states again and again)."""
+        known = self._domains()
+        hit = known.get(q)
+        if hit is None:
+            hit = known[q] = self.alphabet.union(e.guard for e in self._out[q])
+        return hit
+
+    def remember_domains(self, domains: Iterable[tuple[int, Guard]]) -> Automaton:
+        """This automaton, with the letters of these states' moves (``domain``) given by a
+        construction that knows them (a quotient or a completion keeps each state's)."""
+        self._domains().update(domains)
+        return self
+
+    def _domains(self) -> dict[int, Guard]:
+        """The ``domain`` of each state asked so far."""
+        return self._memo.setdefault("domain", {})  # type: ignore[return-value]
 
     def epsilon_targets(self, q: int) -> tuple[int, ...]:
         """Targets of the ε-jumps leaving q."""
@@ -203,6 +221,11 @@ class Automaton:
         if value is not None:
             object.__setattr__(self, "is_deterministic", value)
         return self
+
+    @property
+    def shape(self) -> tuple:
+        """The automaton names aside: equal shapes are the same automaton under other names."""
+        return (self.num_states, self.initial, self.edges, self.acceptance, self.epsilon)
 
     @property
     def is_complete(self) -> bool:

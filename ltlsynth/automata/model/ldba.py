@@ -48,17 +48,21 @@ class LDBA:
         disjoint = aut.known_deterministic() is True  # proved by the construction
         sinks = self.sinks
         for q in range(aut.num_states):
-            seen = FALSE
-            # the moves into the sink last: the other moves' union is then the one that
-            # ``complete`` took to find them (remembered), not a new one
-            outs = aut.out(q)
-            moves = [e for e in outs if e.dst not in sinks] + [e for e in outs if e.dst in sinks]
-            for e in moves:
-                clash = FALSE if disjoint else conj(seen, e.guard.node)
-                if clash != FALSE:
-                    letter = sorted(alphabet.letter_aps(space.lowest(clash)))
-                    raise AutomatonError(f"state {q} has two moves on letter {letter}")
-                seen = disj(seen, e.guard.node)
+            if disjoint:  # no clash to look for: the letters are the state's domain
+                seen = aut.domain(q).node
+            else:
+                seen = FALSE
+                # the moves into the sink last: the other moves' union is then the one that
+                # ``complete`` took to find them (remembered), not a new one
+                outs = aut.out(q)
+                moves = [e for e in outs if e.dst not in sinks]
+                moves += [e for e in outs if e.dst in sinks]
+                for e in moves:
+                    clash = conj(seen, e.guard.node)
+                    if clash != FALSE:
+                        letter = sorted(alphabet.letter_aps(space.lowest(clash)))
+                        raise AutomatonError(f"state {q} has two moves on letter {letter}")
+                    seen = disj(seen, e.guard.node)
             if q in self.q_d and not self.q_d.issuperset(e.dst for e in aut.out(q)):
                 dst = next(e.dst for e in aut.out(q) if e.dst not in self.q_d)
                 raise AutomatonError(f"edge {q} -> {dst} leaves Q_D")

@@ -58,6 +58,8 @@ def minimise(part: PartialLDBA) -> PartialLDBA:
             block = new
             break
         block = new
+        if len(renum) == n:  # every state alone: no later round can split or join
+            break
     m = max(block) + 1 if n else 0
     if block == list(range(n)) and not aut.names:
         return part  # nothing merges: the quotient would be the automaton itself

@@ -61,5 +61,7 @@ def _with_sink(aut: Automaton) -> Automaton:
         edges.append((sink, sink, full))
     n = aut.num_states + (0 if existing else 1)
     done = Automaton.build(aut.alphabet, n, aut.initial, edges, aut.acceptance, aut.epsilon)
-    # the added moves take only letters a state had no move on
+    # the added moves take only letters a state had no move on, and now every state moves
+    # on every letter
+    done.remember_domains((q, full) for q in range(n))
     return done.remember_deterministic(True if aut.known_deterministic() else None)

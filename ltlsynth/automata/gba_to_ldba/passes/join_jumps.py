@@ -43,12 +43,12 @@ def join_jumps(part: PartialLDBA) -> PartialLDBA:
     one jump to their union state (see the module docstring), or ``part`` itself when no
     state has two such targets."""
     aut, q_n, keys = part.automaton, part.q_n, part.names
-    domain = {}
-    for q in range(aut.num_states):
-        domain[q] = aut.domain(q)
     jumps: dict[int, list[int]] = {}
     for s, d in aut.epsilon:
         jumps.setdefault(s, []).append(d)
+    if all(len(targets) < 2 for targets in jumps.values()):
+        return part  # nothing to join (a DBA's 500,000 edges: no domains to compute)
+    domain = {q: aut.domain(q) for q in range(aut.num_states)}
     unions: dict[frozenset[int], int] = {}
     new_eps: list[tuple[int, int]] = []
     for s in sorted(jumps):

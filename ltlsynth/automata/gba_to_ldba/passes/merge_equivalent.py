@@ -45,6 +45,12 @@ _ATTEMPTS = 60
 """At most this many merges (each with its congruence closure) are tried per call."""
 
 
+_REMEMBERED = 1024
+"""At most this many Q_D parts that merge nothing are remembered (then forgotten at once)."""
+
+_UNMERGEABLE: set[tuple] = set()
+
+
 class _Blocks:
     """Union-find over Q_D with one set of accepting marks per block."""
 
@@ -163,6 +169,11 @@ def merge_equivalent(part: PartialLDBA) -> PartialLDBA:
     if found is None:
         return part
     det, groups, old = found
+    # the pass reads only Q_D (its moves and marks), which the other passes often leave as
+    # it was: a Q_D found to merge nothing is remembered (dac-nest: 35 of 57 calls repeat)
+    q_d = (len(aut.acceptance), tuple((q, aut.out(q), old[q]) for q in det))
+    if q_d in _UNMERGEABLE:
+        return part
     blocks = _Blocks(det, old)
     succ = {q: sorted({e.dst for e in aut.out(q)}) for q in det}
     f = len(aut.acceptance)
@@ -201,6 +212,9 @@ def merge_equivalent(part: PartialLDBA) -> PartialLDBA:
                     attempt(y, z)
     roots = sorted({blocks.find(q) for q in det})
     if len(roots) == len(det):
+        if len(_UNMERGEABLE) >= _REMEMBERED:
+            _UNMERGEABLE.clear()
+        _UNMERGEABLE.add(q_d)
         return part
     root = {q: (q if q in q_n else blocks.find(q)) for q in range(aut.num_states)}
     alive = sorted(set(root.values()))

@@ -12,7 +12,7 @@ Two moves only ever *grow* the language of an LDBA:
 
 So after such a change L(new) ⊇ L(old) = L(φ), and L(new) = L(φ) holds iff
 L(new) ∩ L(¬φ) = ∅, one product-emptiness check against the tableau GBA of ¬φ
-(``analysis.language.intersection_empty``). Each change is kept only when that check passes, so the
+(``analysis.language.Product``). Each change is kept only when that check passes, so the
 result is always exact. The point: the construction's entry states (which make one GBA
 state's moves into Q_D deterministic) are often strictly included in a Q_D state that the
 automaton needs anyway, and Q_N states that differ only in the jumps they offer become
@@ -24,7 +24,7 @@ for ``F G a | G F b`` the two waiting states merge (5 states with the sink inste
 from __future__ import annotations
 
 from ltlsynth.automata.analysis.graph import productive
-from ltlsynth.automata.analysis.language import deterministic_inclusions, intersection_empty
+from ltlsynth.automata.analysis.language import Product, deterministic_inclusions
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.model.automaton import Automaton
 
@@ -80,10 +80,11 @@ def redirect_jumps(part: PartialLDBA, negation: Automaton | None) -> PartialLDBA
     current = {s: prune({up[t] for t in ts}) for s, ts in old.items()}
     pool = sorted((d for d in det if d in useful), key=rank, reverse=True)
     budget = [_CHECKS]
+    product = Product(aut, negation)  # the jumps change from trial to trial, not the moves
 
     def safe(trial: dict[int, set[int]]) -> bool:
         budget[0] -= 1
-        return intersection_empty(_with_jumps(aut, trial), negation)
+        return product.empty((s, d) for s, ds in trial.items() for d in ds)
 
     if current != old and not safe(current):
         current = {s: set(ds) for s, ds in old.items()}
