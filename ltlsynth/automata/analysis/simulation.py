@@ -20,7 +20,6 @@ from ltlsynth.automata.model.automaton import Automaton, Edge
 from ltlsynth.automata.model.bdd import FALSE
 
 __all__ = [
-    "QUOTIENT_GAIN",
     "bisimulation_classes",
     "bits",
     "direct_simulation",
@@ -29,12 +28,6 @@ __all__ = [
     "strictly_above",
 ]
 
-
-QUOTIENT_GAIN = 10
-"""The simulation runs on the bisimulation quotient only when that has at most 1 - 1/10 of
-the states: building the quotient is a pass over every edge, and the simulation's pairs
-fall with the square of the states (the 1,000-term U chain's tableau, 500,000 edges, has
-one bisimilar pair: its quotient took longer than the pairs it saved)."""
 
 _COVER_GUARDS = 32
 """``_covering`` compares the distinct guards into one target pairwise up to this many."""
@@ -56,7 +49,7 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     automaton again (a reduction's last round, the tableaux of two forms).
     """
     block = bisimulation_classes(aut)
-    if (max(block, default=-1) + 1) * QUOTIENT_GAIN > aut.num_states * (QUOTIENT_GAIN - 1):
+    if max(block, default=-1) + 1 == aut.num_states:
         return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
     quotient = _quotient(aut, block)
     on_classes = _simulation(
