@@ -384,10 +384,6 @@ class Expander:
             hit = eventual[f]
         return hit
 
-    def set_implies(self, stronger: frozenset[Formula], weaker: frozenset[Formula]) -> bool:
-        """∧stronger ⇒ ∧weaker, member by member."""
-        return all(f in stronger or any(self.covering(h, f) for h in stronger) for f in weaker)
-
     def subsume(self, covers: list[Cover]) -> list[Cover]:
         """Remove from each cover the letters on which a better cover exists (LTL2BA).
 
@@ -400,14 +396,23 @@ class Expander:
         by_postponed: dict[frozenset[Formula], list[int]] = {}
         for j, (_, _, pj) in enumerate(covers):
             by_postponed.setdefault(pj, []).append(j)
+        # each member's implicants among all the covers' members, asked once: the pairs of
+        # covers then compare sets (the 2^7 covers of gh-r=7 asked 11 million implications)
+        members = frozenset().union(*(n for _, n, _ in covers))
+        below = {f: frozenset(h for h in members if h is f or self.covering(h, f)) for f in members}
+
+        def implies(stronger: frozenset[Formula], weaker: frozenset[Formula]) -> bool:
+            """∧stronger ⇒ ∧weaker, member by member."""
+            return all(not below[f].isdisjoint(stronger) for f in weaker)
+
         for i, (_, ni, pi) in enumerate(covers):
             for j in _postponing_within(by_postponed, pi):
                 gj, nj, pj = covers[j]
                 if i == j or not guards[i].meets(gj):
                     continue
-                if not self.set_implies(ni, nj):
+                if not implies(ni, nj):
                     continue
-                if pj == pi and self.set_implies(nj, ni) and j > i:
+                if pj == pi and implies(nj, ni) and j > i:
                     continue
                 guards[i] -= gj
                 if not guards[i]:
