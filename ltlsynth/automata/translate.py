@@ -81,6 +81,12 @@ def exclusive_aps(exclusive: str | Iterable[str], aps: Iterable[str]) -> frozens
     return frozenset(chosen)
 
 
+RAW_FACTOR = 8
+"""Once one candidate's LDBA is known, another's raw LDBA (before the pipeline's passes) is
+built only up to this many times its states (plus 16): on the 863 benchmark formulas such
+a raw LDBA never ended smaller (once it tied), and one of 1,391 states took 2 s to lose."""
+
+
 def state_bound(formula: Formula, max_states: int | None) -> int:
     """The bound on any construction's states: ``max_states`` when given, else
     ``MAX_STATES`` plus the formula's size (its number of nodes)."""
@@ -245,19 +251,27 @@ def _translate(
     # far bigger, and its complement's tableau alone took minutes
     if not all(c.is_deterministic for _, c in candidates if not far_bigger(c.num_states)):
         complement()
-    results: list[tuple[Formula, Automaton | None, LDBA]] = []
     failure: TooManyStatesError | None = None
     built: set[tuple] = set()  # the GBAs turned into LDBAs so far, names aside
-    for form, cand in candidates:
+    made: dict[int, tuple[Formula, Automaton | None, LDBA]] = {}  # by candidate, in order
+    best: int | None = None  # the smallest LDBA so far
+    # the smaller GBAs first: their LDBA bounds the raw LDBAs of the others
+    for i in sorted(range(len(candidates)), key=lambda i: candidates[i][1].num_states):
+        form, cand = candidates[i]
         if far_bigger(cand.num_states):
             continue
         if cand.shape in built:
             continue  # forms often reduce to one GBA: its LDBA again, which loses the tie
         built.add(cand.shape)
+        limit = max_states if best is None else min(max_states, RAW_FACTOR * best + 16)
         try:
-            results.append((form, cand, to_ldba(cand, max_states=max_states, negation=negation)))
+            ldba = to_ldba(cand, max_states=limit, negation=negation)
         except TooManyStatesError as exc:
-            failure = failure or exc
+            failure = failure or (exc if limit == max_states else None)
+            continue
+        made[i] = (form, cand, ldba)
+        best = ldba.num_states if best is None else min(best, ldba.num_states)
+    results = [made[i] for i in sorted(made)]  # ties go to the earlier form, as they did
     if fragment is not None:  # last: the tableau's LDBA (better names) wins ties
         results.append((normalized, None, fragment))
     lap("ldba")

@@ -396,14 +396,21 @@ class Expander:
         by_postponed: dict[frozenset[Formula], list[int]] = {}
         for j, (_, _, pj) in enumerate(covers):
             by_postponed.setdefault(pj, []).append(j)
-        # each member's implicants among all the covers' members, asked once: the pairs of
-        # covers then compare sets (the 2^7 covers of gh-r=7 asked 11 million implications)
-        members = frozenset().union(*(n for _, n, _ in covers))
-        below = {f: frozenset(h for h in members if h is f or self.covering(h, f)) for f in members}
+        # whether a cover's obligations imply a formula, asked once per pair: the 2^7 covers
+        # of gh-r=7 asked the same 11 million implications of their members again and again
+        implied: dict[tuple[Formula, frozenset[Formula]], bool] = {}
 
         def implies(stronger: frozenset[Formula], weaker: frozenset[Formula]) -> bool:
             """∧stronger ⇒ ∧weaker, member by member."""
-            return all(not below[f].isdisjoint(stronger) for f in weaker)
+            for f in weaker:
+                if f in stronger:
+                    continue
+                hit = implied.get((f, stronger))
+                if hit is None:
+                    hit = implied[f, stronger] = any(self.covering(h, f) for h in stronger)
+                if not hit:
+                    return False
+            return True
 
         for i, (_, ni, pi) in enumerate(covers):
             for j in _postponing_within(by_postponed, pi):
