@@ -15,9 +15,9 @@ import networkx as nx
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from strategies import formulas
-from test_automata_direct_simulation import automata
+from strategies import automata, formulas
 
+from ltlsynth.automata import translate as translate_module
 from ltlsynth.automata.analysis.limit_determinism import sink_components
 from ltlsynth.automata.analysis.scc import strong_components
 from ltlsynth.automata.gba_to_ldba.semideterminize import semi_determinize
@@ -200,8 +200,11 @@ def test_restricted_is_the_rebuilt_automaton(aut, rng) -> None:
     )
     if rebuilt is None:
         return  # no initial state left: not an automaton
+    for q in range(aut.num_states):  # remembered, and carried where every state is kept
+        aut.domain(q)
     restricted = aut.restricted(keep, names)
     assert restricted == rebuilt and restricted.out(0) == rebuilt.out(0)
+    assert all(restricted.domain(q) == rebuilt.domain(q) for q in range(len(keep)))
     _remembered_is_right(
         dataclasses.replace(aut).remember_deterministic(aut.is_deterministic).restricted(keep)
     )
@@ -248,3 +251,38 @@ def test_semi_determinize_refuses_an_automaton_with_jumps() -> None:
     ldba = Automaton.build(alphabet, 2, [0], edges, [[1]], epsilon=[(0, 1)])  # F G a
     with pytest.raises(AutomatonError, match="without ε-edges"):
         semi_determinize(ldba, 100)
+
+
+def test_a_dba_accepting_by_reaching_true_gets_no_degeneralized_tableau() -> None:
+    # the U chain's tableau reduces to such a DBA: its counter tableau (twice the states,
+    # twice the edges) could only give another; G F a & G F b still gets both
+    with mock.patch.object(
+        translate_module, "_optional_tableau", wraps=translate_module._optional_tableau
+    ) as tried:
+        translate(parse(" U ".join(f"p{i}" for i in range(20))))
+        assert tried.call_count == 0
+        translate(parse("G F a & G F b"))
+        assert tried.call_count == 2
+
+
+def test_a_raw_ldba_is_bounded_by_the_best_one_so_far() -> None:
+    # G(a xor b -> FFGc -> …): three tableau GBAs; once the smallest has its LDBA, the
+    # others' raw LDBAs may have at most RAW_FACTOR times its states (plus 16)
+    limits: list[int] = []  # the bound each tableau candidate's LDBA was asked under
+    sizes: list[int] = []
+    real = translate_module.to_ldba
+
+    def recorded(gba: Automaton, **options: object) -> object:
+        if "negation" in options and not options.get("quick"):  # a tableau candidate's
+            limits.append(options["max_states"])  # type: ignore[arg-type]
+            ldba = real(gba, **options)
+            sizes.append(ldba.num_states)
+            return ldba
+        return real(gba, **options)
+
+    text = "G(a xor b -> FFGc -> !FGc U (e U f | !FGc & !g & X(!FGc U Fj)))"
+    with mock.patch.object(translate_module, "to_ldba", side_effect=recorded):
+        best = translate(parse(text))
+    assert best.ldba.num_states == 9
+    assert len(limits) == 2 and limits[0] >= 10_000  # the second one passed its bound
+    assert limits[1] == translate_module.RAW_FACTOR * sizes[0] + 16
