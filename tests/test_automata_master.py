@@ -13,6 +13,7 @@ from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic
 from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
 from ltlsynth.automata.ltl_to_gba import master
 from ltlsynth.automata.ltl_to_gba.master import _assume, _guessable, master_gba
+from ltlsynth.automata.ltl_to_gba.reduce import reduce
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.translate import translate
 from ltlsynth.logic.formula import (
@@ -111,3 +112,15 @@ def test_translate_keeps_the_smaller_guessing_ldba():
             tuple(x | {"e", "g", "k"} for x in word.loop),
         )
         assert accepts(t.ldba.automaton, full) == satisfies(t.formula, full)
+
+
+def test_the_master_gba_as_built_can_give_the_smaller_ldba():
+    """A nested response pattern: the reduced Master GBA's LDBA has 26 states, the LDBA of
+    the GBA as built 24 (both limit-deterministic; ``translate`` tries both)."""
+    text = (
+        "G(Ga & F(c -> d) -> !(!(c -> d) & (e | f) & X(!(c -> d) U (!(c -> d) & (g | h))))"
+        " U ((c -> d) | j U k))"
+    )
+    t = translate(parse(text))
+    assert t.ldba.num_states <= 24
+    assert t.gba.num_states > reduce(t.gba).num_states  # the GBA as built, not its reduction
