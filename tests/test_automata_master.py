@@ -8,6 +8,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import all_lassos, formulas, lassos
 
+from ltlsynth.automata import translate as translate_module
 from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic
 from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
@@ -124,3 +125,20 @@ def test_the_master_gba_as_built_can_give_the_smaller_ldba():
     t = translate(parse(text))
     assert t.ldba.num_states <= 24
     assert t.gba.num_states > reduce(t.gba).num_states  # the GBA as built, not its reduction
+
+
+def test_a_small_ldba_lets_the_master_gba_grow_to_8s_plus_16():
+    """0048: 40 states from the tableau; its Master GBA has 267 > 4·40 + 16 states, within
+    8·40 + 16, and as built gives 33 (Seminator 27 + our sink)."""
+    text = (
+        "G(p0 -> (((p1 & X(!p2 U p3)) -> X(!p2 U (p3 & Fp4))) U "
+        "(p2 | G((p1 & X(!p2 U p3)) -> X(!p2 U (p3 & Fp4))))))"
+    )
+    assert translate(parse(text)).ldba.num_states <= 33
+
+
+def test_no_master_gba_beside_the_gf_fg_fragment(monkeypatch):
+    calls = []
+    monkeypatch.setattr(translate_module, "master_gba", lambda *a: calls.append(a))
+    t = translate(parse("(GFp1 | FGp2) & (GFp2 | FGp3) & (GFp3 | FGp4)"))
+    assert t.ldba.q_n and not calls

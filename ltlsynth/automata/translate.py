@@ -284,11 +284,13 @@ def _translate(
         ("master", lambda limit: _guessed(normalized, alphabet, limit, max_states, complement)),
     ]
     for name, construct in constructions if simplify else []:
-        best = _choose(results)[2] if results else None
-        if best is not None and not best.q_n:
+        chosen = _choose(results) if results else None
+        if chosen is not None and not chosen[2].q_n:
             break
-        smallest = max_states if best is None else best.num_states
-        built = construct(min(max_states, 4 * smallest + 16))
+        if name == "master" and chosen is not None and chosen[1] is None:
+            break  # the G F / F G fragment's LDBA: on the 863 benchmark formulas never beaten
+        smallest = max_states if chosen is None else chosen[2].num_states
+        built = construct(min(max_states, _construction_limit(name, smallest)))
         results.extend(r for r in built if r[2].num_states < smallest)
         lap(name)
     if not results:  # every tableau passed its limit, and no progression DBA was built
@@ -311,6 +313,20 @@ def _translate(
         sinks=ldba.sinks,
         timings=MappingProxyType(timings),
     )
+
+
+def _construction_limit(name: str, smallest: int) -> int:
+    """The states a construction by progression may build beside an LDBA of ``smallest``
+    states: 4s + 16, and for the Master GBA of a small LDBA 8s + 16 (0048: its GBA has 267
+    states for an LDBA of 40, and gives 33). Wider for large LDBAs it cost seconds per
+    formula (a 247-state one: 8 s more, for nothing)."""
+    if name == "master" and smallest <= MASTER_WIDE_BELOW:
+        return 8 * smallest + 16
+    return 4 * smallest + 16
+
+
+MASTER_WIDE_BELOW = 64
+"""Beside an LDBA of at most this many states the Master GBA may have 8s + 16 states."""
 
 
 def _accepts_by_reaching_true(aut: Automaton) -> bool:
