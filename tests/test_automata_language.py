@@ -3,6 +3,8 @@ their definitions on small random automata."""
 
 from __future__ import annotations
 
+import dataclasses
+
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from strategies import AUTOMATON_ALPHABET as ALPHABET
@@ -14,15 +16,11 @@ from ltlsynth.automata.analysis.language import (
     intersection_empty,
 )
 from ltlsynth.automata.analysis.lasso import accepts
+from ltlsynth.automata.gba_to_ldba.passes.redirect_jumps import _with_jumps
 from ltlsynth.automata.gba_to_ldba.subsets import letter_classes
 from ltlsynth.automata.model.automaton import Automaton
 
 SETTINGS = settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
-
-
-def _with_jumps(aut: Automaton, jumps: list[tuple[int, int]]) -> Automaton:
-    edges = [(e.src, e.dst, e.guard) for e in aut.edges]
-    return Automaton.build(ALPHABET, aut.num_states, aut.initial, edges, aut.acceptance, jumps)
 
 
 @SETTINGS
@@ -32,7 +30,8 @@ def test_a_product_answers_each_jump_set_as_a_fresh_emptiness_check(a, b, data):
     pairs = st.tuples(st.integers(0, a.num_states - 1), st.integers(0, a.num_states - 1))
     for _ in range(3):  # one product, several jump sets: its remembered moves are shared
         jumps = sorted(set(data.draw(st.lists(pairs, max_size=4))))
-        assert product.empty(jumps) == intersection_empty(_with_jumps(a, jumps), b)
+        trial = {s: {d for s2, d in jumps if s2 == s} for s in range(a.num_states)}
+        assert product.empty(jumps) == intersection_empty(_with_jumps(a, trial), b)
 
 
 @st.composite
@@ -52,18 +51,13 @@ def deterministic_automata(draw: st.DrawFn) -> Automaton:
 LASSOS = all_lassos(list(ALPHABET.aps), 3)
 
 
-def _from(aut: Automaton, q: int) -> Automaton:
-    edges = [(e.src, e.dst, e.guard) for e in aut.edges]
-    return Automaton.build(ALPHABET, aut.num_states, [q], edges, aut.acceptance)
-
-
 @SETTINGS
 @given(deterministic_automata())
 def test_deterministic_inclusions_agree_with_every_short_lasso(aut):
     # every short lasso accepted from t is accepted from each d the check says includes it
     det = frozenset(range(aut.num_states))
     incl = deterministic_inclusions(aut, det)
-    starts = {q: _from(aut, q) for q in det}
+    starts = {q: dataclasses.replace(aut, initial=frozenset({q})) for q in det}
     for t in det:
         accepted = [w for w in LASSOS if accepts(starts[t], w)]
         for d in incl[t]:

@@ -17,6 +17,7 @@ from ltlsynth.automata.ltl_to_gba.progression import Progression, progression_db
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.translate import translate
 from ltlsynth.logic.formula import (
+    TRUE,
     And,
     Atom,
     Finally,
@@ -28,6 +29,7 @@ from ltlsynth.logic.formula import (
     StrongRelease,
     Until,
     WeakUntil,
+    chain,
 )
 from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.parser import parse
@@ -47,17 +49,10 @@ def _fragment(draw: st.DrawFn) -> Formula:
     """A Boolean combination (∧ / ∨, each alternative a single acceptance set) of safety,
     co-safety and G(co-safety) formulas."""
     part = st.one_of(_cosafety, _safety, _cosafety.map(Globally))
-    conj = st.lists(part, min_size=1, max_size=3).map(lambda fs: _fold(And, fs))
+    conj = st.lists(part, min_size=1, max_size=3).map(lambda fs: chain(And, fs, TRUE))
     single = st.one_of(part, _cosafety.map(Globally).map(lambda g: And(g, g.arg)))
-    alternatives = st.lists(single, min_size=2, max_size=3).map(lambda fs: _fold(Or, fs))
+    alternatives = st.lists(single, min_size=2, max_size=3).map(lambda fs: chain(Or, fs, TRUE))
     return draw(st.one_of(conj, alternatives, st.tuples(conj, alternatives).map(lambda p: And(*p))))
-
-
-def _fold(op: type, fs: list[Formula]) -> Formula:
-    out = fs[0]
-    for f in fs[1:]:
-        out = op(out, f)
-    return out
 
 
 @settings(max_examples=250, deadline=None, suppress_health_check=list(HealthCheck))

@@ -279,18 +279,25 @@ def _translate(
     # better; a deterministic LDBA from the tableau went through the same minimisation and
     # on the 863 formulas of the benchmarks was never beaten. Each is kept only where
     # strictly smaller (elsewhere the tableau's LDBA and its names stay).
-    constructions: list[tuple[str, Callable[[int], list]]] = [
-        ("progression", lambda limit: _progressed(forms, alphabet, limit, max_states)),
-        ("master", lambda limit: _guessed(normalized, alphabet, limit, max_states, complement)),
+    # each: its name, the construction, its states beside an LDBA of s, and whether it is
+    # tried beside the G F / F G fragment's LDBA (the Master LDBA never beat that one)
+    constructions: list[tuple[str, Callable[[int], list], Callable[[int], int], bool]] = [
+        ("progression", lambda n: _progressed(forms, alphabet, n, max_states), _limit, True),
+        (
+            "master",
+            lambda n: _guessed(normalized, alphabet, n, max_states, complement),
+            _master_limit,
+            False,
+        ),
     ]
-    for name, construct in constructions if simplify else []:
-        chosen = _choose(results) if results else None
-        if chosen is not None and not chosen[2].q_n:
+    for name, construct, limit, beside_fragment in constructions if simplify else []:
+        leader = _choose(results) if results else None
+        if leader is not None and not leader[2].q_n:
             break
-        if name == "master" and chosen is not None and chosen[1] is None:
-            break  # the G F / F G fragment's LDBA: on the 863 benchmark formulas never beaten
-        smallest = max_states if chosen is None else chosen[2].num_states
-        built = construct(min(max_states, _construction_limit(name, smallest)))
+        if leader is not None and leader[1] is None and not beside_fragment:
+            continue
+        smallest = max_states if leader is None else leader[2].num_states
+        built = construct(min(max_states, limit(smallest)))
         results.extend(r for r in built if r[2].num_states < smallest)
         lap(name)
     if not results:  # every tableau passed its limit, and no progression DBA was built
@@ -315,18 +322,20 @@ def _translate(
     )
 
 
-def _construction_limit(name: str, smallest: int) -> int:
-    """The states a construction by progression may build beside an LDBA of ``smallest``
-    states: 4s + 16, and for the Master GBA of a small LDBA 8s + 16 (0048: its GBA has 267
-    states for an LDBA of 40, and gives 33). Wider for large LDBAs it cost seconds per
-    formula (a 247-state one: 8 s more, for nothing)."""
-    if name == "master" and smallest <= MASTER_WIDE_BELOW:
-        return 8 * smallest + 16
+MASTER_WIDE_BELOW = 64
+"""Beside an LDBA of at most this many states the Master GBA may have 8s + 16 states."""
+
+
+def _limit(smallest: int) -> int:
+    """The states a construction by progression may build beside an LDBA of ``smallest``."""
     return 4 * smallest + 16
 
 
-MASTER_WIDE_BELOW = 64
-"""Beside an LDBA of at most this many states the Master GBA may have 8s + 16 states."""
+def _master_limit(smallest: int) -> int:
+    """``_limit``, and 8s + 16 beside a small LDBA (0048: its Master GBA has 267 states for
+    an LDBA of 40, and gives 33); wider beside large LDBAs it cost seconds per formula (a
+    247-state one: 8 s more, for nothing)."""
+    return 8 * smallest + 16 if smallest <= MASTER_WIDE_BELOW else _limit(smallest)
 
 
 def _accepts_by_reaching_true(aut: Automaton) -> bool:
@@ -334,13 +343,7 @@ def _accepts_by_reaching_true(aut: Automaton) -> bool:
     accepts whatever follows), so that its language is co-safety?"""
     if not aut.is_deterministic or not aut.acceptance:
         return False
-    true = aut.alphabet.true
-    for f in aut.acceptance:
-        for q in f:
-            out = aut.out(q)
-            if len(out) != 1 or out[0].dst != q or out[0].guard != true:
-                return False
-    return True
+    return all(aut.loops_on_everything(q) for f in aut.acceptance for q in f)
 
 
 def _progressed(

@@ -64,12 +64,9 @@ def _quote(text: str) -> str:
 
 def rejecting_sink(aut: Automaton, candidates: Iterable[int] | None = None) -> int | None:
     """The first state with a lone ``true`` self-loop outside some accepting set, if any."""
-    full = aut.alphabet.true
     pool = sorted(candidates) if candidates is not None else range(aut.num_states)
     for q in pool:
-        out = aut.out(q)
-        loop = len(out) == 1 and out[0].dst == q and out[0].guard == full
-        if loop and any(q not in f for f in aut.acceptance):
+        if aut.loops_on_everything(q) and any(q not in f for f in aut.acceptance):
             return q
     return None
 

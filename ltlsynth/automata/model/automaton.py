@@ -192,6 +192,11 @@ class Automaton:
         """The ``domain`` of each state asked so far."""
         return self._memo.setdefault("domain", {})  # type: ignore[return-value]
 
+    def loops_on_everything(self, q: int) -> bool:
+        """Is q's only move a ``true`` self-loop (whatever follows, q stays q)?"""
+        out = self._out[q]
+        return len(out) == 1 and out[0].dst == q and out[0].guard == self.alphabet.true
+
     def epsilon_targets(self, q: int) -> tuple[int, ...]:
         """Targets of the ε-jumps leaving q."""
         return tuple(d for s, d in self.epsilon if s == q)

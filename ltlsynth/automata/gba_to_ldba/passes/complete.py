@@ -48,11 +48,7 @@ def _with_sink(aut: Automaton) -> Automaton:
     existing = [
         q
         for q in range(aut.num_states)
-        if q not in accepting
-        and not aut.epsilon_targets(q)
-        and len(aut.out(q)) == 1
-        and aut.out(q)[0].dst == q
-        and aut.out(q)[0].guard == full
+        if q not in accepting and not aut.epsilon_targets(q) and aut.loops_on_everything(q)
     ]
     sink = existing[0] if existing else aut.num_states
     edges = [(e.src, e.dst, e.guard) for e in aut.edges]
