@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from unittest import mock
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -9,7 +11,7 @@ from strategies import formulas, lassos
 
 from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.ltl_to_gba.reduce import reduce
-from ltlsynth.automata.ltl_to_gba.tableau import tableau
+from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.errors import TooManyStatesError
 from ltlsynth.logic.nnf import to_nnf
@@ -42,6 +44,21 @@ def test_tableau_and_reduced_gba_accept_exactly_the_models(f, words, exclusive):
         want = satisfies(f, w)
         assert accepts(raw, w) == want
         assert accepts(small, w) == want
+
+
+@SETTINGS
+@given(formulas(("a", "b", "c"), 24), st.booleans())
+def test_settled_operand_covers_need_no_second_comparison(f, exclusive):
+    """``subsume`` skips pairs of an operand's covers it subsumed already: the tableau is the
+    one that compares every pair."""
+    alphabet = Alphabet.of(("a", "b", "c"), ("a", "b", "c") if exclusive else ())
+    fast = tableau(f, alphabet)
+    every_pair = Expander.subsume
+    with mock.patch.object(
+        Expander, "subsume", lambda self, covers, settled=(): every_pair(self, covers)
+    ):
+        slow = tableau(f, alphabet)
+    assert (fast.edges, fast.acceptance, fast.names) == (slow.edges, slow.acceptance, slow.names)
 
 
 @given(formulas(("a", "b"), 14), lassos(("a", "b"), 3, 3))

@@ -139,15 +139,18 @@ def transient_states(aut: Automaton) -> frozenset[int]:
 def bfs_order(aut: Automaton) -> list[int]:
     """The states reachable from the initial ones in breadth-first order, a state's edges
     taken by their lowest letter, then target, its ε-targets last: the canonical numbering
-    that makes equal inputs give byte-identical automata."""
+    that makes equal inputs give byte-identical automata. Only the edges into states not
+    yet seen are sorted: the lowest letter of a fresh guard is a walk over its BDD (the
+    1,000-term U chain's 500,000 guards, whose targets the first state already finds)."""
     order = []
     seen = set(aut.initial)
     todo = deque(sorted(aut.initial))
-    lowest = aut.alphabet.space.lowest  # on the guards' nodes: once per edge, the hot call
+    lowest = aut.alphabet.space.lowest  # on the guards' nodes: the hot call
     while todo:
         q = todo.popleft()
         order.append(q)
-        nexts = [e.dst for e in sorted(aut.out(q), key=lambda e: (lowest(e.guard.node), e.dst))]
+        fresh = [e for e in aut.out(q) if e.dst not in seen]
+        nexts = [e.dst for e in sorted(fresh, key=lambda e: (lowest(e.guard.node), e.dst))]
         for d in nexts + sorted(aut.epsilon_targets(q)):
             if d not in seen:
                 seen.add(d)

@@ -81,17 +81,11 @@ def bisimulation_classes(aut: Automaton) -> list[int]:
     count = len(first)
     if count in (1, n):  # one class: nothing tells states apart; n: nothing left to split
         return block
-    moves = [[(e.dst, e.guard.node) for e in aut.out(q)] for q in range(n)]
-    disj = BDD.disj
     for _ in range(n):
         signatures: dict[tuple, int] = {}
         new = []
         for q in range(n):
-            into: dict[int, int] = {}  # class -> the letters q moves on into it (a BDD node)
-            for dst, node in moves[q]:
-                b = block[dst]
-                into[b] = disj(into[b], node) if b in into else node
-            key = (block[q], marks[q], frozenset(into.items()))
+            key = (block[q], marks[q], frozenset(aut.letters_into(q, block).items()))
             new.append(signatures.setdefault(key, len(signatures)))
         if len(signatures) == count:
             return block

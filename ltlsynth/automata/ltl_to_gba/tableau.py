@@ -40,7 +40,7 @@ from __future__ import annotations
 import bisect
 import itertools
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.automata.model.automaton import Automaton
@@ -257,6 +257,7 @@ class Expander:
         none: frozenset[Formula] = frozenset()
         g = self.implies.guard(f)
         covers: list[Cover]
+        settled: tuple[list[Cover], ...] = ()  # operands' covers, each subsumed already
         if g is not None:
             covers = [(g, none, none)] if g else []
         else:
@@ -265,16 +266,20 @@ class Expander:
                     covers = self.product(self._memo[a], self._memo[b])
                 case Or(a, b):
                     covers = self.merge(self._memo[a] + self._memo[b])
+                    settled = (self._memo[a], self._memo[b])
                 case Next(a):
                     covers = [(full, frozenset((a,)), none)]
                 case Finally(b):
                     covers = self.merge([*self._memo[b], (full, frozenset((f,)), frozenset((f,)))])
+                    settled = (self._memo[b],)
                 case Globally(b):
                     covers = self.later(self._memo[b], f, False)
                 case Until(a, b):
                     covers = self.merge(self._memo[b] + self.later(self._memo[a], f, True))
+                    settled = (self._memo[b],)
                 case WeakUntil(a, b):
                     covers = self.merge(self._memo[b] + self.later(self._memo[a], f, False))
+                    settled = (self._memo[b],)
                 case Release(a, b):
                     eb = self._memo[b]
                     covers = self.merge(self.product(eb, self._memo[a]) + self.later(eb, f, False))
@@ -283,7 +288,7 @@ class Expander:
                     covers = self.merge(self.product(eb, self._memo[a]) + self.later(eb, f, True))
                 case _:
                     raise AutomatonError(f"formula not in negation normal form: {f!r}")
-        return self.subsume(covers)
+        return self.subsume(covers, settled)
 
     @staticmethod
     def later(covers: list[Cover], f: Formula, postpone: bool) -> list[Cover]:
@@ -384,18 +389,29 @@ class Expander:
             hit = eventual[f]
         return hit
 
-    def subsume(self, covers: list[Cover]) -> list[Cover]:
+    def subsume(self, covers: list[Cover], settled: Sequence[list[Cover]] = ()) -> list[Cover]:
         """Remove from each cover the letters on which a better cover exists (LTL2BA).
 
         A better cover postpones no more, so only the covers whose postponed set is a subset
         of ours are candidates (``_postponing_within``): a chain ``p0 U (p1 U …)`` has a
-        cover per term, each postponing its own term, and no pair to compare."""
+        cover per term, each postponing its own term, and no pair to compare. Each list of
+        ``settled`` was subsumed already (an operand's covers): two of its covers that
+        ``covers`` holds unchanged are not compared again, as a better one's letters are
+        gone from the other (the chain's ``U`` adds one cover to its operand's n)."""
         if len(covers) < 2:
             return covers
         guards = [c[0] for c in covers]
         by_postponed: dict[frozenset[Formula], list[int]] = {}
         for j, (_, _, pj) in enumerate(covers):
             by_postponed.setdefault(pj, []).append(j)
+        group: dict[Cover, int] = {}  # an unchanged cover -> its settled list
+        for k, known in enumerate(settled):
+            for c in known:
+                group.setdefault(c, k)
+        groups = [group.get(c, -1) for c in covers]
+        outside = {  # a settled list -> the covers (ascending) it must still be compared with
+            k: [j for j, gj in enumerate(groups) if gj != k] for k in set(groups) if k >= 0
+        }
         # whether a cover's obligations imply a formula, asked once per pair: the 2^7 covers
         # of gh-r=7 asked the same 11 million implications of their members again and again
         implied: dict[tuple[Formula, frozenset[Formula]], bool] = {}
@@ -413,7 +429,14 @@ class Expander:
             return True
 
         for i, (_, ni, pi) in enumerate(covers):
-            for j in _postponing_within(by_postponed, pi):
+            k = groups[i]
+            if k < 0:
+                candidates = _postponing_within(by_postponed, pi)
+            elif len(outside[k]) < min(1 << len(pi), len(by_postponed)):
+                candidates = [j for j in outside[k] if covers[j][2] <= pi]  # the fewer to test
+            else:
+                candidates = [j for j in _postponing_within(by_postponed, pi) if groups[j] != k]
+            for j in candidates:
                 gj, nj, pj = covers[j]
                 if i == j or not guards[i].meets(gj):
                     continue

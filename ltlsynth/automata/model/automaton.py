@@ -13,10 +13,10 @@ import functools
 import itertools
 import operator
 from collections.abc import Callable, Iterable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 from typing import NamedTuple, TypeVar
 
-from ltlsynth.automata.model.alphabet import Alphabet, Guard
+from ltlsynth.automata.model.alphabet import BDD, Alphabet, Guard
 from ltlsynth.automata.model.bdd import FALSE
 from ltlsynth.errors import AutomatonError
 
@@ -24,7 +24,14 @@ __all__ = ["Edge", "Automaton"]
 
 T = TypeVar("T")
 
-_target = operator.itemgetter(1)  # the target of an edge: the order of a state's edges
+# the parts of an edge, and of its guard, taken by ``map`` over every edge at once: an
+# automaton's edges are checked, sorted and renumbered without a Python loop per edge
+# (the 1,000-term U chain has 500,000 edges, and is built several times over)
+_source = operator.itemgetter(0)
+_target = operator.itemgetter(1)
+_guard = operator.itemgetter(2)
+_node = operator.attrgetter("node")
+_space = operator.attrgetter("space")
 
 
 class Edge(NamedTuple):
@@ -51,36 +58,49 @@ class Automaton:
     names: tuple[str, ...] = ()
     _out: tuple[tuple[Edge, ...], ...] = field(init=False, repr=False, compare=False)
     _memo: dict[str, object] = field(default_factory=dict, init=False, repr=False, compare=False)
+    checks: InitVar[str] = "all"
+    """What to check: ``"all"``; ``"merged"``: not the distinct pairs and satisfiable guards
+    (``build`` made them so); ``"none"``: nothing (a renumbering of a valid automaton)."""
 
-    def __post_init__(self) -> None:
+    def __post_init__(self, checks: str) -> None:
+        edges = sorted(self.edges)  # by source, each source's by target (pairs are unique)
+        if checks != "none":
+            self._check(edges, merged=checks == "merged")
+        out: list[tuple[Edge, ...]] = [()] * self.num_states
+        for q, es in itertools.groupby(edges, _source):
+            out[q] = tuple(es)
+        object.__setattr__(self, "_out", tuple(out))
+        object.__setattr__(self, "edges", tuple(edges))
+
+    def _check(self, edges: list[Edge], merged: bool) -> None:
+        """Raise ``AutomatonError`` unless every state is in range, there are names for all
+        or none, every guard is over this alphabet and (unless ``merged``) the edges have
+        distinct (source, target) pairs (``edges`` sorted by them) and satisfiable guards."""
         n = self.num_states
         if not self.initial:
             raise AutomatonError("an automaton needs at least one initial state")
-        edges = self.edges
-        srcs = [e[0] for e in edges]
-        dsts = [e[1] for e in edges]
-        states = [*self.initial, *srcs, *dsts]
-        states += [q for f in self.acceptance for q in f]
+        srcs = list(map(_source, edges))
+        dsts = list(map(_target, edges))
+        states = [*self.initial, *(q for f in self.acceptance for q in f)]
         states += [q for e in self.epsilon for q in e]
+        if edges:
+            states += [srcs[0], srcs[-1], min(dsts), max(dsts)]
         if min(states) < 0 or max(states) >= n:
-            bad = next(q for q in states if not 0 <= q < n)
+            bad = next(q for q in itertools.chain(states, dsts) if not 0 <= q < n)
             raise AutomatonError(f"state {bad} out of range 0..{n - 1}")
         if self.names and len(self.names) != n:
             raise AutomatonError(f"{len(self.names)} state names for {n} states")
-        if len({s * n + d for s, d in zip(srcs, dsts, strict=True)}) != len(edges):
-            raise AutomatonError("two edges share a (source, target) pair; merge their guards")
-        guards = [e[2] for e in edges]
-        if FALSE in {g.node for g in guards}:
-            raise AutomatonError("an edge with an unsatisfiable guard")
-        if any(space is not self.alphabet.space for space in {g.space for g in guards}):
+        guards = list(map(_guard, edges))
+        space = self.alphabet.space
+        if not all(map(operator.is_, map(_space, guards), itertools.repeat(space))):
             raise AutomatonError("an edge guard over another alphabet")
-        out: list[list[Edge]] = [[] for _ in range(n)]
-        for e in edges:  # the edges by source, each source's by target
-            out[e[0]].append(e)
-        for es in out:
-            es.sort(key=_target)
-        object.__setattr__(self, "_out", tuple(map(tuple, out)))
-        object.__setattr__(self, "edges", tuple(itertools.chain.from_iterable(out)))
+        if merged:
+            return
+        keys = _pair_keys(srcs, dsts, n)  # ascending, unless two edges share a pair
+        if not all(map(operator.lt, keys, itertools.islice(keys, 1, None))):
+            raise AutomatonError("two edges share a (source, target) pair; merge their guards")
+        if FALSE in map(_node, guards):
+            raise AutomatonError("an edge with an unsatisfiable guard")
 
     @classmethod
     def build(
@@ -94,26 +114,25 @@ class Automaton:
         names: Iterable[str] = (),
     ) -> Automaton:
         """Make an automaton from raw triples, merging parallel edges and dropping empty ones."""
-        by_src: dict[int, dict[int, Guard]] = {}
-        for src, dst, guard in edges:
-            outs = by_src.get(src)
-            if outs is None:
-                outs = by_src[src] = {}
-            before = outs.get(dst)
-            outs[dst] = guard if before is None else before | guard
+        triples = list(edges)
+        keys = _pair_keys(map(_source, triples), map(_target, triples), num_states)
+        if len(set(keys)) < len(triples):
+            merged: dict[tuple[int, int], Guard] = {}
+            for src, dst, guard in triples:
+                before = merged.get((src, dst))
+                merged[src, dst] = guard if before is None else before | guard
+            triples = [(s, d, g) for (s, d), g in merged.items()]
+        if FALSE in map(_node, map(_guard, triples)):
+            triples = [t for t in triples if t[2].node != FALSE]
         return cls(
             alphabet=alphabet,
             num_states=num_states,
             initial=frozenset(initial),
-            edges=tuple(
-                Edge(s, d, g)
-                for s, outs in by_src.items()
-                for d, g in outs.items()
-                if g.node != FALSE
-            ),
+            edges=_as_edges(triples),
             acceptance=tuple(frozenset(f) for f in acceptance),
             epsilon=tuple(sorted(set(epsilon))),
             names=tuple(names),
+            checks="merged",
         )
 
     def restricted(self, keep: Sequence[int], names: Sequence[str] | None = None) -> Automaton:
@@ -122,22 +141,29 @@ class Automaton:
         ``names`` (one per old state; empty: none) replaces the automaton's own names. A
         deterministic automaton stays so."""
         names = self.names if names is None else names
+        if len(keep) == self.num_states and all(map(operator.eq, keep, itertools.count())):
+            return self._renamed(tuple(names))
         new = {q: i for i, q in enumerate(keep)}
-        get = new.get
-        edges = []
-        for src, dst, guard in self.edges:
-            a, b = get(src), get(dst)
-            if a is not None and b is not None:
-                edges.append(Edge(a, b, guard))
+        number = [-1] * self.num_states  # number[q]: q's new number, -1 if it goes
+        for q, i in new.items():
+            number[q] = i
+        edges = self.edges
+        srcs = list(map(number.__getitem__, map(_source, edges)))
+        dsts = list(map(number.__getitem__, map(_target, edges)))
+        if len(keep) < self.num_states:
+            kept = list(map(operator.and_, map((-1).__ne__, srcs), map((-1).__ne__, dsts)))
+            srcs, dsts = list(itertools.compress(srcs, kept)), list(itertools.compress(dsts, kept))
+            edges = tuple(itertools.compress(edges, kept))
         jumps = [(new[s], new[d]) for s, d in self.epsilon if s in new and d in new]
         sub = Automaton(
             alphabet=self.alphabet,
             num_states=len(keep),
             initial=frozenset(new[q] for q in self.initial if q in new),
-            edges=tuple(edges),
+            edges=_as_edges(zip(srcs, dsts, map(_guard, edges), strict=True)),
             acceptance=tuple(frozenset(new[q] for q in f if q in new) for f in self.acceptance),
             epsilon=tuple(sorted(jumps)),
             names=tuple(names[q] for q in keep) if names else (),
+            checks="none",  # distinct states of a valid automaton, its own edges renumbered
         )
         # a state's edges are a subset of its old ones: disjoint guards stay disjoint
         deterministic = self.known_deterministic() and len(sub.initial) == 1
@@ -145,6 +171,17 @@ class Automaton:
             known = self._domains()
             sub._domains().update((new[q], g) for q, g in known.items())
         return sub.remember_deterministic(True if deterministic else None)
+
+    def _renamed(self, names: tuple[str, ...]) -> Automaton:
+        """The same automaton under other state names, nothing rebuilt; what is remembered
+        of it (determinism, domains, analyses) holds for the copy too."""
+        if names and len(names) != self.num_states:
+            raise AutomatonError(f"{len(names)} state names for {self.num_states} states")
+        other = object.__new__(Automaton)
+        memo = dict(self._memo)
+        memo["domain"] = dict(self._domains())
+        other.__dict__.update(self.__dict__, names=names, _memo=memo)
+        return other
 
     def with_acceptance(self, acceptance: Iterable[Iterable[int]]) -> Automaton:
         """The same automaton with other accepting sets: its edges, their order by source and
@@ -181,6 +218,28 @@ class Automaton:
         if hit is None:
             hit = known[q] = self.alphabet.union(e.guard for e in self._out[q])
         return hit
+
+    def letters_into(self, q: int, block: Sequence[int]) -> dict[int, int]:
+        """The letters (a BDD node) on which q moves into each class of a partition
+        (``block[d]``: the class of d), the signature of bisimulation. On a deterministic
+        automaton the class with the most moves gets q's domain less the other classes'
+        letters: one difference instead of a union per move (the 1,000-term U chain's
+        states move on 500 guards each into one class)."""
+        groups: dict[int, list[int]] = {}
+        for e in self._out[q]:
+            b = block[e[1]]
+            nodes = groups.get(b)
+            if nodes is None:
+                groups[b] = [e[2].node]
+            else:
+                nodes.append(e[2].node)
+        disj = BDD.disj
+        if len(self._out[q]) > len(groups) + 1 and self.known_deterministic():
+            big = max(groups, key=lambda b: len(groups[b]))
+            into = {b: functools.reduce(disj, nodes) for b, nodes in groups.items() if b != big}
+            into[big] = BDD.diff(self.domain(q).node, functools.reduce(disj, into.values(), FALSE))
+            return into
+        return {b: functools.reduce(disj, nodes) for b, nodes in groups.items()}
 
     def remember_domains(self, domains: Iterable[tuple[int, Guard]]) -> Automaton:
         """This automaton, with the letters of these states' moves (``domain``) given by a
@@ -237,3 +296,13 @@ class Automaton:
         """Every state has a labelled move on every letter."""
         full = self.alphabet.true
         return all(self.domain(q) == full for q in range(self.num_states))
+
+
+def _as_edges(triples: Iterable[tuple[int, int, Guard]]) -> tuple[Edge, ...]:
+    """The triples as ``Edge`` tuples, made without a Python call per edge."""
+    return tuple(map(tuple.__new__, itertools.repeat(Edge), triples))
+
+
+def _pair_keys(srcs: Iterable[int], dsts: Iterable[int], n: int) -> list[int]:
+    """``src · n + dst`` of each edge: one integer per (source, target) pair."""
+    return list(map(operator.add, map(operator.mul, srcs, itertools.repeat(n)), dsts))

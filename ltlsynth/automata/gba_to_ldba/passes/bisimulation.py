@@ -13,7 +13,6 @@ import networkx as nx
 
 from ltlsynth.automata.analysis.graph import graph, transient_states
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
-from ltlsynth.automata.model.alphabet import BDD
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = ["SWEEP_AFTER", "minimise"]
@@ -91,11 +90,8 @@ def _signature(
 ) -> tuple:
     """The part of q, its letter moves into classes (the letters as BDD nodes, canonical)
     and its ε-jumps into classes."""
-    succ: dict[int, int] = {}
-    for e in aut.out(q):
-        b = block[e.dst]
-        succ[b] = BDD.disj(succ[b], e.guard.node) if b in succ else e.guard.node
-    return (q in q_n, tuple(sorted(succ.items())), frozenset(block[d] for d in eps[q]))
+    into = aut.letters_into(q, block)
+    return (q in q_n, tuple(sorted(into.items())), frozenset(block[d] for d in eps[q]))
 
 
 def _sweep(
