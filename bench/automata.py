@@ -15,8 +15,10 @@ LDBA against a fooling-set lower bound and the plain breakpoint construction), u
 ``--no-heldout``.
 
 Run: ``.venv/bin/python bench/automata.py [--lassos N] [--limit K] [--baseline DIR]
-[--no-heldout]``. Writes ``bench/results/automata.json`` (and ``bench/results/heldout.json``).
-Timings are wall-clock on a shared machine: noisy.
+[--repeat R] [--no-heldout]``. Writes ``bench/results/automata.json`` (and
+``bench/results/heldout.json``). Timings are wall-clock on a shared machine: noisy, so each
+scale row runs R times (3), this checkout and the baseline in turns, and the best run counts;
+the ratio column is ours over the baseline's.
 """
 
 from __future__ import annotations
@@ -107,22 +109,26 @@ f = parse(sys.argv[1])
 t0 = time.perf_counter()
 tr = translate(f, exclusive=sys.argv[2] or ())
 print(tr.ldba.num_states, time.perf_counter() - t0, flush=True)
-try:
-    raw = tableau(tr.normalized, tr.alphabet, max_states={factor} * tr.ldba.num_states).num_states
-except LtlsynthError:
-    raw = -1
+raw = -2  # not asked
+if sys.argv[3]:
+    try:
+        raw = tableau(tr.normalized, tr.alphabet, max_states={factor} * tr.ldba.num_states)
+        raw = raw.num_states
+    except LtlsynthError:
+        raw = -1
 print(raw)
 """
 
 
-def _scale_row(root: Path, formula: str, exclusive: str, limit: float) -> dict:
-    """Translate ``formula`` with the code of checkout ``root`` in a subprocess: states, seconds
-    and raw tableau size, or the reason it gave none (over ``limit`` seconds or an error)."""
+def _scale_row(root: Path, formula: str, exclusive: str, limit: float, raw: bool = True) -> dict:
+    """Translate ``formula`` with the code of checkout ``root`` in a fresh subprocess: states,
+    seconds and (with ``raw``) the raw tableau size, or the reason it gave none (over
+    ``limit`` seconds or an error)."""
     env = {**os.environ, "PYTHONPATH": str(root)}
     script = _RUN_ONE.format(factor=TABLEAU_FACTOR)
     try:
         done = subprocess.run(
-            [sys.executable, "-c", script, formula, exclusive],
+            [sys.executable, "-c", script, formula, exclusive, "raw" if raw else ""],
             capture_output=True,
             text=True,
             timeout=limit,
@@ -137,11 +143,28 @@ def _scale_row(root: Path, formula: str, exclusive: str, limit: float) -> dict:
         return {"ldba_states": int(states), "seconds": float(seconds)}
     if done.returncode != 0:
         return {"error": (done.stderr.strip().splitlines() or ["failed"])[-1][:80]}
-    states, seconds, raw = done.stdout.split()
+    states, seconds, tableau_states = done.stdout.split()
     row = {"ldba_states": int(states), "seconds": float(seconds)}
-    if int(raw) >= 0:
-        row["tableau_states"] = int(raw)
+    if int(tableau_states) >= 0:
+        row["tableau_states"] = int(tableau_states)
     return row
+
+
+def _timed_rows(roots: dict[str, Path], formula: str, exclusive: str, args) -> dict:
+    """``_scale_row`` of each checkout, run ``args.repeat`` times in turns (ours, baseline,
+    ours, …: both meet the same load on a shared machine): the first run's row, with the
+    best of the runs' seconds (``seconds``) and all of them (``runs``)."""
+    rows: dict[str, dict] = {}
+    for turn in range(args.repeat):
+        for name, root in roots.items():
+            if "error" in rows.get(name, {}):
+                continue  # over the limit or failed: once is enough
+            row = _scale_row(root, formula, exclusive, args.scale_limit, raw=turn == 0)
+            first = rows.setdefault(name, {**row, "runs": []})
+            if "seconds" in row and "seconds" in first:
+                first["runs"].append(row["seconds"])
+                first["seconds"] = min(first["runs"])
+    return rows
 
 
 def _show(row: dict) -> str:
@@ -160,6 +183,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-heldout", action="store_true", help="skip bench/heldout.py")
     ap.add_argument("--baseline", type=Path, help="a checkout to time the scale rows with too")
     ap.add_argument("--scale-limit", type=float, default=60.0, help="seconds per scale row")
+    ap.add_argument(
+        "--repeat", type=int, default=3, help="runs of each scale row (in turns); the best counts"
+    )
     args = ap.parse_args(argv)
 
     sizes = {}
@@ -282,12 +308,15 @@ def main(argv: list[str] | None = None) -> int:
     )
     scale = []
     print("\nscale rows (default limits), this checkout" + (" | baseline" if args.baseline else ""))
+    roots = {"ours": ROOT} | ({"baseline": args.baseline} if args.baseline else {})
     for what, text, exclusive in SCALE:
-        row = {"what": what, "ours": _scale_row(ROOT, text, exclusive, args.scale_limit)}
+        row = {"what": what, **_timed_rows(roots, text, exclusive, args)}
         line = f"  {what:<40} {_show(row['ours'])}"
         if args.baseline:
-            row["baseline"] = _scale_row(args.baseline, text, exclusive, args.scale_limit)
             line += f" | {_show(row['baseline'])}"
+            if "seconds" in row["ours"] and "seconds" in row["baseline"]:
+                row["ratio"] = row["ours"]["seconds"] / row["baseline"]["seconds"]
+                line += f" | {row['ratio']:.2f}x"
         scale.append(row)
         print(line)
     OUT.parent.mkdir(parents=True, exist_ok=True)

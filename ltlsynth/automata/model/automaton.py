@@ -9,6 +9,7 @@ they read no letter, and an agent following the automaton chooses whether to tak
 
 from __future__ import annotations
 
+import collections
 import functools
 import itertools
 import operator
@@ -222,24 +223,24 @@ class Automaton:
     def letters_into(self, q: int, block: Sequence[int]) -> dict[int, int]:
         """The letters (a BDD node) on which q moves into each class of a partition
         (``block[d]``: the class of d), the signature of bisimulation. On a deterministic
-        automaton the class with the most moves gets q's domain less the other classes'
+        automaton a class with three moves or more gets q's domain less the other classes'
         letters: one difference instead of a union per move (the 1,000-term U chain's
         states move on 500 guards each into one class)."""
-        groups: dict[int, list[int]] = {}
-        for e in self._out[q]:
-            b = block[e[1]]
-            nodes = groups.get(b)
-            if nodes is None:
-                groups[b] = [e[2].node]
-            else:
-                nodes.append(e[2].node)
+        out = self._out[q]
         disj = BDD.disj
-        if len(self._out[q]) > len(groups) + 1 and self.known_deterministic():
-            big = max(groups, key=lambda b: len(groups[b]))
-            into = {b: functools.reduce(disj, nodes) for b, nodes in groups.items() if b != big}
+        big = -1  # the class taken from the domain, if any
+        if len(out) >= 3 and self.known_deterministic():
+            big, most = collections.Counter(block[e[1]] for e in out).most_common(1)[0]
+            if most < 3:
+                big = -1
+        into: dict[int, int] = {}
+        for e in out:
+            b = block[e[1]]
+            if b != big:
+                into[b] = disj(into[b], e[2].node) if b in into else e[2].node
+        if big >= 0:
             into[big] = BDD.diff(self.domain(q).node, functools.reduce(disj, into.values(), FALSE))
-            return into
-        return {b: functools.reduce(disj, nodes) for b, nodes in groups.items()}
+        return into
 
     def remember_domains(self, domains: Iterable[tuple[int, Guard]]) -> Automaton:
         """This automaton, with the letters of these states' moves (``domain``) given by a
