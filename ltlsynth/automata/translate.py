@@ -252,7 +252,7 @@ def _translate(
     if not all(c.is_deterministic for _, c in candidates if not far_bigger(c.num_states)):
         complement()
     failure: TooManyStatesError | None = None
-    built: set[tuple] = set()  # the GBAs turned into LDBAs so far, names aside
+    built: dict[tuple, int] = {}  # the GBAs turned into LDBAs so far, names aside
     made: dict[int, tuple[Formula, Automaton | None, LDBA]] = {}  # by candidate, in order
     best: int | None = None  # the smallest LDBA so far
     # the smaller GBAs first: their LDBA bounds the raw LDBAs of the others
@@ -260,9 +260,8 @@ def _translate(
         form, cand = candidates[i]
         if far_bigger(cand.num_states):
             continue
-        if cand.shape in built:
+        if built.setdefault(cand.shape, i) != i:  # one hash of the shape: 500,000 edges
             continue  # forms often reduce to one GBA: its LDBA again, which loses the tie
-        built.add(cand.shape)
         limit = max_states if best is None else min(max_states, RAW_FACTOR * best + 16)
         try:
             ldba = to_ldba(cand, max_states=limit, negation=negation)

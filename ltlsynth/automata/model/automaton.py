@@ -300,7 +300,11 @@ class Automaton:
 
 
 def _as_edges(triples: Iterable[tuple[int, int, Guard]]) -> tuple[Edge, ...]:
-    """The triples as ``Edge`` tuples, made without a Python call per edge."""
+    """The triples as ``Edge`` tuples, made without a Python call per edge (and not made
+    again where they are ``Edge`` already: a completion keeps its automaton's edges)."""
+    triples = tuple(triples)
+    if all(map(isinstance, triples, itertools.repeat(Edge))):
+        return triples
     return tuple(map(tuple.__new__, itertools.repeat(Edge), triples))
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from ltlsynth.automata.analysis.graph import bfs_order
 from ltlsynth.automata.analysis.limit_determinism import sink_components
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
-from ltlsynth.automata.model.automaton import Automaton
+from ltlsynth.automata.model.automaton import Automaton, Edge
 from ltlsynth.automata.model.ldba import LDBA
 
 __all__ = ["SINK_NAME", "complete"]
@@ -51,10 +51,9 @@ def _with_sink(aut: Automaton) -> Automaton:
         if q not in accepting and not aut.epsilon_targets(q) and aut.loops_on_everything(q)
     ]
     sink = existing[0] if existing else aut.num_states
-    edges = [(e.src, e.dst, e.guard) for e in aut.edges]
-    edges += [(q, sink, g) for q, g in missing.items()]
+    edges = [*aut.edges, *(Edge(q, sink, g) for q, g in missing.items())]
     if not existing:
-        edges.append((sink, sink, full))
+        edges.append(Edge(sink, sink, full))
     n = aut.num_states + (0 if existing else 1)
     done = Automaton.build(aut.alphabet, n, aut.initial, edges, aut.acceptance, aut.epsilon)
     # the added moves take only letters a state had no move on, and now every state moves
