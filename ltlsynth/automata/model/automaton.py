@@ -33,6 +33,7 @@ _target = operator.itemgetter(1)
 _guard = operator.itemgetter(2)
 _node = operator.attrgetter("node")
 _space = operator.attrgetter("space")
+_disj = BDD.disj
 
 
 class Edge(NamedTuple):
@@ -227,17 +228,17 @@ class Automaton:
         letters: one difference instead of a union per move (the 1,000-term U chain's
         states move on 500 guards each into one class)."""
         out = self._out[q]
-        disj = BDD.disj
+        disj = _disj
         big = -1  # the class taken from the domain, if any
-        if len(out) >= 3 and self.known_deterministic():
+        if len(out) >= 3 and self.__dict__.get("is_deterministic"):  # known_deterministic
             big, most = collections.Counter(block[e[1]] for e in out).most_common(1)[0]
             if most < 3:
                 big = -1
         into: dict[int, int] = {}
-        for e in out:
-            b = block[e[1]]
+        for _, dst, guard in out:
+            b = block[dst]
             if b != big:
-                into[b] = disj(into[b], e[2].node) if b in into else e[2].node
+                into[b] = disj(into[b], guard.node) if b in into else guard.node
         if big >= 0:
             into[big] = BDD.diff(self.domain(q).node, functools.reduce(disj, into.values(), FALSE))
         return into
