@@ -580,9 +580,14 @@ def tableau(
         else:
             acceptance = [[q for q, (_, level) in enumerate(states) if level == k]]
         return Automaton.build(alphabet, len(states), [0], edges, acceptance, names=names)
-    eventualities = sorted({u for _, p in states for u in p}, key=ex.order)
+    postponing: dict[Formula, list[int]] = {}  # an eventuality -> the states postponing it
+    for q, (_, p) in enumerate(states):
+        for u in p:
+            postponing.setdefault(u, []).append(q)
+    eventualities = sorted(postponing, key=ex.order)
     if eventualities:
-        acceptance = [[q for q, (_, p) in enumerate(states) if u not in p] for u in eventualities]
+        every = frozenset(range(len(states)))
+        acceptance = [every.difference(postponing[u]) for u in eventualities]
     else:
         acceptance = [list(range(len(states)))]
     names = [_state_name(n, p, ex) for n, p in states]
