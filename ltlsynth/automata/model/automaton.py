@@ -224,9 +224,9 @@ class Automaton:
     def letters_into(self, q: int, block: Sequence[int]) -> dict[int, int]:
         """The letters (a BDD node) on which q moves into each class of a partition
         (``block[d]``: the class of d), the signature of bisimulation. On a deterministic
-        automaton a class with three moves or more gets q's domain less the other classes'
-        letters: one difference instead of a union per move (the 1,000-term U chain's
-        states move on 500 guards each into one class)."""
+        automaton the class with the most moves, if three or more, gets q's domain less the
+        other classes' letters: one difference instead of a union per move (the 1,000-term
+        U chain's states move on 500 guards each into one class)."""
         out = self._out[q]
         disj = _disj
         big = -1  # the class taken from the domain, if any

@@ -138,30 +138,19 @@ class Manager:
         ``known`` gives the terminal cases and memo hits, ``memo`` (keyed ``u << 32 | w``,
         u ≤ w when ``commutative``) is filled."""
         var, low, high = self.var, self.low, self.high
-        unique = self._unique  # ``node`` inline: the join is the innermost step
         todo: list[tuple[int, int, int]] = [(u, w, -1)]  # (u, w, -1) to expand, (u, w, v) to join
         done: list[int] = []
-        pop, push = todo.pop, done.append
         while todo:
-            a, b, v = pop()
+            a, b, v = todo.pop()
             if v >= 0:
                 hi = done.pop()
-                lo = done.pop()
-                if lo == hi:
-                    r = lo
-                else:
-                    r = unique.get((v, lo, hi))
-                    if r is None:
-                        r = unique[v, lo, hi] = len(var)
-                        var.append(v)
-                        low.append(lo)
-                        high.append(hi)
+                r = self.node(v, done.pop(), hi)
                 memo[a << 32 | b] = r
-                push(r)
+                done.append(r)
                 continue
             hit = known(a, b)
             if hit is not None:
-                push(hit)
+                done.append(hit)
                 continue
             if commutative and a > b:
                 a, b = b, a
