@@ -150,3 +150,8 @@ def test_bfs_order_takes_each_state_s_edges_by_lowest_letter_then_target(aut):
                 seen.add(e.dst)
                 todo.append(e.dst)
     assert bfs_order(aut) == order
+
+
+def test_a_renumbering_without_the_initial_state_is_refused():
+    with pytest.raises(AutomatonError, match="at least one initial state"):
+        _make().restricted([1])

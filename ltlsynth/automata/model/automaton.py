@@ -62,9 +62,12 @@ class Automaton:
     _memo: dict[str, object] = field(default_factory=dict, init=False, repr=False, compare=False)
     checks: InitVar[str] = "all"
     """What to check: ``"all"``; ``"merged"``: not the distinct pairs and satisfiable guards
-    (``build`` made them so); ``"none"``: nothing (a renumbering of a valid automaton)."""
+    (``build`` made them so); ``"none"``: only that there is an initial state (a renumbering
+    of a valid automaton)."""
 
     def __post_init__(self, checks: str) -> None:
+        if not self.initial:
+            raise AutomatonError("an automaton needs at least one initial state")
         edges = sorted(self.edges)  # by source, each source's by target (pairs are unique)
         if checks != "none":
             self._check(edges, merged=checks == "merged")
@@ -79,8 +82,6 @@ class Automaton:
         or none, every guard is over this alphabet and (unless ``merged``) the edges have
         distinct (source, target) pairs (``edges`` sorted by them) and satisfiable guards."""
         n = self.num_states
-        if not self.initial:
-            raise AutomatonError("an automaton needs at least one initial state")
         srcs = list(map(_source, edges))
         dsts = list(map(_target, edges))
         states = [*self.initial, *(q for f in self.acceptance for q in f)]
