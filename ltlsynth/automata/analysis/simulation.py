@@ -13,8 +13,9 @@ keep the language of (generalized) Büchi automata. Used on the tableau GBA
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 
+from ltlsynth.automata.analysis.graph import predecessors
 from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton, Edge
 from ltlsynth.automata.model.bdd import FALSE
@@ -69,30 +70,45 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
 
 def bisimulation_classes(aut: Automaton) -> list[int]:
     """The coarsest partition of the states (classes numbered by first member) in which
-    members share their marks and move on the same letters into the same classes: rounds of
-    signature refinement until the number of classes stops growing or every state is alone
-    (at most one round per state, as on a chain; each round is one pass over the edges, but
-    the first, which reads each state's remembered domain)."""
+    members share their marks and move on the same letters into the same classes. Signature
+    refinement with a worklist: the first round reads each state's remembered domain (one
+    class, into which every state moves), and after each split only the states with a move
+    into a state that changed class are looked at again (a chain of n states takes n rounds
+    of one state each, not of every state: the exclusive Victoria sequence's GBA)."""
     n = aut.num_states
     marks = [tuple(q in f for f in aut.acceptance) for q in range(n)]
-    # the first round: one class, into which each state moves on its domain (remembered)
     first: dict[tuple, int] = {}
     block = [first.setdefault((marks[q], aut.domain(q).node), len(first)) for q in range(n)]
-    count = len(first)
-    if count in (1, n):  # one class: nothing tells states apart; n: nothing left to split
+    if len(first) in (1, n):  # one class: nothing tells states apart; n: nothing to split
         return block
-    for _ in range(n):
-        signatures: dict[tuple, int] = {}
-        new = []
-        for q in range(n):
-            key = (block[q], marks[q], frozenset(aut.letters_into(q, block).items()))
-            new.append(signatures.setdefault(key, len(signatures)))
-        if len(signatures) == count:
-            return block
-        block, count = new, len(signatures)
-        if count == n:  # every state alone: nothing left to split (the U chain: one round)
-            return block
-    return block
+    members: list[list[int]] = [[] for _ in first]
+    for q, b in enumerate(block):
+        members[b].append(q)
+    pred = predecessors(aut)
+    signature: list[frozenset[tuple[int, int]]] = [frozenset()] * n
+    dirty: Iterable[int] = range(n)
+    while True:
+        for q in dirty:  # the others move into the classes they moved into before
+            signature[q] = frozenset(aut.letters_into(q, block).items())
+        changed: list[int] = []
+        for b in sorted({block[q] for q in dirty}):
+            parts: dict[frozenset[tuple[int, int]], list[int]] = {}
+            for q in members[b]:
+                parts.setdefault(signature[q], []).append(q)
+            if len(parts) == 1:
+                continue
+            split = iter(parts.values())
+            members[b] = next(split)  # the part of the first member keeps the number
+            for part in split:
+                for q in part:
+                    block[q] = len(members)
+                members.append(part)
+                changed += part
+        if not changed or len(members) == n:
+            break
+        dirty = sorted({p for q in changed for p in pred[q]})
+    number: dict[int, int] = {}
+    return [number.setdefault(b, len(number)) for b in block]
 
 
 def first_members(block: Sequence[int]) -> list[int]:
