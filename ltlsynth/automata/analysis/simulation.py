@@ -41,8 +41,8 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     simulates q exactly when p's class simulates q's class in the quotient (the
     counter-degeneralized tableau of the Victoria sequence, 315 states, has 160 classes: a
     quarter of the pairs to check; that of the 100-term ``U`` chain over 5 propositions, 161
-    states, has 81, found in 27 rounds of refinement, each one pass over the edges: cheaper
-    than one pass of the simulation over its pairs). Greatest fixpoint by refinement with a
+    states, has 81, found by a refinement cheaper than one pass of the simulation over its
+    pairs). Greatest fixpoint by refinement with a
     worklist: the pairs that ``_covering`` proves are never checked; every other candidate
     pair is checked once in full; after that, dropping (q', p') can only break the one edge
     q → q' of a pair (q, p) with p → p', so only that edge is checked again. Remembered by
