@@ -377,8 +377,11 @@ def _guessed(
     gba = master_gba(form, alphabet, limit)
     if gba is None:
         return []
+    reduced = reduce(gba, simulation=True)
+    # the GBA as built only where the reduction changed it (else its LDBA again, a tie)
+    cands = [reduced] if reduced.shape == gba.shape else [reduced, gba]
     out: list[tuple[Formula, Automaton | None, LDBA]] = []
-    for cand in (reduce(gba, simulation=True), gba):
+    for cand in cands:
         with contextlib.suppress(TooManyStatesError):
             ldba = to_ldba(cand, max_states=max_states, negation=complement(), quick=True)
             out.append((form, cand, ldba))

@@ -33,7 +33,6 @@ _target = operator.itemgetter(1)
 _guard = operator.itemgetter(2)
 _node = operator.attrgetter("node")
 _space = operator.attrgetter("space")
-_disj = BDD.disj
 
 
 class Edge(NamedTuple):
@@ -146,9 +145,8 @@ class Automaton:
         names = self.names if names is None else names
         if len(keep) == self.num_states and all(map(operator.eq, keep, itertools.count())):
             return self._renamed(tuple(names))
-        new = {q: i for i, q in enumerate(keep)}
         number = [-1] * self.num_states  # number[q]: q's new number, -1 if it goes
-        for q, i in new.items():
+        for i, q in enumerate(keep):
             number[q] = i
         edges = self.edges
         srcs = list(map(number.__getitem__, map(_source, edges)))
@@ -157,13 +155,15 @@ class Automaton:
             kept = list(map(operator.and_, map((-1).__ne__, srcs), map((-1).__ne__, dsts)))
             srcs, dsts = list(itertools.compress(srcs, kept)), list(itertools.compress(dsts, kept))
             edges = tuple(itertools.compress(edges, kept))
-        jumps = [(new[s], new[d]) for s, d in self.epsilon if s in new and d in new]
+        jumps = [(number[s], number[d]) for s, d in self.epsilon if min(number[s], number[d]) >= 0]
         sub = Automaton(
             alphabet=self.alphabet,
             num_states=len(keep),
-            initial=frozenset(new[q] for q in self.initial if q in new),
+            initial=frozenset(number[q] for q in self.initial if number[q] >= 0),
             edges=_as_edges(zip(srcs, dsts, map(_guard, edges), strict=True)),
-            acceptance=tuple(frozenset(new[q] for q in f if q in new) for f in self.acceptance),
+            acceptance=tuple(
+                frozenset(number[q] for q in f if number[q] >= 0) for f in self.acceptance
+            ),
             epsilon=tuple(sorted(jumps)),
             names=tuple(names[q] for q in keep) if names else (),
             checks="none",  # distinct states of a valid automaton, its own edges renumbered
@@ -172,7 +172,7 @@ class Automaton:
         deterministic = self.known_deterministic() and len(sub.initial) == 1
         if len(keep) == self.num_states:  # renumbered only: every state keeps its letters
             known = self._domains()
-            sub._domains().update((new[q], g) for q, g in known.items())
+            sub._domains().update((number[q], g) for q, g in known.items())
         return sub.remember_deterministic(True if deterministic else None)
 
     def _renamed(self, names: tuple[str, ...]) -> Automaton:
@@ -229,9 +229,9 @@ class Automaton:
         other classes' letters: one difference instead of a union per move (the 1,000-term
         U chain's states move on 500 guards each into one class)."""
         out = self._out[q]
-        disj = _disj
+        disj = BDD.disj
         big = -1  # the class taken from the domain, if any
-        if len(out) >= 3 and self.__dict__.get("is_deterministic"):  # known_deterministic
+        if len(out) >= 3 and self.known_deterministic():
             big, most = collections.Counter(block[e[1]] for e in out).most_common(1)[0]
             if most < 3:
                 big = -1
