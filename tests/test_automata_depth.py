@@ -129,6 +129,12 @@ assert tr.ldba.num_states == 102
 assert to_hoa(tr.ldba) and to_dot(tr.ldba)
 deep = "(a & (b | " * 5000 + "c" + "))" * 5000
 assert translate(parse(deep)).ldba.num_states <= 3
+# a guard over more propositions than frames: !p0 | … | !p299, split one proposition a level
+from ltlsynth.automata.io.summary import summarize
+wide = translate(parse("F(" + " & ".join(f"p{{i}}" for i in range(300)) + ")"))
+text = summarize(wide).to_text()
+assert " | ".join(f"!p{{i}}" for i in range(300)) in text, text[-2000:]
+assert to_hoa(wide.ldba) and to_dot(wide.ldba)
 print("ok")
 """
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from unittest import mock
+
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -9,8 +11,9 @@ from hypothesis import strategies as st
 from ltlsynth.automata.analysis.language import meeting_pairs
 from ltlsynth.automata.io.hoa import parse_hoa_label
 from ltlsynth.automata.io.hoa_labels import excluded_label, hoa_label
+from ltlsynth.automata.model import guards
 from ltlsynth.automata.model.alphabet import BDD, Alphabet, bdd_variable
-from ltlsynth.automata.model.guards import format_guard, guard_of_formula, isop
+from ltlsynth.automata.model.guards import cubes, format_guard, guard_of_formula, isop
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.formula import Atom, Finally
 
@@ -255,3 +258,26 @@ def test_guard_of_formula_rejects_temporal_operators() -> None:
         guard_of_formula(Finally(Atom("t1")), MELAS)
     with pytest.raises(AutomatonError, match="not in the alphabet"):
         guard_of_formula(Atom("zz"), MELAS)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(1, 6), st.integers(0, 3), st.data())
+def test_a_cube_is_printed_as_itself(nfree: int, nexcl: int, data: st.DataObject) -> None:
+    """The one-path reading of a cube over free propositions gives what the splitting gives."""
+    free = [f"f{j}" for j in range(nfree)]
+    excl = [f"e{c}" for c in range(nexcl)]
+    alphabet = Alphabet((*free, *excl), frozenset(excl))
+    signs = data.draw(
+        st.lists(st.sampled_from([None, True, False]), min_size=nfree, max_size=nfree)
+    )
+    guard = alphabet.true
+    for name, sign in zip(free, signs, strict=True):
+        if sign is not None:
+            atom = guard_of_formula(Atom(name), alphabet)
+            guard = guard & (atom if sign else ~atom)
+    (cube,) = cubes(guard, alphabet)
+    assert cube.pos == sum(1 << j for j, s in enumerate(signs) if s is True)
+    assert cube.neg == sum(1 << j for j, s in enumerate(signs) if s is False)
+    assert cube.choices == (1 << (nexcl + 1)) - 1
+    with mock.patch.object(guards, "_free_cube", return_value=None):  # split it instead
+        assert cubes(guard, alphabet) == [cube]

@@ -13,16 +13,15 @@ keep the language of (generalized) Büchi automata. Used on the tableau GBA
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 from ltlsynth.automata.analysis.graph import predecessors
 from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton, Edge
-from ltlsynth.automata.model.bdd import FALSE
+from ltlsynth.automata.model.bdd import FALSE, bits
 
 __all__ = [
     "bisimulation_classes",
-    "bits",
     "direct_simulation",
     "first_members",
     "mutual_classes",
@@ -266,14 +265,6 @@ def _matcher(moves: list[dict[int, int]], sim: list[int]) -> Callable[[int, int,
         return hit
 
     return matched
-
-
-def bits(mask: int) -> Iterator[int]:
-    """The positions of the set bits of ``mask``, ascending."""
-    while mask:
-        low = mask & -mask
-        yield low.bit_length() - 1
-        mask ^= low
 
 
 def mutual_classes(sim: Sequence[int]) -> tuple[list[int], list[int]]:

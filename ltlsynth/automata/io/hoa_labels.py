@@ -13,6 +13,7 @@ from collections.abc import Iterable, Sequence
 from typing import NamedTuple
 
 from ltlsynth.automata.model.alphabet import BDD, Alphabet, Guard, bdd_variable, one_hot
+from ltlsynth.automata.model.bdd import bits
 from ltlsynth.automata.model.guards import cubes, isop
 
 __all__ = [
@@ -48,11 +49,10 @@ def _hoa_sum(terms: Iterable[tuple[tuple[int, bool], ...]]) -> str:
 
 def _full_space_label(node: int, alphabet: Alphabet) -> str:
     """The ISOP of a BDD over all of 2^AP (every proposition free, nothing excluded)."""
-    nap = len(alphabet.aps)
     out = []
     for c in isop(node, node, [bdd_variable(a) for a in alphabet.aps]):
-        lits = [(i, True) for i in range(nap) if c.pos >> i & 1]
-        lits += [(i, False) for i in range(nap) if c.neg >> i & 1]
+        lits = [(i, True) for i in bits(c.pos)]
+        lits += [(i, False) for i in bits(c.neg)]
         out.append(_hoa_cube(lits))
     return _hoa_sum(out)
 
@@ -63,8 +63,8 @@ def _structured_cubes(guard: Guard, alphabet: Alphabet) -> list[tuple[tuple[int,
     nchoice = len(excl) + 1
     out = []
     for cube in cubes(guard, alphabet):
-        lits = [(i, True) for j, i in enumerate(free) if cube.pos >> j & 1]
-        lits += [(i, False) for j, i in enumerate(free) if cube.neg >> j & 1]
+        lits = [(free[j], True) for j in bits(cube.pos)]
+        lits += [(free[j], False) for j in bits(cube.neg)]
         chosen = [excl[c - 1] for c in range(1, nchoice) if cube.choices >> c & 1]
         banned = [(i, False) for i in excl if i not in chosen]
         if cube.choices & 1:  # at most one of ``chosen``

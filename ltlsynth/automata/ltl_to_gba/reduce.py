@@ -27,7 +27,6 @@ import itertools
 from ltlsynth.automata.analysis.graph import accepting_sccs, bfs_order, productive, reachable
 from ltlsynth.automata.analysis.simulation import (
     bisimulation_classes,
-    bits,
     direct_simulation,
     first_members,
     mutual_classes,
@@ -35,7 +34,7 @@ from ltlsynth.automata.analysis.simulation import (
 )
 from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton
-from ltlsynth.automata.model.bdd import FALSE
+from ltlsynth.automata.model.bdd import FALSE, bits
 from ltlsynth.errors import AutomatonError
 
 __all__ = [

@@ -19,6 +19,7 @@ letters: 30 or 100 propositions are as cheap as 3 when the guards are small.
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
@@ -233,12 +234,13 @@ class Alphabet:
         """Alphabet over the given propositions in natural order (t1, t2, …, t10), deterministic."""
         return cls(tuple(sorted(set(aps), key=natural_key)), frozenset(exclusive))
 
-    @property
+    @functools.cached_property
     def free(self) -> tuple[int, ...]:
-        """AP indices of the non-exclusive propositions (free variable j is ``aps[free[j]]``)."""
+        """AP indices of the non-exclusive propositions (free variable j is ``aps[free[j]]``;
+        remembered: every guard printed asks it)."""
         return tuple(i for i, a in enumerate(self.aps) if a not in self.exclusive)
 
-    @property
+    @functools.cached_property
     def excl(self) -> tuple[int, ...]:
         """AP indices of the exclusive propositions (choice c + 1 is ``aps[excl[c]]``)."""
         return tuple(i for i, a in enumerate(self.aps) if a in self.exclusive)

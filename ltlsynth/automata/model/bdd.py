@@ -12,15 +12,24 @@ reference counting, no per-call wrappers), and it has no dependency.
 from __future__ import annotations
 
 import bisect
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from fractions import Fraction
 from typing import Any
 
-__all__ = ["FALSE", "TRUE", "Manager", "PathWeights"]
+__all__ = ["FALSE", "TRUE", "Manager", "PathWeights", "bits"]
 
 FALSE = 0
 TRUE = 1
 _LEAF = 1 << 62  # the variable number of the two leaves: below every real variable
+
+
+def bits(mask: int) -> Iterator[int]:
+    """The positions of the set bits of ``mask``, ascending (bitsets of states, variables
+    and propositions: a cube tests few of many)."""
+    while mask:
+        low = mask & -mask
+        yield low.bit_length() - 1
+        mask ^= low
 
 
 class Manager:
@@ -198,7 +207,7 @@ class Manager:
             (p0, n0, _), (p1, n1, _) = self._literals[lo], self._literals[hi]
             return (p0 & p1, n0 & n1, False)
 
-        return self._bottom_up(u, self._literals, combine, skip=FALSE)
+        return self.bottom_up(u, self._literals, combine, skip=FALSE)
 
     def meets(self, u: int, w: int) -> bool:
         """``u ∧ w ≠ 0`` without building it: two cubes meet when no literal clashes, a clash
@@ -334,9 +343,9 @@ class Manager:
         hit = memo.get(u)
         if hit is not None:
             return hit
-        return self._bottom_up(u, memo, lambda x, lo, hi: (memo[lo] + memo[hi]) / 2)
+        return self.bottom_up(u, memo, lambda x, lo, hi: (memo[lo] + memo[hi]) / 2)
 
-    def _bottom_up(
+    def bottom_up(
         self,
         u: int,
         memo: dict[int, Any],
@@ -405,5 +414,5 @@ class PathWeights:
                 return memo[lo]
             return min(memo[lo], weights.get(m.var[x], 0) + memo[hi])
 
-        best = m._bottom_up(u, memo, combine if highest else lowest, skip=FALSE)
+        best = m.bottom_up(u, memo, combine if highest else lowest, skip=FALSE)
         return best + (self.between(-1, m.var[u]) if highest else 0)

@@ -11,13 +11,14 @@ the HOA labels of ``io.hoa_labels``, exact over all of 2^AP, use the same ``isop
 
 from __future__ import annotations
 
+import functools
 import re
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
 from ltlsynth.automata.model.alphabet import BDD, Alphabet, Guard
-from ltlsynth.automata.model.bdd import FALSE, TRUE
+from ltlsynth.automata.model.bdd import FALSE, TRUE, bits
 from ltlsynth.errors import AutomatonError
 from ltlsynth.logic.formula import (
     And,
@@ -73,50 +74,117 @@ def isop(lower: int, upper: int, free: Sequence[int], choices: Sequence[int] = (
     ``lower`` and ``upper`` are BDD nodes; ``free`` the BDD variables of the free
     propositions (the last one split first); ``choices`` the constraints of the values of
     one multi-valued variable (default: none, a single value) on which both may also depend.
+    A cube over free propositions alone is its own cover, read off its one path (the
+    1,000-term U chain's 500,000 guards: splitting them costs a walk per literal). The
+    splitting keeps its own stack: a guard may test more propositions than Python's
+    recursion limit allows frames.
     """
-    if BDD.conj(lower, BDD.neg(upper)) != FALSE:
+    if lower != upper and not BDD.implies(lower, upper):
         raise ValueError("isop needs lower <= upper")
     picks = tuple(choices) or (TRUE,)
     all_choices = (1 << len(picks)) - 1
-    index = {v: j for j, v in enumerate(free)}
+    index = _positions(tuple(free))
+    if lower == upper:
+        cube = _free_cube(lower, index, all_choices)
+        if cube is not None:
+            return [cube]
+    last: dict[int, int] = {FALSE: -1, TRUE: -1}  # node -> its last free proposition, or -1
     memo: dict[tuple[int, int, int], tuple[list[Cube], int]] = {}
 
-    def rec(lo: int, up: int, j: int) -> tuple[list[Cube], int]:
-        if lo == FALSE:
-            return [], FALSE
-        if up == TRUE:
-            return [Cube(0, 0, all_choices)], TRUE
-        key = (lo, up, j)
-        hit = memo.get(key)
+    def last_free(u: int) -> int:
+        hit = last.get(u)
         if hit is not None:
             return hit
-        below = [index[v] for v in BDD.support(lo) | BDD.support(up) if index.get(v, j) < j]
-        if not below:
+        return BDD.bottom_up(
+            u, last, lambda x, lo, hi: max(index.get(BDD.var[x], -1), last[lo], last[hi])
+        )
+
+    def solve(lo: int, up: int) -> Iterator[tuple[int, int]]:
+        """The cover of [lo, up] (free propositions after the last split only): a generator
+        that yields each sub-problem and is sent its (cubes, cover), run by ``_drive``."""
+        key = (lo, up)
+        x = max(last_free(lo), last_free(up))
+        if x < 0:  # only the choices are left
             ch = 0
             block = FALSE
             for c, pick in enumerate(picks):
-                if BDD.conj(pick, BDD.neg(up)) == FALSE:
+                if BDD.implies(pick, up):
                     ch |= 1 << c
                     block = BDD.disj(block, pick)
             memo[key] = ([Cube(0, 0, ch)], block)
             return memo[key]
-        x = max(below)
         v, bit = free[x], 1 << x
         lo0, lo1 = BDD.cofactor(lo, v, False), BDD.cofactor(lo, v, True)
         up0, up1 = BDD.cofactor(up, v, False), BDD.cofactor(up, v, True)
-        c0, cov0 = rec(BDD.conj(lo0, BDD.neg(up1)), up0, x)
-        c1, cov1 = rec(BDD.conj(lo1, BDD.neg(up0)), up1, x)
-        rest = BDD.disj(BDD.conj(lo0, BDD.neg(cov0)), BDD.conj(lo1, BDD.neg(cov1)))
-        cd, covd = rec(rest, BDD.conj(up0, up1), x)
+        c0, cov0 = yield BDD.diff(lo0, up1), up0
+        c1, cov1 = yield BDD.diff(lo1, up0), up1
+        rest = BDD.disj(BDD.diff(lo0, cov0), BDD.diff(lo1, cov1))
+        cd, covd = yield rest, BDD.conj(up0, up1)
         cubes = [Cube(c.pos, c.neg | bit, c.choices) for c in c0]
         cubes += [Cube(c.pos | bit, c.neg, c.choices) for c in c1]
         cubes += cd
         var = BDD.variable(v)
-        cover = BDD.disj(BDD.disj(BDD.conj(cov0, BDD.neg(var)), BDD.conj(cov1, var)), covd)
+        cover = BDD.disj(BDD.disj(BDD.diff(cov0, var), BDD.conj(cov1, var)), covd)
         memo[key] = (cubes, cover)
-        return cubes, cover
+        return memo[key]
 
-    return rec(lower, upper, len(free))[0]
+    def known(lo: int, up: int) -> tuple[list[Cube], int] | None:
+        if lo == FALSE:
+            return [], FALSE
+        if up == TRUE:
+            return [Cube(0, 0, all_choices)], TRUE
+        return memo.get((lo, up))
+
+    return _drive(lower, upper, known, solve)[0]
+
+
+@functools.lru_cache(maxsize=64)
+def _positions(free: tuple[int, ...]) -> dict[int, int]:
+    """Each free BDD variable's position j (remembered: every guard printed asks it)."""
+    return {v: j for j, v in enumerate(free)}
+
+
+def _drive(
+    lo: int,
+    up: int,
+    known: Callable[[int, int], tuple[list[Cube], int] | None],
+    solve: Callable[[int, int], Iterator[tuple[int, int]]],
+) -> tuple[list[Cube], int]:
+    """Run the recursion of ``isop`` on an explicit stack of its generators: each yields a
+    sub-problem, answered at once by ``known`` or by a generator pushed on the stack."""
+    answer = known(lo, up)
+    if answer is not None:
+        return answer
+    stack = [solve(lo, up)]
+    sent: tuple[list[Cube], int] | None = None
+    while True:
+        try:
+            sub = stack[-1].send(sent)
+        except StopIteration as stop:
+            stack.pop()
+            sent = stop.value
+            if not stack:
+                return sent
+            continue
+        sent = known(*sub)
+        if sent is None:
+            stack.append(solve(*sub))
+
+
+def _free_cube(u: int, index: dict[int, int], all_choices: int) -> Cube | None:
+    """u as one cube when it is a conjunction of free propositions' literals, else None."""
+    if u == FALSE:
+        return None
+    pos, neg, cube = BDD.literals(u)
+    if not cube:
+        return None
+    masks = []
+    for mask in (pos, neg):  # over the BDD's variables: the same over the free propositions
+        js = [index.get(v) for v in bits(mask)]
+        if None in js:
+            return None
+        masks.append(sum(1 << j for j in js))
+    return Cube(masks[0], masks[1], all_choices)
 
 
 def cubes(guard: Guard, alphabet: Alphabet) -> list[Cube]:
@@ -144,6 +212,12 @@ _SYNTAX = {
 }
 
 
+@functools.lru_cache(maxsize=64)
+def _ap_texts(aps: tuple[str, ...]) -> tuple[str, ...]:
+    """The propositions as guards print them (remembered: every guard asks them)."""
+    return tuple(map(_ap_text, aps))
+
+
 def _ap_text(name: str) -> str:
     if _PLAIN_AP.match(name) and name not in _KEYWORDS:
         return name
@@ -167,15 +241,13 @@ def format_guard(guard: Guard, alphabet: Alphabet, style: str = "spot") -> str:
     free, excl = alphabet.free, alphabet.excl
     nchoice = len(excl) + 1
     all_choices = (1 << nchoice) - 1
-    names = [_ap_text(a) for a in alphabet.aps]
+    names = _ap_texts(alphabet.aps)
     terms: list[tuple[tuple[tuple[int, int], ...], str]] = []
     for cube in cubes(guard, alphabet):
         parts: list[tuple[int, int, str]] = []  # (AP index, negated, text): the print order
-        for j, i in enumerate(free):
-            if cube.pos >> j & 1:
-                parts.append((i, 0, names[i]))
-            elif cube.neg >> j & 1:
-                parts.append((i, 1, syn.neg + names[i]))
+        for j in bits(cube.pos | cube.neg):  # the propositions it tests: few of 1,000, say
+            i = free[j]
+            parts.append((i, 0, names[i]) if cube.pos >> j & 1 else (i, 1, syn.neg + names[i]))
         if cube.choices != all_choices:
             chosen = [excl[c - 1] for c in range(1, nchoice) if cube.choices >> c & 1]
             if cube.choices & 1:  # "none" allowed: forbid the others
