@@ -13,6 +13,7 @@ __all__ = [
     "SpecError",
     "AutomatonError",
     "TooManyStatesError",
+    "PictureError",
     "GraphvizMissingError",
     "MapError",
     "ConfigError",
@@ -39,7 +40,12 @@ class TooManyStatesError(AutomatonError):
     """A translation stopped because it exceeded ``--max-states``."""
 
 
-class GraphvizMissingError(AutomatonError):
+class PictureError(AutomatonError):
+    """A picture of an automaton (.svg/.png/.pdf) that cannot be drawn: Graphviz is missing,
+    or cannot lay the automaton out in reasonable time."""
+
+
+class GraphvizMissingError(PictureError):
     """The Graphviz ``dot`` program that draws automata (.svg/.png/.pdf) is not installed."""
 
 

@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
 from automata_handmade import fg_ldba, melas_ldba, plain_automaton
 
-from ltlsynth.automata.io.dot import PALETTE, render, to_dot
-from ltlsynth.errors import AutomatonError
+from ltlsynth.automata.io import dot as dot_module
+from ltlsynth.automata.io.dot import PALETTE, check_drawable, render, to_dot
+from ltlsynth.errors import AutomatonError, GraphvizMissingError, PictureError
 
 has_dot = pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' is not installed")
 
@@ -63,12 +65,34 @@ def test_render_unknown_extension(tmp_path: Path) -> None:
 
 
 def test_render_without_graphviz(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import graphviz
-
-    def missing(*args: object, **kwargs: object) -> bytes:
-        raise graphviz.ExecutableNotFound(["dot"])
-
-    monkeypatch.setattr(graphviz.Source, "pipe", missing)
-    with pytest.raises(AutomatonError, match="Graphviz 'dot' program is not installed"):
+    monkeypatch.setattr(dot_module.shutil, "which", lambda name: None)
+    with pytest.raises(GraphvizMissingError, match="Graphviz 'dot' program is not installed"):
         render(to_dot(melas_ldba()), tmp_path / "x.svg")
     assert not list(tmp_path.iterdir())
+
+
+def test_a_layout_past_the_time_limit_is_refused_and_writes_nothing(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def slow(args: list[str], **kwargs: object) -> None:
+        assert kwargs["timeout"] == dot_module.RENDER_SECONDS
+        raise subprocess.TimeoutExpired(args, dot_module.RENDER_SECONDS)
+
+    monkeypatch.setattr(dot_module.shutil, "which", lambda name: "/usr/bin/dot")
+    monkeypatch.setattr(dot_module.subprocess, "run", slow)
+    with pytest.raises(
+        PictureError, match=r"did not lay out .*x\.svg.* within 60 s; write a \.dot"
+    ):
+        render(to_dot(melas_ldba()), tmp_path / "x.svg")
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_picture_past_the_edge_limit_is_refused_before_its_dot_text(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    ldba = melas_ldba()  # 9 edges
+    check_drawable(ldba, tmp_path / "x.svg")
+    check_drawable(ldba.automaton, tmp_path / "x.svg")
+    monkeypatch.setattr(dot_module, "PICTURE_EDGES", 8)
+    with pytest.raises(PictureError, match=r"cannot draw .*x\.svg: 9 edges are more than the 8"):
+        check_drawable(ldba, tmp_path / "x.svg")

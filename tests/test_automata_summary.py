@@ -73,3 +73,48 @@ def test_json_and_text() -> None:
     }
     assert "time" not in s.to_text(times=False)
     assert "time            0.003 s (tableau 0.001 s, ldba 0.002 s)\n" in s.to_text()
+
+
+def _chain_translation(n: int):
+    """``p0 U p1 U … U p(n-1)``: n states, each with an exit into every later state."""
+    from ltlsynth.automata.translate import translate
+    from ltlsynth.logic.parser import parse
+
+    return translate(parse(" U ".join(f"p{i}" for i in range(n))))
+
+
+def test_listing_stops_after_the_listed_exits_and_counts_the_rest() -> None:
+    tr = _chain_translation(8)
+    whole = summarize(tr)
+    every = [len(t.exits) for t in whole.subtasks]
+    assert whole.unlisted_exits == 0 and whole.modules == len(whole.subtasks) == 8
+    assert "not listed" not in whole.to_text()
+    for listed in (0, 1, every[0], every[0] + 2, sum(every) - 1, sum(every), sum(every) + 5):
+        s = summarize(tr, listed=listed)
+        shown = [len(t.exits) for t in s.subtasks]
+        assert sum(shown) == min(listed, sum(every))
+        assert (
+            s.unlisted_exits
+            == sum(every) - sum(shown)
+            == sum(t.unlisted for t in s.subtasks) + sum(every[len(shown) :])
+        )
+        assert s.modules == 8  # counted whether listed or not
+        for t, w in zip(s.subtasks, whole.subtasks, strict=False):
+            assert t.exits == w.exits[: len(t.exits)] and t.stay == w.stay  # a prefix, in order
+        text = s.to_text()
+        assert ("not listed" in text) == (len(s.subtasks) < 8 or s.unlisted_exits > 0)
+        if s.unlisted_exits:
+            assert f"{s.unlisted_exits:,} exits in all not listed" in text
+        cut = [t for t in s.subtasks if t.unlisted]
+        assert all(f"      … {t.unlisted:,} more exits\n" in text for t in cut)
+
+
+def test_listing_formats_only_what_it_lists(monkeypatch) -> None:
+    import ltlsynth.automata.io.summary as summary_module
+
+    tr = _chain_translation(30)  # 465 exits
+    calls = []
+    real = summary_module.format_guard
+    monkeypatch.setattr(summary_module, "format_guard", lambda *a: calls.append(1) or real(*a))
+    summarize(tr, listed=10)
+    assert len(calls) <= 10 + 2  # the exits, and the stays of the one or two states listed

@@ -166,3 +166,37 @@ def test_files_already_written_survive_a_later_error(capsys, tmp_path: Path, mon
     code, _, err = run(capsys, "-e", "F a", "-o", str(first), "-o", str(second))
     assert code == 1 and "Graphviz" in err
     assert first.read_text().startswith("HOA: v1") and not second.exists()
+
+
+def test_the_table_lists_a_large_automaton_in_part_and_the_json_wholly(
+    capsys, tmp_path: Path, monkeypatch
+) -> None:
+    import ltlsynth.automata.io.summary as summary_module
+
+    monkeypatch.setattr(summary_module, "LISTED_EXITS", 12)
+    chain = " U ".join(f"p{i}" for i in range(10))  # 10 modules, 54 exits (sinks included)
+    out_json = tmp_path / "chain.json"
+    code, out, err = run(capsys, "-e", chain, "-o", str(out_json))
+    assert code == 0, err
+    whole = json.loads(out_json.read_text())
+    assert whole["modules"] == len(whole["subtasks"]) == 10 and whole["unlisted_exits"] == 0
+    exits = sum(len(t["exits"]) for t in whole["subtasks"])
+    assert exits == whole["edges"] - 11 == 54  # all but the 10 stays and the sink's loop
+    assert out.count(" -> ") == 12 and "sub-tasks: 10 modules" in out
+    assert re.search(rf"… \d+ more sub-tasks and {exits - 12} exits in all not listed \(-o", out)
+    code, out, err = run(capsys, "-e", chain, "--json")
+    assert code == 0 and json.loads(out)["unlisted_exits"] == 0
+
+
+def test_a_picture_too_large_to_draw_is_one_error_and_keeps_what_was_written(
+    capsys, tmp_path: Path, monkeypatch
+) -> None:
+    import ltlsynth.automata.io.dot as dot_module
+
+    monkeypatch.setattr(dot_module, "PICTURE_EDGES", 5)
+    hoa, svg = tmp_path / "m.hoa", tmp_path / "m.svg"
+    code, out, err = run(capsys, str(SPECS / "melas.ltl"), "-o", str(hoa), "-o", str(svg))
+    assert code == 1 and out == ""
+    assert err.count("\n") == 1 and "edges are more than the 5 Graphviz lays out" in err
+    assert "write a .dot or .hoa file instead" in err
+    assert from_hoa(hoa.read_text()).num_states > 0 and not svg.exists()

@@ -79,10 +79,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Translate, print the summary, write the requested files; returns the exit code."""
-    from ltlsynth.automata.io.dot import render, to_dot
+    from ltlsynth.automata.io.dot import check_drawable, render, to_dot
     from ltlsynth.automata.io.files import write_atomic
     from ltlsynth.automata.io.hoa import to_hoa
-    from ltlsynth.automata.io.summary import summarize
+    from ltlsynth.automata.io.summary import LISTED_EXITS, summarize
     from ltlsynth.cli.missions import compile_text
     from ltlsynth.cli.outputs import output_file, writing
     from ltlsynth.cli.specs import is_hoa, read_source
@@ -103,7 +103,9 @@ def run(args: argparse.Namespace) -> int:
         simplify=not args.no_simplify,
     )
     style = "unicode" if args.unicode else "spot"
-    summary = summarize(translation, style=style)
+    whole = args.json or any(p.suffix.lower() == ".json" for p in args.output)
+    # the printed table lists what a person reads; the JSON has every sub-task and exit
+    summary = summarize(translation, style=style, listed=None if whole else LISTED_EXITS)
     formula = translation.formula
     name = formula if isinstance(formula, str) else to_string(formula)
     title = formula if isinstance(formula, str) else to_string(formula, unicode=args.unicode)
@@ -111,6 +113,8 @@ def run(args: argparse.Namespace) -> int:
     written = []
     for path in args.output:
         ext = path.suffix.lower().lstrip(".")
+        if ext not in ("hoa", "json", "dot"):
+            check_drawable(translation.ldba, path)
         if ext not in ("hoa", "json") and dot_text is None:
             dot_text = to_dot(translation.ldba, style=style, name=title)
         with writing(path):
@@ -128,6 +132,8 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(summary.to_json())
     else:
+        if whole:  # the whole summary went to a JSON file: the table lists what it lists
+            summary = summarize(translation, style=style, listed=LISTED_EXITS)
         sys.stdout.write(summary.to_text(unicode=args.unicode))
     for path in written:
         print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)

@@ -26,7 +26,7 @@ from typing import Any
 
 import torch
 
-from ltlsynth.automata.io.dot import render, to_dot
+from ltlsynth.automata.io.dot import check_drawable, render, to_dot
 from ltlsynth.automata.io.hoa import from_hoa, to_hoa
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
@@ -36,9 +36,9 @@ from ltlsynth.env.table_policy import TablePolicy
 from ltlsynth.errors import (
     CheckpointError,
     ConfigError,
-    GraphvizMissingError,
     Interrupted,
     LtlsynthError,
+    PictureError,
     TrainingError,
 )
 from ltlsynth.learn.checkpoint import FORMAT, MetricsLog, RunDir, load_checkpoint, save_checkpoint
@@ -110,8 +110,9 @@ def _write_static_files(
     run.write_text(run.spec_for(spec_text), spec_text)
     run.write_text(run.hoa, to_hoa(ldba))
     try:
+        check_drawable(ldba, run.svg)
         render(to_dot(ldba), run.svg)
-    except GraphvizMissingError as exc:
+    except PictureError as exc:  # a picture is for people: training goes on without it
         warnings.warn(f"{exc}; {run.svg} is not drawn", stacklevel=2)
     run.write_text(run.config, config_to_toml(cfg, env_config))
     run.write_json(run.info, info)

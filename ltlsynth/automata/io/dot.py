@@ -11,6 +11,8 @@ can be kept in golden files.
 from __future__ import annotations
 
 import os
+import shutil
+import subprocess
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -18,15 +20,32 @@ from ltlsynth.automata.io.files import write_atomic
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.guards import format_guard
 from ltlsynth.automata.model.ldba import LDBA
-from ltlsynth.errors import AutomatonError, GraphvizMissingError
+from ltlsynth.errors import AutomatonError, GraphvizMissingError, PictureError
 
-__all__ = ["FORMATS", "PALETTE", "render", "to_dot"]
+__all__ = [
+    "FORMATS",
+    "PALETTE",
+    "PICTURE_EDGES",
+    "RENDER_SECONDS",
+    "check_drawable",
+    "render",
+    "to_dot",
+]
 
 PALETTE = ("#a6cee3", "#b2df8a", "#fdbf6f", "#cab2d6", "#fb9a99", "#ffff99", "#8dd3c7", "#bebada")
 """Fill colours of accepting sets F1, F2, … (repeating after eight)."""
 
 FORMATS = ("svg", "png", "pdf")
 """Formats ``render`` writes, chosen by the file extension."""
+
+PICTURE_EDGES = 2000
+"""A picture is refused beyond this many edges: Graphviz's ``dot`` lays out a few hundred
+labelled edges in seconds and a thousand in minutes, or not at all (the paper's Victoria
+mission without exclusive labels: 742 edges, 6 s; a 40-term U chain: 861, over 100 s)."""
+
+RENDER_SECONDS = 60
+"""``render`` stops Graphviz after this long: a picture it cannot lay out sooner is too
+dense to read, and ``synthesize`` must not wait on it before training."""
 
 _SINK_FILL = "#d9d9d9"
 _SINK_LINE = "#7f7f7f"
@@ -127,9 +146,21 @@ def to_dot(
     return "\n".join(lines) + "\n"
 
 
+def check_drawable(aut: Automaton | LDBA, path: str | os.PathLike[str]) -> None:
+    """Raise ``PictureError`` when the automaton has more edges than a picture of it can
+    have (``PICTURE_EDGES``), before its DOT text (one guard per edge) is even made."""
+    edges = len((aut.automaton if isinstance(aut, LDBA) else aut).edges)
+    if edges > PICTURE_EDGES:
+        raise PictureError(
+            f"cannot draw {os.fspath(path)}: {edges:,} edges are more than the "
+            f"{PICTURE_EDGES:,} Graphviz lays out in minutes; write a .dot or .hoa file instead"
+        )
+
+
 def render(dot_text: str, path: str | os.PathLike[str]) -> Path:
-    """Render DOT text to ``path`` (.svg, .png or .pdf) with Graphviz, atomically;
-    ``GraphvizMissingError`` when the ``dot`` program is not installed."""
+    """Render DOT text to ``path`` (.svg, .png or .pdf) with Graphviz's ``dot``, atomically;
+    ``GraphvizMissingError`` when the program is not installed, ``PictureError`` when it
+    has not finished within ``RENDER_SECONDS`` (nothing is written then)."""
     target = Path(path)
     fmt = target.suffix.lower().lstrip(".")
     if fmt not in FORMATS:
@@ -137,17 +168,27 @@ def render(dot_text: str, path: str | os.PathLike[str]) -> Path:
             f"cannot render {str(target)!r}: unknown picture format {target.suffix!r} "
             f"(use one of {', '.join('.' + x for x in FORMATS)})"
         )
-    import graphviz  # a light import, but only needed here
-
-    try:
-        data = graphviz.Source(dot_text).pipe(format=fmt)
-    except graphviz.ExecutableNotFound:
+    program = shutil.which("dot")
+    if program is None:
         raise GraphvizMissingError(
             "the Graphviz 'dot' program is not installed or not on PATH; install Graphviz "
             "(e.g. 'apt-get install graphviz') or write a .dot file instead"
+        )
+    try:
+        done = subprocess.run(
+            [program, f"-T{fmt}"],
+            input=dot_text.encode(),
+            capture_output=True,
+            timeout=RENDER_SECONDS,
+            check=False,
+        )
+    except subprocess.TimeoutExpired:
+        raise PictureError(
+            f"Graphviz did not lay out {str(target)!r} within {RENDER_SECONDS} s; write a "
+            ".dot file (and lay it out with another engine, e.g. sfdp) or a .hoa file instead"
         ) from None
-    except graphviz.CalledProcessError as exc:
-        detail = (exc.stderr or b"").decode(errors="replace").strip()
-        raise AutomatonError(f"Graphviz could not render {str(target)!r}: {detail}") from None
-    write_atomic(target, data)
+    if done.returncode != 0:
+        detail = done.stderr.decode(errors="replace").strip()
+        raise AutomatonError(f"Graphviz could not render {str(target)!r}: {detail}")
+    write_atomic(target, done.stdout)
     return target

@@ -10,6 +10,7 @@ leave it, toward which state.
 from __future__ import annotations
 
 import json
+import sys
 import textwrap
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass
@@ -18,7 +19,12 @@ from typing import Any
 from ltlsynth.automata.model.guards import format_guard
 from ltlsynth.automata.model.ldba import LDBA
 
-__all__ = ["EXCLUSIVE_NOTE", "Exit", "SubTask", "Summary", "summarize"]
+__all__ = ["EXCLUSIVE_NOTE", "LISTED_EXITS", "Exit", "SubTask", "Summary", "summarize"]
+
+LISTED_EXITS = 1000
+"""The text summary lists sub-tasks until this many exits are listed and counts the rest:
+the 1,000-term U chain has 500,500 edges, whose guards would print as 1.3 GB of text (the
+paper's Victoria mission without exclusive labels, the largest of specs/, has 691)."""
 
 EXCLUSIVE_NOTE = (
     "without --exclusive every combination of the {n} propositions is a letter; when they "
@@ -50,6 +56,7 @@ class SubTask:
     accepting: tuple[int, ...]  # 1-based indices j of the sets F_j holding the state
     stay: str | None  # guard of the self-loop, None when the state cannot stay
     exits: tuple[Exit, ...]
+    unlisted: int = 0  # exits beyond the listing (``summarize``'s ``listed``)
 
 
 @dataclass(frozen=True)
@@ -72,10 +79,16 @@ class Summary:
     epsilon: tuple[tuple[int, int], ...]
     sink_states: tuple[int, ...]
     deterministic: bool
-    subtasks: tuple[SubTask, ...]
+    subtasks: tuple[SubTask, ...]  # the listed ones, in state order
     timings: tuple[tuple[str, float], ...]
     total_seconds: float
     notes: tuple[str, ...]
+    modules: int = -1  # sub-tasks in all, listed or not (-1: as many as listed)
+    unlisted_exits: int = 0  # exits of the sub-tasks not listed, or not wholly
+
+    def __post_init__(self) -> None:
+        if self.modules < 0:
+            object.__setattr__(self, "modules", len(self.subtasks))
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dictionary (counts beside the state lists)."""
@@ -84,7 +97,6 @@ class Summary:
         d["q_n_size"], d["q_d_size"] = len(self.q_n), len(self.q_d)
         d["epsilon_edges"] = len(self.epsilon)
         d["epsilon"] = [list(p) for p in self.epsilon]
-        d["modules"] = len(self.subtasks)
         d["timings"] = dict(self.timings)
         return d
 
@@ -127,7 +139,7 @@ class Summary:
         width = max(len(k) for k, _ in rows)
         out = [f"{k.ljust(width)}  {v}" for k, v in rows]
         out.append("")
-        out.append(f"sub-tasks: {len(self.subtasks)} modules, one per non-sink state")
+        out.append(f"sub-tasks: {self.modules} modules, one per non-sink state")
         for t in self.subtasks:
             tags = [t.part]
             if t.initial:
@@ -145,6 +157,16 @@ class Summary:
             for e in t.exits:
                 target = st(e.target) + (" (sink)" if e.sink else "")
                 out.append(f"      {'ε' if e.epsilon else e.guard} {arrow} {target}")
+            if t.unlisted:
+                out.append(f"      … {t.unlisted:,} more exits")
+        unlisted_tasks = self.modules - len(self.subtasks)
+        if unlisted_tasks or self.unlisted_exits:
+            parts = [f"{unlisted_tasks:,} more sub-tasks"] if unlisted_tasks else []
+            parts += [f"{self.unlisted_exits:,} exits in all"] if self.unlisted_exits else []
+            out.append(
+                f"  … {' and '.join(parts)} not listed "
+                "(-o FILE.hoa, -o FILE.json or --json: the whole automaton)"
+            )
         for note in self.notes:
             out.append("")
             out += textwrap.wrap(f"note: {note}", width=96, subsequent_indent="      ")
@@ -166,27 +188,38 @@ def _timings(raw: Any) -> tuple[tuple[tuple[str, float], ...], float]:
     return phases, float(total) if total is not None else sum(v for _, v in phases)
 
 
-def summarize(translation: Any, *, style: str = "spot") -> Summary:
-    """The summary of a ``Translation`` (its LDBA, GBA, formula, times); guards in ``style``."""
+def summarize(translation: Any, *, style: str = "spot", listed: int | None = None) -> Summary:
+    """The summary of a ``Translation`` (its LDBA, GBA, formula, times); guards in ``style``.
+    With ``listed``, sub-tasks are listed in state order until that many exits are, and the
+    rest only counted: their guards are never printed (``LISTED_EXITS``)."""
     ldba: LDBA = translation.ldba
     aut = ldba.automaton
     alph = aut.alphabet
     unicode = style == "unicode"
     sinks = frozenset(ldba.sinks)
+    budget = sys.maxsize if listed is None else listed  # exits still to list
     subtasks = []
+    modules = unlisted = 0
     for q in range(aut.num_states):
         if q in sinks:
             continue
-        stay = None
-        exits = []
-        for e in aut.out(q):
-            label = format_guard(e.guard, alph, style)
-            if e.dst == q:
-                stay = label
-            else:
-                exits.append(Exit(label, e.dst, sink=e.dst in sinks))
-        exits += [Exit("ε", d, epsilon=True, sink=d in sinks) for d in aut.epsilon_targets(q)]
-        exits.sort(key=lambda e: (e.sink, e.epsilon, e.target))  # progress first, failure last
+        modules += 1
+        moves = [(e.dst in sinks, False, e.dst, e.guard) for e in aut.out(q) if e.dst != q]
+        moves += [(d in sinks, True, d, None) for d in aut.epsilon_targets(q)]
+        if budget <= 0:  # past the listing: counted only
+            unlisted += len(moves)
+            continue
+        moves.sort(key=lambda m: m[:3])  # progress first, failure last
+        shown = moves[:budget]
+        budget -= len(shown)
+        unlisted += len(moves) - len(shown)
+        loop = [e.guard for e in aut.out(q) if e.dst == q]
+        exits = tuple(
+            Exit("ε", d, epsilon=True, sink=sink)
+            if epsilon
+            else Exit(format_guard(g, alph, style), d, sink=sink)
+            for sink, epsilon, d, g in shown
+        )
         subtasks.append(
             SubTask(
                 state=q,
@@ -194,8 +227,9 @@ def summarize(translation: Any, *, style: str = "spot") -> Summary:
                 part="Q_N" if q in ldba.q_n else "Q_D",
                 initial=q == ldba.initial,
                 accepting=tuple(j + 1 for j, f in enumerate(aut.acceptance) if q in f),
-                stay=stay,
-                exits=tuple(exits),
+                stay=format_guard(loop[0], alph, style) if loop else None,
+                exits=exits,
+                unlisted=len(moves) - len(shown),
             )
         )
     notes = []
@@ -224,4 +258,6 @@ def summarize(translation: Any, *, style: str = "spot") -> Summary:
         timings=phases,
         total_seconds=total,
         notes=tuple(notes),
+        modules=modules,
+        unlisted_exits=unlisted,
     )
