@@ -7,8 +7,9 @@ our reduced GBA and LDBA state counts and translation time beside Spot's ``ba_st
 lassos; then the sequential family F(t1 & F(t2 & … F tn)) with exclusive propositions; then
 the scale rows of issue 16 (``SCALE``: deep, long and wide missions), each in a subprocess with
 a time limit, with its LDBA size, seconds and how far the raw tableau of its normal form grows
-beyond the final automaton, beside the same rows for another checkout (``--baseline DIR``,
-e.g. the previous version) in the same run.
+beyond the final automaton, and the seconds of ``ltlsynth compile -e FORMULA`` with its
+summary printed (once: start-up, parsing, translation and output), beside the same rows for
+another checkout (``--baseline DIR``, e.g. the previous version) in the same run.
 
 Then the held-out report of ``bench/heldout.py`` (formulas absent from ``../shared/ref``, our
 LDBA against a fooling-set lower bound and the plain breakpoint construction), unless
@@ -150,6 +151,25 @@ def _scale_row(root: Path, formula: str, exclusive: str, limit: float, raw: bool
     return row
 
 
+def _compile_row(root: Path, formula: str, exclusive: str, limit: float) -> dict:
+    """``ltlsynth compile -e formula`` with the code of checkout ``root``, its summary table
+    printed (to nowhere): what a user waits for, output included, or why it gave none."""
+    argv = [sys.executable, "-m", "ltlsynth", "compile", "-e", formula]
+    argv += ["--exclusive", exclusive] if exclusive else []
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    t0 = time.perf_counter()
+    try:
+        done = subprocess.run(
+            argv, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, timeout=limit,
+            env=env, cwd=root,
+        )  # fmt: skip
+    except subprocess.TimeoutExpired:
+        return {"compile_error": f"over {limit:.0f} s"}
+    if done.returncode != 0:
+        return {"compile_error": (done.stderr.strip().splitlines() or ["failed"])[-1][:60]}
+    return {"compile_seconds": time.perf_counter() - t0}
+
+
 def _timed_rows(roots: dict[str, Path], formula: str, exclusive: str, args) -> dict:
     """``_scale_row`` of each checkout, run ``args.repeat`` times in turns (ours, baseline,
     ours, …: both meet the same load on a shared machine): the first run's row, with the
@@ -160,6 +180,8 @@ def _timed_rows(roots: dict[str, Path], formula: str, exclusive: str, args) -> d
             if "error" in rows.get(name, {}):
                 continue  # over the limit or failed: once is enough
             row = _scale_row(root, formula, exclusive, args.scale_limit, raw=turn == 0)
+            if turn == 0:
+                row |= _compile_row(root, formula, exclusive, args.scale_limit)
             first = rows.setdefault(name, {**row, "runs": []})
             if "seconds" in row and "seconds" in first:
                 first["runs"].append(row["seconds"])
@@ -172,7 +194,12 @@ def _show(row: dict) -> str:
         return row["error"]
     ratio = row["tableau_states"] / row["ldba_states"] if "tableau_states" in row else None
     grows = f"{ratio:5.2f}x" if ratio is not None else f">{TABLEAU_FACTOR}x"
-    return f"{row['ldba_states']:>5} states {row['seconds']:7.3f} s, tableau {grows}"
+    cli = (
+        f"{row['compile_seconds']:6.2f} s"
+        if "compile_seconds" in row
+        else row.get("compile_error", "-")
+    )
+    return f"{row['ldba_states']:>5} states {row['seconds']:7.3f} s, tableau {grows}, compile {cli}"
 
 
 def main(argv: list[str] | None = None) -> int:

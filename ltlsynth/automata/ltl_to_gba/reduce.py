@@ -119,8 +119,8 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     edges = []
     chains = True  # every state's kept targets totally ordered by strict simulation
     for s, outs in by_src.items():
-        kept = _without_little_brothers(outs, order)
-        chains = chains and _one_chain([d for d, _ in kept], order)
+        kept, chain = _without_little_brothers(outs, order)
+        chains = chains and chain
         edges += [(s, d, Guard(g, space)) for d, g in kept]
     # members of a class simulate each other, so they lie in the same accepting sets
     acceptance = [{c for c in range(m) if reps[c] in f} for f in aut.acceptance]
@@ -136,11 +136,10 @@ def simulation_reduce(aut: Automaton) -> Automaton:
     return result.remember_deterministic(True if chains and len(result.initial) == 1 else None)
 
 
-def _one_chain(targets: list[int], order: _Ranked) -> bool:
-    """Are the classes ``targets`` pairwise comparable by strict simulation? A class ranks
-    after those above it, and strict simulation is transitive, so checking each class
-    against the next lower rank suffices."""
-    ranks = sorted(order.rank[d] for d in targets)
+def _one_chain(ranks: list[int], order: _Ranked) -> bool:
+    """Are the classes of these ranks (ascending) pairwise comparable by strict simulation?
+    A class ranks after those above it, and strict simulation is transitive, so checking
+    each class against the next lower rank suffices."""
     return all(order.above[r] >> low & 1 for low, r in itertools.pairwise(ranks))
 
 
@@ -163,24 +162,38 @@ class _Ranked:
             self.above[r] = mask
 
 
-def _without_little_brothers(outs: dict[int, int], order: _Ranked) -> list[tuple[int, int]]:
+def _without_little_brothers(
+    outs: dict[int, int], order: _Ranked
+) -> tuple[list[tuple[int, int]], bool]:
     """One state's moves (target -> its letters, a BDD node), each without the letters on
     which a sibling move reaches a strictly simulating target (on nodes, not guards: the
-    1,000-term U chain has 500,000 moves).
+    1,000-term U chain has 500,000 moves), and whether the kept targets form one chain of
+    strict simulation.
 
-    Strict simulation is transitive, so the letters that reach a target above d are those of
-    the lowest targets above d together with the letters above *them*: computed from the top
-    down (in rank order, a target above d comes first), one union per lowest target. The
-    lowest ones are found by taking the highest rank left and removing what lies above it
-    (``p0 U … U p999``: the 1,000 targets of a state form one chain, one step each)."""
+    In rank order a target above d comes first. When the targets form one chain (``p0 U …
+    U p999``: each state's 1,000), the targets above d are all those before it, so its
+    letters lose those of the moves before it. Otherwise, strict simulation being
+    transitive, the letters that reach a target above d are those of the lowest targets
+    above d together with the letters above *them*: one union per lowest target, found by
+    taking the highest rank left and removing what lies above it."""
     rank, at = order.rank, order.at
-    present = 0
-    for d in outs:
-        present |= 1 << rank[d]
-    reaching_above: dict[int, int] = {}  # d -> the letters of the moves into targets above d
+    ranks = sorted(rank[d] for d in outs)
     disj, diff = BDD.disj, BDD.diff
     kept = []
-    for r in sorted(rank[d] for d in outs):
+    if _one_chain(ranks, order):
+        letters = FALSE  # the letters of the moves before d
+        for r in ranks:
+            d = at[r]
+            g = diff(outs[d], letters)
+            if g != FALSE:
+                kept.append((d, g))
+            letters = disj(letters, outs[d])
+        return kept, True
+    present = 0
+    for r in ranks:
+        present |= 1 << r
+    reaching_above: dict[int, int] = {}  # d -> the letters of the moves into targets above d
+    for r in ranks:
         d = at[r]
         left = order.above[r] & present
         letters = FALSE
@@ -193,7 +206,7 @@ def _without_little_brothers(outs: dict[int, int], order: _Ranked) -> list[tuple
         g = diff(outs[d], letters)
         if g != FALSE:
             kept.append((d, g))
-    return kept
+    return kept, _one_chain(sorted(rank[d] for d, _ in kept), order)
 
 
 def renumber(aut: Automaton) -> Automaton:
