@@ -209,6 +209,11 @@ _TOKEN = re.compile(
 )
 
 
+_KINDS = {"marker": "", "header": "HEADER", "ident": "IDENT", "int": "INT"}
+_KINDS |= {"alias": "ALIAS", "punct": "PUNCT"}
+"""The token kind of each group of ``_TOKEN`` that is a token (a marker is named by its word)."""
+
+
 class _HoaError(Exception):
     def __init__(self, line: int, col: int, message: str) -> None:
         super().__init__(message)
@@ -260,10 +265,8 @@ def _tokenize(text: str) -> list[Token]:
             tokens.append(Token("STRING", "".join(chars), start_line, col))
             pos = i + 1
         else:
-            kinds = {"marker": "", "header": "HEADER", "ident": "IDENT", "int": "INT"}
-            kinds |= {"alias": "ALIAS", "punct": "PUNCT"}
             word = m.group()
-            k = kinds[kind] or word.strip("-")  # BODY, END, ABORT
+            k = _KINDS[kind] or word.strip("-")  # BODY, END, ABORT
             tokens.append(Token(k, word[:-1] if k == "HEADER" else word, line, col))
             pos = m.end()
     tokens.append(Token("EOF", "", line, pos - line_start + 1))
