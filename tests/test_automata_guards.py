@@ -263,7 +263,8 @@ def test_guard_of_formula_rejects_temporal_operators() -> None:
 @settings(max_examples=100, deadline=None)
 @given(st.integers(1, 6), st.integers(0, 3), st.data())
 def test_a_cube_is_printed_as_itself(nfree: int, nexcl: int, data: st.DataObject) -> None:
-    """The one-path reading of a cube over free propositions gives what the splitting gives."""
+    """The one-path reading of a cube over free propositions, and of its negation, gives
+    what the splitting gives."""
     free = [f"f{j}" for j in range(nfree)]
     excl = [f"e{c}" for c in range(nexcl)]
     alphabet = Alphabet((*free, *excl), frozenset(excl))
@@ -279,5 +280,10 @@ def test_a_cube_is_printed_as_itself(nfree: int, nexcl: int, data: st.DataObject
     assert cube.pos == sum(1 << j for j, s in enumerate(signs) if s is True)
     assert cube.neg == sum(1 << j for j, s in enumerate(signs) if s is False)
     assert cube.choices == (1 << (nexcl + 1)) - 1
-    with mock.patch.object(guards, "_free_cube", return_value=None):  # split it instead
+    negated = cubes(~guard, alphabet)  # one cube per literal, negated
+    assert len(negated) == sum(s is not None for s in signs) and all(
+        (c.pos | c.neg).bit_count() == 1 for c in negated
+    )
+    with mock.patch.object(guards, "_free_cube", return_value=None):  # split them instead
         assert cubes(guard, alphabet) == [cube]
+        assert cubes(~guard, alphabet) == negated

@@ -1,4 +1,5 @@
-"""The run folder's static files: a missing Graphviz is a warning, other failures raise."""
+"""The run folder's static files: a picture that cannot be drawn (Graphviz missing, too large) is a
+warning, other failures raise."""
 
 from __future__ import annotations
 

@@ -79,6 +79,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Translate, print the summary, write the requested files; returns the exit code."""
+    from ltlsynth.automata.io.dot import FORMATS as PICTURES
     from ltlsynth.automata.io.dot import check_drawable, render, to_dot
     from ltlsynth.automata.io.files import write_atomic
     from ltlsynth.automata.io.hoa import to_hoa
@@ -113,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
     written = []
     for path in args.output:
         ext = path.suffix.lower().lstrip(".")
-        if ext not in ("hoa", "json", "dot"):
+        if ext in PICTURES:  # refused before the DOT text of an automaton too large to draw
             check_drawable(translation.ldba, path)
         if ext not in ("hoa", "json") and dot_text is None:
             dot_text = to_dot(translation.ldba, style=style, name=title)
@@ -132,7 +133,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print(summary.to_json())
     else:
-        if whole:  # the whole summary went to a JSON file: the table lists what it lists
+        if whole:  # the JSON file has every exit; the table lists the first ones
             summary = summarize(translation, style=style, listed=LISTED_EXITS)
         sys.stdout.write(summary.to_text(unicode=args.unicode))
     for path in written:

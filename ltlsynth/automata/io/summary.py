@@ -80,15 +80,11 @@ class Summary:
     sink_states: tuple[int, ...]
     deterministic: bool
     subtasks: tuple[SubTask, ...]  # the listed ones, in state order
+    modules: int  # sub-tasks in all, listed or not
+    unlisted_exits: int  # exits of the sub-tasks not listed, or not wholly
     timings: tuple[tuple[str, float], ...]
     total_seconds: float
     notes: tuple[str, ...]
-    modules: int = -1  # sub-tasks in all, listed or not (-1: as many as listed)
-    unlisted_exits: int = 0  # exits of the sub-tasks not listed, or not wholly
-
-    def __post_init__(self) -> None:
-        if self.modules < 0:
-            object.__setattr__(self, "modules", len(self.subtasks))
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dictionary (counts beside the state lists)."""
@@ -255,9 +251,9 @@ def summarize(translation: Any, *, style: str = "spot", listed: int | None = Non
         sink_states=tuple(sorted(sinks)),
         deterministic=not aut.epsilon,
         subtasks=tuple(subtasks),
+        modules=modules,
+        unlisted_exits=unlisted,
         timings=phases,
         total_seconds=total,
         notes=tuple(notes),
-        modules=modules,
-        unlisted_exits=unlisted,
     )

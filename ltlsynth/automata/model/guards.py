@@ -75,7 +75,8 @@ def isop(lower: int, upper: int, free: Sequence[int], choices: Sequence[int] = (
     propositions (the last one split first); ``choices`` the constraints of the values of
     one multi-valued variable (default: none, a single value) on which both may also depend.
     A cube over free propositions alone is its own cover, read off its one path (the
-    1,000-term U chain's 500,000 guards: splitting them costs a walk per literal). The
+    1,000-term U chain's 500,000 guards: splitting them costs a walk per literal), and its
+    negation is covered by its literals negated, one cube each (each is essential). The
     splitting keeps its own stack: a guard may test more propositions than Python's
     recursion limit allows frames.
     """
@@ -88,8 +89,12 @@ def isop(lower: int, upper: int, free: Sequence[int], choices: Sequence[int] = (
         cube = _free_cube(lower, index, all_choices)
         if cube is not None:
             return [cube]
+        cube = _free_cube(BDD.neg(lower), index, all_choices)  # ¬(a ∧ ¬b) = ¬a ∨ b
+        if cube is not None:  # in the splitting's order: the last proposition first
+            tested = sorted(bits(cube.pos | cube.neg), reverse=True)
+            return [Cube(cube.neg & 1 << j, cube.pos & 1 << j, all_choices) for j in tested]
     last: dict[int, int] = {FALSE: -1, TRUE: -1}  # node -> its last free proposition, or -1
-    memo: dict[tuple[int, int, int], tuple[list[Cube], int]] = {}
+    memo: dict[tuple[int, int], tuple[list[Cube], int]] = {}  # (lower, upper) -> cover
 
     def last_free(u: int) -> int:
         hit = last.get(u)
