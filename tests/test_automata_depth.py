@@ -164,3 +164,18 @@ def test_long_chain_minimises_in_one_sweep() -> None:
     tr = translate(parse("X " * 3000 + "a"), max_states=4000)
     assert tr.ldba.num_states == 3003 and not tr.ldba.automaton.epsilon
     assert time.process_time() - start < 30  # was 120 s: 3,000 rounds of the quotient
+
+
+@pytest.mark.parametrize(
+    "template", ["G({or})", "G F({and})", "F({and})"], ids=["G-or", "GF-and", "F-and"]
+)
+def test_a_wide_nest_of_propositions_makes_few_bdd_nodes(template: str) -> None:
+    """``p0 | … | pn`` parses nested to the left: unions taken pairwise would build every
+    prefix, n²/2 nodes; one union of all the operands, deepest first, makes about n."""
+    from ltlsynth.automata.model.alphabet import BDD
+
+    names = [f"wide{len(template)}_{i}" for i in range(1500)]  # fresh BDD variables
+    before = len(BDD.var)
+    tr = translate(parse(template.format(**{"or": " | ".join(names), "and": " & ".join(names)})))
+    assert tr.ldba.num_states <= 3
+    assert len(BDD.var) - before < 30 * len(names)

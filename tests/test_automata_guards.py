@@ -287,3 +287,15 @@ def test_a_cube_is_printed_as_itself(nfree: int, nexcl: int, data: st.DataObject
     with mock.patch.object(guards, "_free_cube", return_value=None):  # split them instead
         assert cubes(guard, alphabet) == [cube]
         assert cubes(~guard, alphabet) == negated
+
+
+@settings(max_examples=100, deadline=None)
+@given(alphabets_and_guards(), st.lists(st.integers(0), max_size=6))
+def test_union_and_intersection_of_many_are_the_pairwise_ones(case: tuple, tables: list) -> None:
+    alphabet, g = case
+    gs = [g, *(alphabet.from_table(t % (1 << alphabet.size)) for t in tables)]
+    union, meet = alphabet.false, alphabet.true
+    for h in gs:
+        union, meet = union | h, meet & h
+    assert alphabet.union(gs) == union and alphabet.intersection(gs) == meet
+    assert alphabet.union([]) == alphabet.false and alphabet.intersection([]) == alphabet.true

@@ -28,7 +28,7 @@ from ltlsynth.logic.formula import (
     WeakUntil,
     Xor,
 )
-from ltlsynth.logic.nnf import is_nnf, to_nnf
+from ltlsynth.logic.nnf import NnfMemo, is_nnf, to_nnf
 from ltlsynth.logic.parser import parse
 from ltlsynth.logic.printer import to_string
 from ltlsynth.logic.semantics import evaluate
@@ -349,3 +349,27 @@ def test_normalize_can_skip_alternative_rules() -> None:
     assert to_string(normalize(f)) == "Fa | FGb"
     assert to_string(normalize(f, skip=ALTERNATIVE)) == "F(a | XGb)"
     assert to_string(normalize(f)) == "Fa | FGb"  # the skip list does not stick
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(formulas(), min_size=1, max_size=5), st.booleans())
+def test_a_shared_memo_gives_what_fresh_conversions_give(fs: list, fold: bool) -> None:
+    memo = NnfMemo()
+    for f in fs + [Not(f) for f in fs]:  # later calls meet what earlier ones converted
+        assert to_nnf(f, fold_constants=fold, memo=memo) is to_nnf(f, fold_constants=fold)
+
+
+def test_a_shared_memo_converts_each_subformula_once(monkeypatch) -> None:
+    import ltlsynth.logic.nnf as nnf_module
+
+    calls = []
+    real = nnf_module._both
+    monkeypatch.setattr(nnf_module, "_both", lambda *a: calls.append(1) or real(*a))
+    chain = parse("X(a & " * 400 + "b" + ")" * 400)
+    memo = NnfMemo()
+    obligations = [chain]
+    while isinstance(obligations[-1], Next):  # each obligation holds the next one
+        obligations.append(obligations[-1].arg.right)
+    for f in obligations:  # as the tableau negates one obligation per state
+        to_nnf(Not(f), fold_constants=True, memo=memo)
+    assert len(calls) <= 3 * chain.size  # not one walk over the rest per obligation

@@ -13,6 +13,8 @@ The dualities used, each a language equivalence:
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 from ltlsynth.logic.formula import (
     FALSE,
     TRUE,
@@ -32,9 +34,10 @@ from ltlsynth.logic.formula import (
     Until,
     WeakUntil,
     Xor,
+    postorder,
 )
 
-__all__ = ["NNF_TYPES", "is_nnf", "to_nnf"]
+__all__ = ["NNF_TYPES", "NnfMemo", "is_nnf", "to_nnf"]
 
 NNF_TYPES: frozenset[type] = frozenset(
     {Const, Atom, Not, And, Or, Next, Finally, Globally, Until, Release, WeakUntil, StrongRelease}
@@ -64,18 +67,35 @@ def is_nnf(formula: Formula) -> bool:
     return True
 
 
-def to_nnf(formula: Formula, *, fold_constants: bool = False) -> Formula:
+@dataclass
+class NnfMemo:
+    """What ``to_nnf`` has computed (the NNF of each subformula met, of its negation, and
+    each folded form), for a caller that converts many formulas sharing subformulas: the
+    tableau negates one obligation per state, and in ``X(a & X(a & …))`` each is a
+    subformula of the one before (1,000 deep: 14 s of conversions, each a walk over the
+    rest)."""
+
+    pos: dict[Formula, Formula] = field(default_factory=dict)
+    neg: dict[Formula, Formula] = field(default_factory=dict)
+    folded: dict[Formula, Formula] = field(default_factory=dict)
+
+
+def to_nnf(
+    formula: Formula, *, fold_constants: bool = False, memo: NnfMemo | None = None
+) -> Formula:
     """An equivalent formula in negation normal form (bottom-up, no recursion).
 
     With ``fold_constants`` the constants below the root are folded away as well
     (``a & true = a``, ``a U false = false``, ``X true = true``, …), which the tableau needs;
-    that form is idempotent, so the tableau accepts any input.
+    that form is idempotent, so the tableau accepts any input. With ``memo``, what an
+    earlier call computed is not computed again (nor walked below).
     """
-    pos: dict[Formula, Formula] = {}
-    neg: dict[Formula, Formula] = {}
-    for node in formula.subformulas():
-        pos[node], neg[node] = _both(node, pos, neg)
-    return _fold(pos[formula]) if fold_constants else pos[formula]
+    memo = NnfMemo() if memo is None else memo
+    pos, neg = memo.pos, memo.neg
+    for node in postorder(formula, lambda n: () if n in pos else n.children):
+        if node not in pos:
+            pos[node], neg[node] = _both(node, pos, neg)
+    return _fold(pos[formula], memo.folded) if fold_constants else pos[formula]
 
 
 def _both(
@@ -198,10 +218,11 @@ _FOLD = {
 }
 
 
-def _fold(root: Formula) -> Formula:
-    """``root`` (in NNF) with every constant below the root folded away, bottom-up."""
-    folded: dict[Formula, Formula] = {}
-    for node in root.subformulas():
-        build = _FOLD.get(type(node))
-        folded[node] = node if build is None else build(*(folded[c] for c in node.children))
+def _fold(root: Formula, folded: dict[Formula, Formula]) -> Formula:
+    """``root`` (in NNF) with every constant below the root folded away, bottom-up
+    (``folded``: the nodes folded so far, not walked below)."""
+    for node in postorder(root, lambda n: () if n in folded else n.children):
+        if node not in folded:
+            build = _FOLD.get(type(node))
+            folded[node] = node if build is None else build(*(folded[c] for c in node.children))
     return folded[root]

@@ -61,9 +61,10 @@ from ltlsynth.logic.formula import (
     StrongRelease,
     Until,
     WeakUntil,
+    operands,
     postorder,
 )
-from ltlsynth.logic.nnf import to_nnf
+from ltlsynth.logic.nnf import NnfMemo, to_nnf
 from ltlsynth.logic.order import ReprKey
 from ltlsynth.logic.printer import Abbreviator
 from ltlsynth.logic.stackless import Step, run
@@ -107,18 +108,23 @@ class Implication:
                     g = self.alphabet.ap(name)
                 case Not(Atom(name)):
                     g = self.alphabet.negate(self.alphabet.ap(name))
-                case And(a, b) | Or(a, b):
-                    ga, gb = guards[a], guards[b]
-                    both = ga is not None and gb is not None
-                    g = (ga & gb if isinstance(node, And) else ga | gb) if both else None
+                case And() | Or():
+                    parts = [guards[x] for x in operands(type(node), node)]
+                    if any(x is None for x in parts):
+                        g = None
+                    elif isinstance(node, And):
+                        g = self.alphabet.intersection(parts)  # type: ignore[arg-type]
+                    else:
+                        g = self.alphabet.union(parts)  # type: ignore[arg-type]
                 case _:
                     g = None
             guards[node] = g
         return guards[f]
 
-    def _guard_children(self, f: Formula) -> tuple[Formula, ...]:
-        """The operands ``guard`` combines: those of an & or | not yet known."""
-        return f.children if isinstance(f, And | Or) and f not in self._guards else ()
+    def _guard_children(self, f: Formula) -> list[Formula]:
+        """The operands ``guard`` combines: those of a nest of & or of | not yet known, all
+        at once (``p0 | … | p2999``: one union of 3,000, not 2,999 of growing ones)."""
+        return operands(type(f), f) if isinstance(f, And | Or) and f not in self._guards else []
 
     def __call__(self, f: Formula, g: Formula) -> bool:
         """Is f ⇒ g provable by the syntactic rules? (A known answer without the stackless
@@ -141,7 +147,8 @@ class Implication:
 
     def _implies(self, f: Formula, g: Formula) -> Step[bool]:
         """The rules; each ``yield imp(x, y)`` is a sub-question, answered by ``run``."""
-        gf, gg = self.guard(f), self.guard(g)
+        gg = self.guard(g)  # f's only when g has one: ``p0 & … & p2999 ⇒ F …`` asks no guard
+        gf = self.guard(f) if gg is not None else None
         if gf is not None and gg is not None:
             return not gf - gg
         imp = self._call
@@ -221,6 +228,7 @@ class Expander:
         self._simple: dict[frozenset[Formula], frozenset[Formula]] = {}
         self._eventual: dict[Formula, bool] = {}
         self._negation: dict[Formula, Formula] = {}
+        self._nnf = NnfMemo()  # the conversions below those negations, shared by them
         self._covers: dict[frozenset[Formula], list[Cover]] = {}
         self._set_keys: dict[frozenset[Formula], tuple] = {}
         self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
@@ -372,7 +380,7 @@ class Expander:
         """The NNF of ¬f, memoized."""
         hit = self._negation.get(f)
         if hit is None:
-            hit = self._negation[f] = to_nnf(Not(f), fold_constants=True)
+            hit = self._negation[f] = to_nnf(Not(f), fold_constants=True, memo=self._nnf)
         return hit
 
     def has_eventuality(self, f: Formula) -> bool:

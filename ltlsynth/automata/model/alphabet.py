@@ -303,11 +303,12 @@ class Alphabet:
                 todo.append((BDD.cofactor(node, v, False), j - 1, k))
 
     def union(self, guards: Iterable[Guard]) -> Guard:
-        """The letters satisfying at least one of the guards."""
-        node = FALSE
-        for g in guards:
-            node = BDD.disj(node, g.node)
-        return Guard(node, self.space)
+        """The letters satisfying at least one of the guards (``BDD.disj_all``)."""
+        return Guard(BDD.disj_all(g.node for g in guards), self.space)
+
+    def intersection(self, guards: Iterable[Guard]) -> Guard:
+        """The letters satisfying every one of the guards (``BDD.conj_all``; none: all)."""
+        return Guard(BDD.conj_all([self.true.node, *(g.node for g in guards)]), self.space)
 
     def negate(self, guard: Guard) -> Guard:
         """Complement of a guard within this alphabet."""

@@ -12,7 +12,7 @@ reference counting, no per-call wrappers), and it has no dependency.
 from __future__ import annotations
 
 import bisect
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from fractions import Fraction
 from typing import Any
 
@@ -123,6 +123,22 @@ class Manager:
             return TRUE
         hit = self._disj.get(u << 32 | w if u < w else w << 32 | u)
         return hit if hit is not None else self._apply(u, w, self._disj_known, self._disj)
+
+    def disj_all(self, nodes: Iterable[int]) -> int:
+        """The union of the nodes, the deepest-rooted first: each union then meets the
+        accumulated function only above its own root (``p0 | … | p2999`` nested to the left,
+        pairwise, walks what it has built at every step: 4.5M nodes where this makes 3,000)."""
+        acc = FALSE
+        for u in sorted(nodes, key=self.var.__getitem__, reverse=True):
+            acc = self.disj(acc, u)
+        return acc
+
+    def conj_all(self, nodes: Iterable[int]) -> int:
+        """The intersection of the nodes, the deepest-rooted first (as ``disj_all``)."""
+        acc = TRUE
+        for u in sorted(nodes, key=self.var.__getitem__, reverse=True):
+            acc = self.conj(acc, u)
+        return acc
 
     def _disj_known(self, u: int, w: int) -> int | None:
         """``u ∨ w`` when a terminal case or the memo gives it at once, else None."""

@@ -30,6 +30,7 @@ from ltlsynth.logic.formula import (
     Not,
     Or,
     Xor,
+    operands,
     postorder,
 )
 
@@ -282,10 +283,10 @@ def guard_of_formula(formula: Formula, alphabet: Alphabet) -> Guard:
                 g = alphabet.ap(n) if n in alphabet.aps else _unknown(n)
             case Not(arg=a):
                 g = alphabet.negate(memo[a])
-            case And(left=a, right=b):
-                g = memo[a] & memo[b]
-            case Or(left=a, right=b):
-                g = memo[a] | memo[b]
+            case And():
+                g = alphabet.intersection(memo[x] for x in operands(And, f))
+            case Or():
+                g = alphabet.union(memo[x] for x in operands(Or, f))
             case Xor(left=a, right=b):
                 g = memo[a] ^ memo[b]
             case Implies(left=a, right=b):
@@ -298,8 +299,11 @@ def guard_of_formula(formula: Formula, alphabet: Alphabet) -> Guard:
     return memo[formula]
 
 
-def _connective_operands(f: Formula) -> tuple[Formula, ...]:
-    return f.children if isinstance(f, Not | And | Or | Xor | Implies | Equiv) else ()
+def _connective_operands(f: Formula) -> Sequence[Formula]:
+    """What ``guard_of_formula`` combines: a nest of & or of | at once, or the operands."""
+    if isinstance(f, And | Or):
+        return operands(type(f), f)
+    return f.children if isinstance(f, Not | Xor | Implies | Equiv) else ()
 
 
 def _unknown(name: str) -> Guard:
