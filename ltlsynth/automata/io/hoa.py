@@ -209,8 +209,14 @@ _TOKEN = re.compile(
 )
 
 
-_KINDS = {"marker": "", "header": "HEADER", "ident": "IDENT", "int": "INT"}
-_KINDS |= {"alias": "ALIAS", "punct": "PUNCT"}
+_KINDS = {
+    "marker": "",
+    "header": "HEADER",
+    "ident": "IDENT",
+    "int": "INT",
+    "alias": "ALIAS",
+    "punct": "PUNCT",
+}
 """The token kind of each group of ``_TOKEN`` that is a token (a marker is named by its word)."""
 
 

@@ -109,13 +109,14 @@ class Implication:
                 case Not(Atom(name)):
                     g = self.alphabet.negate(self.alphabet.ap(name))
                 case And() | Or():
-                    parts = [guards[x] for x in operands(type(node), node)]
-                    if any(x is None for x in parts):
+                    nest = operands(type(node), node)
+                    parts = [p for p in map(guards.__getitem__, nest) if p is not None]
+                    if len(parts) < len(nest):  # a temporal operand
                         g = None
                     elif isinstance(node, And):
-                        g = self.alphabet.intersection(parts)  # type: ignore[arg-type]
+                        g = self.alphabet.intersection(parts)
                     else:
-                        g = self.alphabet.union(parts)  # type: ignore[arg-type]
+                        g = self.alphabet.union(parts)
                 case _:
                     g = None
             guards[node] = g

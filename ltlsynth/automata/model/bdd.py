@@ -125,19 +125,20 @@ class Manager:
         return hit if hit is not None else self._apply(u, w, self._disj_known, self._disj)
 
     def disj_all(self, nodes: Iterable[int]) -> int:
-        """The union of the nodes, the deepest-rooted first: each union then meets the
-        accumulated function only above its own root (``p0 | … | p2999`` nested to the left,
-        pairwise, walks what it has built at every step: 4.5M nodes where this makes 3,000)."""
-        acc = FALSE
-        for u in sorted(nodes, key=self.var.__getitem__, reverse=True):
-            acc = self.disj(acc, u)
-        return acc
+        """The union of the nodes (``_deepest_first``)."""
+        return self._deepest_first(self.disj, FALSE, nodes)
 
     def conj_all(self, nodes: Iterable[int]) -> int:
-        """The intersection of the nodes, the deepest-rooted first (as ``disj_all``)."""
-        acc = TRUE
+        """The intersection of the nodes (``_deepest_first``)."""
+        return self._deepest_first(self.conj, TRUE, nodes)
+
+    def _deepest_first(self, op: Callable[[int, int], int], acc: int, nodes: Iterable[int]) -> int:
+        """``op`` over the nodes from ``acc``, the deepest-rooted first: each step then meets
+        the accumulated function only above its own root (``p0 | … | p2999`` nested to the
+        left, pairwise, walks what it has built at every step: 4.5M nodes where this makes
+        3,000)."""
         for u in sorted(nodes, key=self.var.__getitem__, reverse=True):
-            acc = self.conj(acc, u)
+            acc = op(acc, u)
         return acc
 
     def _disj_known(self, u: int, w: int) -> int | None:
