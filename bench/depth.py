@@ -9,17 +9,21 @@ exception name (``RecursionError``, ``TooManyStatesError``) instead of a time.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
 import platform
 import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
+from typing import NamedTuple
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from ltlsynth.automata.translate import translate  # noqa: E402
+from ltlsynth.cli.main import main as ltlsynth  # noqa: E402
 from ltlsynth.logic.parser import parse  # noqa: E402
 from ltlsynth.logic.printer import to_string  # noqa: E402
 from ltlsynth.logic.simplify import simplify  # noqa: E402
@@ -50,20 +54,49 @@ def sequence(n: int) -> str:
     return "".join(f"F(t{i} & " for i in range(1, n)) + f"F t{n}" + ")" * (n - 1) + " & G !u"
 
 
+def equivalence(n: int) -> str:
+    """``p0 <-> (p1 <-> … q)`` over five propositions: 3 states, but its negation normal
+    form holds each operand twice per level (its text: 2^n copies of ``q``)."""
+    return "".join(f"(p{i % 5} <-> " for i in range(n)) + "q" + ")" * n
+
+
+def revisits(n: int) -> str:
+    """``F(p0 & F(p1 & … F(p4 & F(p0 & …))))`` over five labels that may hold together: each
+    state moves to every later one (a letter with all five jumps to the end)."""
+    return "".join(f"F(p{i % 5} & " for i in range(n)) + "q" + ")" * n
+
+
+class Family(NamedTuple):
+    """Formulas of one shape: their sizes, the operations timed, the exclusive labels."""
+
+    name: str
+    make: Callable[[int], str]
+    sizes: tuple[int, ...]
+    ops: tuple[str, ...]
+    exclusive: str = "all"
+
+
 FULL = [
-    ("conjunction", conjunction, (10_000, 40_000, 120_000), ("parse", "print")),
-    ("until_chain", until_chain, (1_000, 3_000, 10_000), ("parse", "print", "simplify")),
-    ("and_or", and_or, (200, 1_000, 10_000), ("parse", "print", "simplify", "compile")),
-    ("next_chain", next_chain, (200, 1_000, 10_000), ("parse", "print", "simplify")),
-    ("sequence", sequence, (20, 60, 100), ("compile",)),
+    Family("conjunction", conjunction, (10_000, 40_000, 120_000), ("parse", "print")),
+    Family("until_chain", until_chain, (1_000, 3_000, 10_000), ("parse", "print", "simplify")),
+    Family("and_or", and_or, (200, 1_000, 10_000), ("parse", "print", "simplify", "compile")),
+    Family("next_chain", next_chain, (200, 1_000, 10_000), ("parse", "print", "simplify")),
+    Family("sequence", sequence, (20, 60, 100), ("compile",)),
+    Family("equivalence", equivalence, (30, 1_000, 10_000), ("parse", "print", "cli"), ""),
+    Family("revisits", revisits, (100, 200, 300), ("cli",), ""),
 ]
 QUICK = [
-    ("conjunction", conjunction, (10_000, 40_000), ("parse", "print")),
-    ("until_chain", until_chain, (1_000, 3_000), ("parse", "print", "simplify")),
-    ("and_or", and_or, (200, 1_000, 10_000), ("parse", "print", "simplify", "compile")),
-    ("next_chain", next_chain, (200, 1_000), ("parse", "print", "simplify")),
-    ("sequence", sequence, (20, 60, 100), ("compile",)),
+    Family("conjunction", conjunction, (10_000, 40_000), ("parse", "print")),
+    Family("until_chain", until_chain, (1_000, 3_000), ("parse", "print", "simplify")),
+    Family("and_or", and_or, (200, 1_000, 10_000), ("parse", "print", "simplify", "compile")),
+    Family("next_chain", next_chain, (200, 1_000), ("parse", "print", "simplify")),
+    Family("sequence", sequence, (20, 60, 100), ("compile",)),
+    Family("equivalence", equivalence, (30, 1_000), ("parse", "print", "cli"), ""),
+    Family("revisits", revisits, (100, 200), ("cli",), ""),
 ]
+OPS = ("parse", "print", "simplify", "compile", "cli")
+"""``print``: ``to_string``; ``compile``: ``translate``; ``cli``: ``ltlsynth compile -e``
+in this process, its summary printed (to nowhere) as a user sees it."""
 
 
 def timed(fn: Callable[[], object]) -> float | str:
@@ -76,16 +109,16 @@ def timed(fn: Callable[[], object]) -> float | str:
     return time.process_time() - start
 
 
-def measure(plan: list) -> list[dict]:
+def measure(plan: list[Family]) -> list[dict]:
     """One row per family and size: the seconds of each operation."""
     rows = []
-    for name, make, sizes, ops in plan:
-        for n in sizes:
-            text = make(n)
-            row: dict = {"family": name, "n": n, "chars": len(text)}
+    for family in plan:
+        for n in family.sizes:
+            text = family.make(n)
+            row: dict = {"family": family.name, "n": n, "chars": len(text)}
             row["parse"] = timed(lambda t=text: parse(t))
             f = parse(text) if isinstance(row["parse"], float) else None
-            for op in ops:
+            for op in family.ops:
                 if op == "parse":
                     continue
                 if f is None:
@@ -95,10 +128,21 @@ def measure(plan: list) -> list[dict]:
                 elif op == "simplify":
                     row[op] = timed(lambda f=f: simplify(f))
                 elif op == "compile":
-                    row[op] = timed(lambda f=f: translate(f, exclusive="all"))
+                    row[op] = timed(lambda f=f, x=family.exclusive: translate(f, exclusive=x))
+                elif op == "cli":
+                    row[op] = timed(lambda t=text, x=family.exclusive: _compile_command(t, x))
             rows.append(row)
             print(_line(row), flush=True)
     return rows
+
+
+def _compile_command(text: str, exclusive: str) -> None:
+    """``ltlsynth compile -e TEXT`` with its printed summary thrown away; a failure raises."""
+    argv = ["compile", "-e", text] + (["--exclusive", exclusive] if exclusive else [])
+    with contextlib.redirect_stdout(io.StringIO()):
+        code = ltlsynth(argv)
+    if code != 0:
+        raise RuntimeError(f"exit {code}")
 
 
 def _cell(value: object) -> str:
@@ -106,7 +150,7 @@ def _cell(value: object) -> str:
 
 
 def _line(row: dict) -> str:
-    cells = "".join(_cell(row.get(op)) for op in ("parse", "print", "simplify", "compile"))
+    cells = "".join(_cell(row.get(op)) for op in OPS)
     return f"{row['family']:12} {row['n']:>7} {row['chars']:>9} {cells}"
 
 
@@ -118,7 +162,7 @@ def main() -> None:
     args = ap.parse_args()
     print(
         f"{'family':12} {'n':>7} {'chars':>9} {'parse':>9}{'print':>9}{'simplify':>9}"
-        f"{'compile':>9}   (CPU s)"
+        f"{'compile':>9}{'cli':>9}   (CPU s)"
     )
     rows = measure(QUICK if args.quick else FULL)
     out = Path(args.out)

@@ -200,3 +200,30 @@ def test_a_picture_too_large_to_draw_is_one_error_and_keeps_what_was_written(
     assert err.count("\n") == 1 and "edges are more than the 5 Graphviz lays out" in err
     assert "write a .dot or .hoa file instead" in err
     assert from_hoa(hoa.read_text()).num_states > 0 and not svg.exists()
+
+
+def _equivalence_chain(levels: int) -> str:
+    text = "q"
+    for i in range(levels):
+        text = f"(p{i % 5} <-> {text})"
+    return text
+
+
+@pytest.mark.parametrize(
+    "wrap",
+    ["{}", "G{}", "F{}", "X{}", "GF{}", "FG{}", "{} U r", "{} U (r & G s)", "G(r -> X{})"],
+)
+def test_a_formula_whose_text_doubles_per_level_compiles(capsys, tmp_path: Path, wrap: str) -> None:
+    """A 40-level <-> chain: its negation normal form is 160 nodes whose text holds 2^40
+    copies of q. Every printed form (summary, state names, HOA, DOT, JSON) is cut or
+    made from the formula as written, so none is built in full."""
+    from ltlsynth.automata.io.summary import FORMULA_CHARS
+
+    formula = wrap.format(_equivalence_chain(40))
+    outputs = [tmp_path / f"m.{ext}" for ext in ("hoa", "dot", "json")]
+    code, out, err = run(capsys, "-e", formula, *(x for p in outputs for x in ("-o", str(p))))
+    assert code == 0, err
+    (normalized,) = (line for line in out.splitlines() if line.startswith("normalized"))
+    assert FORMULA_CHARS < len(normalized) < FORMULA_CHARS + 100
+    assert normalized.endswith(" characters)")
+    assert all(p.stat().st_size < 10 * FORMULA_CHARS for p in outputs)

@@ -73,3 +73,24 @@ def test_help_and_usage_errors(capsys) -> None:
     assert "--simplify" in capsys.readouterr().out
     assert main(["parse", "--bogus", "x.ltl"]) == 2
     assert "usage:" in capsys.readouterr().err
+
+
+def test_a_text_too_long_to_print_is_one_error(capsys) -> None:
+    """The negation normal form of a 40-level <-> chain holds 2^40 copies of its last
+    operand: refused in one line, where the formula as written prints."""
+    text = "q"
+    for i in range(40):
+        text = f"(p{i % 5} <-> {text})"
+    code, out, err = run(capsys, "-e", text, "--nnf")
+    assert (code, out) == (1, "")
+    assert err.startswith("ltlsynth: error: <-e>: its negation normal form prints as ")
+    assert err.count("\n") == 1 and "Traceback" not in err
+    code, out, err = run(capsys, "-e", text, "--simplify")
+    assert (code, err) == (0, "") and out.startswith("p4 <-> p3 <-> ")
+
+
+def test_a_syntax_tree_too_large_for_json_is_one_error(capsys) -> None:
+    text = "".join(f"(p{i % 5} xor " for i in range(18)) + "q" + ")" * 18
+    code, out, err = run(capsys, "-e", text, "--nnf", "--json")  # 2^18 copies of q
+    assert (code, out) == (1, "")
+    assert "the syntax tree of its negation normal form has " in err and err.count("\n") == 1

@@ -16,6 +16,7 @@ from ltlsynth.logic.formula import (
     Const,
     Equiv,
     Finally,
+    Formula,
     Globally,
     Implies,
     Next,
@@ -28,8 +29,9 @@ from ltlsynth.logic.formula import (
     WeakUntil,
     Xor,
 )
+from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.parser import parse
-from ltlsynth.logic.printer import Abbreviator, quote_atom, to_string
+from ltlsynth.logic.printer import Abbreviator, printed_length, quote_atom, to_string
 
 a, b, c = Atom("a"), Atom("b"), Atom("c")
 
@@ -171,3 +173,34 @@ def test_abbreviating_a_deep_chain_is_linear() -> None:
     f = parse("X " * 10_000 + "a")
     assert short(f) == "◯ " * 25 + "…"
     assert short(f.arg) == short(f)
+
+
+@settings(max_examples=200, deadline=None)
+@given(formulas(atoms=("a", "b", "p_1"), max_nodes=20), st.integers(0, 40), st.booleans())
+def test_a_cut_text_is_its_prefix_and_the_length_is_the_text_length(
+    f, limit: int, unicode: bool
+) -> None:
+    text = to_string(f, unicode=unicode)
+    assert printed_length(f, unicode=unicode) == len(text)
+    cut = to_string(f, unicode=unicode, limit=limit)
+    assert cut == (text if len(text) <= limit else text[:limit] + "…")
+
+
+def _equivalence_chain(levels: int) -> Formula:
+    """``p0 <-> (p1 <-> … q)`` in negation normal form: each level holds its operands
+    twice, so the text doubles per level while the formula grows by four nodes."""
+    text = "q"
+    for i in range(levels):
+        text = f"(p{i % 5} <-> {text})"
+    return to_nnf(parse(text))
+
+
+def test_a_shared_formula_is_measured_and_cut_without_printing_it() -> None:
+    f = _equivalence_chain(60)  # 2^60 copies of q: its whole text could never be built
+    length = printed_length(f)
+    assert length > 2**60
+    assert printed_length(f, unicode=True) > 2**60
+    cut = to_string(f, limit=1000)
+    assert len(cut) == 1001 and cut.endswith("…")
+    assert cut.startswith("p4 & (p3 & (p2 & (p1 & (p0 & (p4 & (")
+    assert Abbreviator()(f) == cut  # a state name: NAME_LIMIT characters

@@ -10,10 +10,17 @@ from ltlsynth.errors import SpecError
 from ltlsynth.logic.formula import Atom, Binary, Const, Formula, Unary
 from ltlsynth.logic.nnf import to_nnf
 from ltlsynth.logic.parser import parse
-from ltlsynth.logic.printer import to_string
+from ltlsynth.logic.printer import printed_length, to_string
 from ltlsynth.logic.simplify import simplify
 
-__all__ = ["add_parser", "formula_json", "run"]
+__all__ = ["JSON_NODES", "PRINTED_CHARS", "add_parser", "formula_json", "run"]
+
+PRINTED_CHARS = 100_000_000
+"""``parse`` refuses to print a text longer than this (100 MB): a formula's text can be
+exponentially longer than the formula, whose equal subformulas are one node."""
+
+JSON_NODES = 1_000_000
+"""``parse --json`` refuses a syntax tree of more nodes (its JSON repeats shared ones)."""
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -46,6 +53,20 @@ def run(args: argparse.Namespace) -> int:
         formula = to_nnf(formula)
     if args.simplify:
         formula = simplify(formula)
+    where = "<-e>" if args.formula is not None else args.file
+    form = "its negation normal form" if args.nnf else "the formula"
+    why = "(in negation normal form each <-> and xor repeats its operands)"
+    length = printed_length(formula, unicode=args.unicode)
+    if length > PRINTED_CHARS:
+        raise SpecError(
+            f"{where}: {form} prints as {length:,} characters, more than the "
+            f"{PRINTED_CHARS:,} 'parse' prints {why}"
+        )
+    if args.json and formula.size > JSON_NODES:
+        raise SpecError(
+            f"{where}: the syntax tree of {form} has {formula.size:,} nodes, more than the "
+            f"{JSON_NODES:,} 'parse --json' writes {why}"
+        )
     printed = to_string(formula, unicode=args.unicode)
     if args.json:
         doc = {

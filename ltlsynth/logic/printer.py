@@ -6,7 +6,10 @@ associative) < prefix operators. A child is parenthesised only where the parser 
 otherwise group it differently, e.g. ``And(a, And(b, c))`` prints ``a & (b & c)``.
 Propositions that are not plain identifiers (or spell a keyword) are double-quoted.
 Printing walks the formula with an explicit stack, in time linear in the text: any depth
-prints.
+prints. A formula is a DAG (equal subformulas are one node), and its text can be
+exponentially longer than it: the negation normal form of ``p0 <-> (p1 <-> …)`` holds each
+operand twice per level. ``printed_length`` tells the length without printing, and
+``to_string``'s ``limit`` and ``Abbreviator`` cut the text.
 """
 
 from __future__ import annotations
@@ -35,7 +38,11 @@ from ltlsynth.logic.formula import (
     postorder,
 )
 
-__all__ = ["Abbreviator", "quote_atom", "to_string"]
+__all__ = ["NAME_LIMIT", "Abbreviator", "printed_length", "quote_atom", "to_string"]
+
+NAME_LIMIT = 1000
+"""A state name made from a formula is cut to this many characters and ``…``: the states of
+a chain 10,000 deep would otherwise carry 10⁸ characters of names."""
 
 _PLAIN_NAME = re.compile(r"[a-z_][a-zA-Z0-9_.]*\Z")
 _KEYWORDS = frozenset({"true", "false", "xor"})
@@ -135,20 +142,43 @@ def _template(node: Formula, symbols: dict[type, str], unicode: bool) -> list[st
     raise TypeError(f"not a formula node: {node!r}")
 
 
-def to_string(formula: Formula, unicode: bool = False) -> str:
-    """Spot syntax for ``formula`` (``parse(to_string(f)) is f``); ``unicode`` for docs only."""
+def to_string(formula: Formula, unicode: bool = False, limit: int | None = None) -> str:
+    """Spot syntax for ``formula`` (``parse(to_string(f)) is f``); ``unicode`` for docs only.
+    With ``limit``, a text longer than ``limit`` characters is cut there and ends in ``…``
+    (the time is then linear in ``limit``, whatever the length of the whole text)."""
     symbols = _UNICODE if unicode else _ASCII
     # pre-order with an explicit stack of text pieces (str) and nodes still to write:
     # linear in the output, any depth
     pieces: list[str] = []
     stack: list[Formula | str] = [formula]
+    room = limit if limit is not None else -1  # characters still to write (-1: any)
     while stack:
         node = stack.pop()
-        if isinstance(node, str):
-            pieces.append(node)
-        else:
+        if not isinstance(node, str):
             stack += reversed(_template(node, symbols, unicode))
+        elif room < 0:
+            pieces.append(node)
+        elif len(node) <= room:
+            pieces.append(node)
+            room -= len(node)
+        else:
+            return "".join(pieces) + node[:room] + "…"
     return "".join(pieces)
+
+
+def printed_length(formula: Formula, unicode: bool = False) -> int:
+    """``len(to_string(formula, unicode))``, without printing: each distinct subformula is
+    measured once (a node prints the same wherever it stands), so the time is linear in the
+    formula, not in its text."""
+    symbols = _UNICODE if unicode else _ASCII
+    length: dict[Formula, int] = {}
+    for node in postorder(formula, lambda n: () if n in length else n.children):
+        if node not in length:
+            length[node] = sum(
+                len(piece) if isinstance(piece, str) else length[piece]
+                for piece in _template(node, symbols, unicode)
+            )
+    return length[formula]
 
 
 class Abbreviator:
@@ -158,7 +188,7 @@ class Abbreviator:
     chain (``X X … X a``, ``a U b U …``) costs O(n · limit), not the O(n²) of full texts.
     """
 
-    def __init__(self, limit: int, unicode: bool = False) -> None:
+    def __init__(self, limit: int = NAME_LIMIT, unicode: bool = False) -> None:
         self.limit = limit
         self.unicode = unicode
         self._symbols = _UNICODE if unicode else _ASCII

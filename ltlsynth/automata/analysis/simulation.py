@@ -16,6 +16,7 @@ import functools
 from collections.abc import Callable, Iterable, Sequence
 
 from ltlsynth.automata.analysis.graph import predecessors
+from ltlsynth.automata.analysis.scc import strong_components
 from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton, Edge
 from ltlsynth.automata.model.bdd import FALSE, bits
@@ -49,7 +50,9 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     automaton again (a reduction's last round, the tableaux of two forms).
     """
     block = bisimulation_classes(aut)
-    if max(block, default=-1) + 1 == aut.num_states:
+    if 8 * (max(block, default=-1) + 1) > 7 * aut.num_states:
+        # nothing or little merges: the quotient would cost more than it saves (the U
+        # chain's 1,001 states make 1,000 classes, and the quotient is 500,000 edges)
         return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
     quotient = _quotient(aut, block)
     on_classes = _simulation(
@@ -146,25 +149,35 @@ def _simulation(
     sim = _candidates(moves, marked, sure)
     matched = _matcher(moves, sim)
     preds = [sum(1 << p for p in pred[q]) for q in range(n)]  # pred as bitsets
-    dropped: dict[int, int] = {}  # q -> the states found not to simulate q in this round
-    for q in range(n):
+    # successors first (Tarjan's order of completion), so a pair's checks mostly read pairs
+    # already settled: on an automaton whose only cycles are self-loops (``F(p0 & F(p1 &
+    # …))``) every pair is checked once, where checking all first and then the pairs around
+    # each drop goes in waves down the chain (n³ checks)
+    order = [q for comp in strong_components(range(n), lambda q: tuple(moves[q])) for q in comp]
+    rank = [0] * n
+    for i, q in enumerate(order):
+        rank[q] = i
+    checked = [0] * n  # checked[q]: the states p checked to simulate q (and kept since)
+    for q in order:
         needs = list(moves[q].items())
-        for p in bits(sim[q] & ~sure[q]):
-            if not all(matched(g, p, q2) for q2, g in needs):
-                dropped[q] = dropped.get(q, 0) | 1 << p
-    while dropped:
-        for q, lost in dropped.items():
-            sim[q] &= ~lost
-        rows, dropped = dropped, {}
-        for q2, lost in rows.items():
-            around = 0  # the states with a move into a state that stopped simulating q2
-            for p2 in bits(lost):
-                around |= preds[p2]
-            for q in pred[q2]:
-                g = moves[q][q2]
-                for p in bits(sim[q] & around & ~sure[q]):
-                    if not matched(g, p, q2):
-                        dropped[q] = dropped.get(q, 0) | 1 << p
+        for p in sorted(bits(sim[q] & ~sure[q]), key=rank.__getitem__):
+            if not sim[q] >> p & 1:
+                continue  # dropped meanwhile
+            if all(matched(g, p, q2) for q2, g in needs):
+                checked[q] |= 1 << p
+                continue
+            # p does not simulate q: a checked pair with a move answered through (q, p) is
+            # checked again (one not checked yet reads the relation when it is)
+            sim[q] &= ~(1 << p)
+            lost = [(q, p)]
+            while lost:
+                q2, p2 = lost.pop()
+                for q1 in pred[q2]:
+                    g = moves[q1][q2]
+                    for p1 in bits(sim[q1] & checked[q1] & preds[p2]):
+                        if not matched(g, p1, q2):
+                            sim[q1] &= ~(1 << p1)
+                            lost.append((q1, p1))
     return tuple(sim)
 
 

@@ -27,7 +27,7 @@ from ltlsynth.automata.model.guards import format_guard, guard_of_formula
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.logic.dnf import dnf
 from ltlsynth.logic.formula import Const, Finally, Formula, Globally, is_propositional
-from ltlsynth.logic.printer import to_string
+from ltlsynth.logic.printer import NAME_LIMIT, to_string
 
 __all__ = ["TERM_LIMIT", "gf_fg_ldba", "gf_fg_terms"]
 
@@ -105,7 +105,7 @@ def gf_fg_ldba(
     edges: list[tuple[int, int, Guard]] = [(0, 0, true)]
     eps: list[tuple[int, int]] = []
     accepting: list[int] = []
-    names: list[str] = [to_string(formula)]
+    names: list[str] = [to_string(formula, limit=NAME_LIMIT)]
 
     def text(g: Guard) -> str:
         t = format_guard(g, alphabet)

@@ -19,12 +19,25 @@ from typing import Any
 from ltlsynth.automata.model.guards import format_guard
 from ltlsynth.automata.model.ldba import LDBA
 
-__all__ = ["EXCLUSIVE_NOTE", "LISTED_EXITS", "Exit", "SubTask", "Summary", "summarize"]
+__all__ = [
+    "EXCLUSIVE_NOTE",
+    "FORMULA_CHARS",
+    "LISTED_EXITS",
+    "Exit",
+    "SubTask",
+    "Summary",
+    "summarize",
+]
 
 LISTED_EXITS = 1000
 """The text summary lists sub-tasks until this many exits are listed and counts the rest:
 the 1,000-term U chain has 500,500 edges, whose guards would print as 1.3 GB of text (the
 paper's Victoria mission without exclusive labels, the largest of specs/, has 691)."""
+
+FORMULA_CHARS = 100_000
+"""The formula and its normalized form are printed up to this many characters: the
+normalized form of ``p0 <-> (p1 <-> …)`` repeats each operand twice per level (30 levels:
+2^30 copies of the innermost), where the formula itself is as long as its input."""
 
 EXCLUSIVE_NOTE = (
     "without --exclusive every combination of the {n} propositions is a letter; when they "
@@ -170,11 +183,15 @@ class Summary:
 
 
 def _text(x: Any, unicode: bool) -> str:
+    """A formula's text, cut at ``FORMULA_CHARS`` characters with its whole length told."""
     if isinstance(x, str):
         return x
-    from ltlsynth.logic.printer import to_string
+    from ltlsynth.logic.printer import printed_length, to_string
 
-    return to_string(x, unicode=unicode)
+    length = printed_length(x, unicode=unicode)
+    if length <= FORMULA_CHARS:
+        return to_string(x, unicode=unicode)
+    return to_string(x, unicode=unicode, limit=FORMULA_CHARS) + f" ({length:,} characters)"
 
 
 def _timings(raw: Any) -> tuple[tuple[tuple[str, float], ...], float]:

@@ -69,7 +69,7 @@ from ltlsynth.logic.order import ReprKey
 from ltlsynth.logic.printer import Abbreviator
 from ltlsynth.logic.stackless import Step, run
 
-__all__ = ["EVENTUALITIES", "NAME_LIMIT", "Expander", "Implication", "tableau"]
+__all__ = ["EVENTUALITIES", "Expander", "Implication", "tableau"]
 
 Cover = tuple[Guard, frozenset[Formula], frozenset[Formula]]
 
@@ -77,10 +77,6 @@ Cover = tuple[Guard, frozenset[Formula], frozenset[Formula]]
 _TEMPORAL = (Next, Finally, Globally, Until, Release, WeakUntil, StrongRelease)
 EVENTUALITIES = (Until, Finally, StrongRelease)
 _COMBINED = (And, Or, Finally, Globally, Until, WeakUntil, Release, StrongRelease)  # expand
-
-NAME_LIMIT = 1000
-"""A state's name (its obligations as a formula) is cut to this many characters and ``…``:
-the states of a chain 10,000 deep would otherwise carry 10⁸ characters of names."""
 
 
 class Implication:
@@ -233,7 +229,7 @@ class Expander:
         self._covers: dict[frozenset[Formula], list[Cover]] = {}
         self._set_keys: dict[frozenset[Formula], tuple] = {}
         self.names: dict[frozenset[Formula], str] = {}  # printed obligation sets
-        self.text = Abbreviator(NAME_LIMIT)
+        self.text = Abbreviator()  # state names, cut at NAME_LIMIT characters
 
     def order(self, f: Formula) -> tuple[int, ReprKey]:
         """A total, deterministic order on formulas (size, then ``repr`` order)."""

@@ -159,34 +159,45 @@ class Manager:
         memo: dict[int, int],
         commutative: bool = True,
     ) -> int:
-        """A binary operation by Shannon expansion, low cofactors first, on an explicit
-        stack (a BDD over 1,000 propositions is deeper than Python's recursion limit);
-        ``known`` gives the terminal cases and memo hits, ``memo`` (keyed ``u << 32 | w``,
-        u ≤ w when ``commutative``) is filled."""
+        """A binary operation by Shannon expansion on an explicit stack (a BDD over 1,000
+        propositions is deeper than Python's recursion limit); ``known`` gives the terminal
+        cases and memo hits, ``memo`` (keyed ``u << 32 | w``, u ≤ w when ``commutative``) is
+        filled. A pair whose two cofactor pairs are known is joined at once, and only the
+        unknown cofactor pairs are pushed (the chains of the U chain's little brothers:
+        one of each two is a leaf or a memo hit)."""
         var, low, high = self.var, self.low, self.high
-        todo: list[tuple[int, int, int]] = [(u, w, -1)]  # (u, w, -1) to expand, (u, w, v) to join
+        # (a, b, v, low result, high result): a pair to expand (v < 0) or to join, where
+        # a result still None is waiting on ``done``
+        todo: list[tuple[int, int, int, int | None, int | None]] = [(u, w, -1, None, None)]
         done: list[int] = []
         while todo:
-            a, b, v = todo.pop()
-            if v >= 0:
-                hi = done.pop()
-                r = self.node(v, done.pop(), hi)
-                memo[a << 32 | b] = r
-                done.append(r)
-                continue
-            hit = known(a, b)
-            if hit is not None:
-                done.append(hit)
-                continue
-            if commutative and a > b:
-                a, b = b, a
-            va, vb = var[a], var[b]
-            if va == vb:
-                todo += ((a, b, va), (high[a], high[b], -1), (low[a], low[b], -1))
-            elif va < vb:
-                todo += ((a, b, va), (high[a], b, -1), (low[a], b, -1))
+            a, b, v, lo, hi = todo.pop()
+            if v < 0:
+                if commutative and a > b:
+                    a, b = b, a
+                va, vb = var[a], var[b]
+                if va == vb:
+                    v, la, lb, ha, hb = va, low[a], low[b], high[a], high[b]
+                elif va < vb:
+                    v, la, lb, ha, hb = va, low[a], b, high[a], b
+                else:
+                    v, la, lb, ha, hb = vb, a, low[b], a, high[b]
+                lo, hi = known(la, lb), known(ha, hb)
+                if lo is None or hi is None:
+                    todo.append((a, b, v, lo, hi))
+                    if hi is None:
+                        todo.append((ha, hb, -1, None, None))
+                    if lo is None:
+                        todo.append((la, lb, -1, None, None))
+                    continue
             else:
-                todo += ((a, b, vb), (a, high[b], -1), (a, low[b], -1))
+                if hi is None:
+                    hi = done.pop()
+                if lo is None:
+                    lo = done.pop()
+            r = self.node(v, lo, hi)
+            memo[a << 32 | b] = r
+            done.append(r)
         return done[0]
 
     def xor(self, u: int, w: int) -> int:
@@ -225,6 +236,26 @@ class Manager:
             return (p0 & p1, n0 & n1, False)
 
         return self.bottom_up(u, self._literals, combine, skip=FALSE)
+
+    def cube(self, u: int) -> tuple[int, int] | None:
+        """u as one conjunction of literals, read on its one path from the root: bitmasks of
+        the variables it forces true and false; None when u is not a cube (or is
+        false). Nothing is remembered, so a guard printed once costs one walk of its path,
+        where ``literals`` would fill its memo for every node (the 1,000-term U chain's
+        printed guards are 500,000 nodes)."""
+        var, low, high = self.var, self.low, self.high
+        pos = neg = 0
+        while u > TRUE:
+            lo, hi = low[u], high[u]
+            if lo == FALSE:
+                pos |= 1 << var[u]
+                u = hi
+            elif hi == FALSE:
+                neg |= 1 << var[u]
+                u = lo
+            else:
+                return None
+        return (pos, neg) if u == TRUE else None
 
     def meets(self, u: int, w: int) -> bool:
         """``u ∧ w ≠ 0`` without building it: two cubes meet when no literal clashes, a clash
@@ -415,6 +446,9 @@ class PathWeights:
         hit = memo.get(u)
         if hit is not None and not highest:
             return hit
+        cube = None if highest else m.cube(u)
+        if cube is not None:  # its one path: the positive literals set, the rest 0
+            return sum(weights.get(v, 0) for v in bits(cube[0]))
 
         def combine(x: int, lo: int, hi: int) -> int:
             v = m.var[x]

@@ -179,13 +179,11 @@ def _drive(
 
 def _free_cube(u: int, index: dict[int, int], all_choices: int) -> Cube | None:
     """u as one cube when it is a conjunction of free propositions' literals, else None."""
-    if u == FALSE:
-        return None
-    pos, neg, cube = BDD.literals(u)
-    if not cube:
+    cube = BDD.cube(u)
+    if cube is None:
         return None
     masks = []
-    for mask in (pos, neg):  # over the BDD's variables: the same over the free propositions
+    for mask in cube:  # over the BDD's variables: the same over the free propositions
         js = [index.get(v) for v in bits(mask)]
         if None in js:
             return None
