@@ -13,6 +13,7 @@ import contextlib
 import io
 import json
 import platform
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -99,24 +100,39 @@ OPS = ("parse", "print", "simplify", "compile", "cli")
 in this process, its summary printed (to nowhere) as a user sees it."""
 
 
-def timed(fn: Callable[[], object]) -> float | str:
-    """CPU seconds of ``fn()``, or the name of the exception it raised."""
+class _OutOfTime(BaseException):
+    """Raised by the alarm: a BaseException, so the CLI's error handling lets it through."""
+
+
+def _alarm(signum: int, frame: object) -> None:
+    raise _OutOfTime
+
+
+def timed(fn: Callable[[], object], limit: float) -> float | str:
+    """CPU seconds of ``fn()``, the name of the exception it raised, or ``timeout`` after
+    ``limit`` wall-clock seconds (old code may never finish: a text of 2^30 copies)."""
     start = time.process_time()
+    signal.signal(signal.SIGALRM, _alarm)
+    signal.setitimer(signal.ITIMER_REAL, limit)
     try:
         fn()
+    except _OutOfTime:
+        return "timeout"
     except Exception as exc:
         return type(exc).__name__
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
     return time.process_time() - start
 
 
-def measure(plan: list[Family]) -> list[dict]:
-    """One row per family and size: the seconds of each operation."""
+def measure(plan: list[Family], limit: float) -> list[dict]:
+    """One row per family and size: the seconds of each operation (at most ``limit``)."""
     rows = []
     for family in plan:
         for n in family.sizes:
             text = family.make(n)
             row: dict = {"family": family.name, "n": n, "chars": len(text)}
-            row["parse"] = timed(lambda t=text: parse(t))
+            row["parse"] = timed(lambda t=text: parse(t), limit)
             f = parse(text) if isinstance(row["parse"], float) else None
             for op in family.ops:
                 if op == "parse":
@@ -124,13 +140,17 @@ def measure(plan: list[Family]) -> list[dict]:
                 if f is None:
                     row[op] = "-"
                 elif op == "print":
-                    row[op] = timed(lambda f=f: to_string(f))
+                    row[op] = timed(lambda f=f: to_string(f), limit)
                 elif op == "simplify":
-                    row[op] = timed(lambda f=f: simplify(f))
+                    row[op] = timed(lambda f=f: simplify(f), limit)
                 elif op == "compile":
-                    row[op] = timed(lambda f=f, x=family.exclusive: translate(f, exclusive=x))
+                    row[op] = timed(
+                        lambda f=f, x=family.exclusive: translate(f, exclusive=x), limit
+                    )
                 elif op == "cli":
-                    row[op] = timed(lambda t=text, x=family.exclusive: _compile_command(t, x))
+                    row[op] = timed(
+                        lambda t=text, x=family.exclusive: _compile_command(t, x), limit
+                    )
             rows.append(row)
             print(_line(row), flush=True)
     return rows
@@ -159,12 +179,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller sizes (for old code)")
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "depth.json"))
+    ap.add_argument("--timeout", type=float, default=120.0, help="seconds per operation")
     args = ap.parse_args()
     print(
         f"{'family':12} {'n':>7} {'chars':>9} {'parse':>9}{'print':>9}{'simplify':>9}"
         f"{'compile':>9}{'cli':>9}   (CPU s)"
     )
-    rows = measure(QUICK if args.quick else FULL)
+    rows = measure(QUICK if args.quick else FULL, args.timeout)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     doc = {"python": platform.python_version(), "machine": platform.machine(), "rows": rows}
