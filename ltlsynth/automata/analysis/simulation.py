@@ -50,9 +50,7 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     automaton again (a reduction's last round, the tableaux of two forms).
     """
     block = bisimulation_classes(aut)
-    if 8 * (max(block, default=-1) + 1) > 7 * aut.num_states:
-        # nothing or little merges: the quotient would cost more than it saves (the U
-        # chain's 1,001 states make 1,000 classes, and the quotient is 500,000 edges)
+    if max(block, default=-1) + 1 == aut.num_states:
         return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
     quotient = _quotient(aut, block)
     on_classes = _simulation(
@@ -152,7 +150,7 @@ def _simulation(
     # successors first (Tarjan's order of completion), so a pair's checks mostly read pairs
     # already settled: on an automaton whose only cycles are self-loops (``F(p0 & F(p1 &
     # …))``) every pair is checked once, where checking all first and then the pairs around
-    # each drop goes in waves down the chain (n³ checks)
+    # each failure went in waves down the chain (n³ checks)
     order = [q for comp in strong_components(range(n), lambda q: tuple(moves[q])) for q in comp]
     rank = [0] * n
     for i, q in enumerate(order):
@@ -160,24 +158,30 @@ def _simulation(
     checked = [0] * n  # checked[q]: the states p checked to simulate q (and kept since)
     for q in order:
         needs = list(moves[q].items())
+        lost = 0
         for p in sorted(bits(sim[q] & ~sure[q]), key=rank.__getitem__):
-            if not sim[q] >> p & 1:
-                continue  # dropped meanwhile
             if all(matched(g, p, q2) for q2, g in needs):
                 checked[q] |= 1 << p
-                continue
-            # p does not simulate q: a checked pair with a move answered through (q, p) is
-            # checked again (one not checked yet reads the relation when it is)
-            sim[q] &= ~(1 << p)
-            lost = [(q, p)]
-            while lost:
-                q2, p2 = lost.pop()
+            else:
+                sim[q] &= ~(1 << p)
+                lost |= 1 << p
+        # a checked pair with a move answered through a lost pair is checked again (one not
+        # checked yet reads the relation when it is), round by round, each lost set at once
+        rows = {q: lost} if lost else {}
+        while rows:
+            dropped: dict[int, int] = {}
+            for q2, lost in rows.items():
+                around = 0  # the states with a move into a state that stopped simulating q2
+                for p2 in bits(lost):
+                    around |= preds[p2]
                 for q1 in pred[q2]:
                     g = moves[q1][q2]
-                    for p1 in bits(sim[q1] & checked[q1] & preds[p2]):
+                    for p1 in bits(sim[q1] & checked[q1] & around):
                         if not matched(g, p1, q2):
-                            sim[q1] &= ~(1 << p1)
-                            lost.append((q1, p1))
+                            dropped[q1] = dropped.get(q1, 0) | 1 << p1
+            for q1, gone in dropped.items():
+                sim[q1] &= ~gone
+            rows = dropped
     return tuple(sim)
 
 
