@@ -147,10 +147,10 @@ def _simulation(
     sim = _candidates(moves, marked, sure)
     matched = _matcher(moves, sim)
     preds = [sum(1 << p for p in pred[q]) for q in range(n)]  # pred as bitsets
-    # successors first (Tarjan's order of completion), so a pair's checks mostly read pairs
-    # already settled: on an automaton whose only cycles are self-loops (``F(p0 & F(p1 &
-    # …))``) every pair is checked once, where checking all first and then the pairs around
-    # each failure went in waves down the chain (n³ checks)
+    # states successors first (Tarjan's order of completion), so a pair's checks mostly read
+    # pairs already settled (``F(p0 & F(p1 & …))`` over five labels: checking all pairs,
+    # then again around each failure, went down the chain in waves); a state's own row
+    # changes once its pairs are checked, so they ask the same unions of target letters
     order = [q for comp in strong_components(range(n), lambda q: tuple(moves[q])) for q in comp]
     rank = [0] * n
     for i, q in enumerate(order):
@@ -163,8 +163,8 @@ def _simulation(
             if all(matched(g, p, q2) for q2, g in needs):
                 checked[q] |= 1 << p
             else:
-                sim[q] &= ~(1 << p)
                 lost |= 1 << p
+        sim[q] &= ~lost
         # a checked pair with a move answered through a lost pair is checked again (one not
         # checked yet reads the relation when it is), round by round, each lost set at once
         rows = {q: lost} if lost else {}
@@ -261,13 +261,15 @@ def _covering(moves: list[dict[int, int]], pred: list[set[int]], sim: list[int])
 def _matcher(moves: list[dict[int, int]], sim: list[int]) -> Callable[[int, int, int], bool]:
     """``matched(g, p, q2)``: does p answer a move on letters g into q2, on every letter
     into a state that simulates q2 by the current ``sim`` (read at each call)? Remembers
-    the letters p moves on into each set of targets, and each implication asked."""
+    the letters p moves on into each set of its targets (a relation that loses a pair
+    elsewhere leaves p's entry as it was), and each implication asked."""
     reach: dict[tuple[int, int], int] = {}  # (p, targets) -> letters p moves into targets
     known: dict[int, bool] = {}  # g << 32 | letters -> g ⇒ letters
     disj, implies = BDD.disj, BDD.implies
+    succ = [sum(1 << p2 for p2 in out) for out in moves]  # each state's targets, a bitset
 
     def matched(g: int, p: int, q2: int) -> bool:
-        targets = sim[q2]
+        targets = sim[q2] & succ[p]
         letters = reach.get((p, targets))
         if letters is None:
             letters = FALSE
