@@ -212,7 +212,8 @@ def test_a_chain_of_self_loops_checks_each_pair_once(monkeypatch):
     """``F(p0 & F(p1 & …))`` over five propositions repeated: every state moves to every
     later one, and its only cycles are self-loops. Pairs are checked successors first, so
     each is checked once against settled pairs (checking all, then again around each
-    failure, went down the chain in waves: 17.8 s at 300 levels, now 9.1 s)."""
+    failure, went down the chain in waves: at 200 levels 10.1 million move checks, now
+    6.1 million)."""
     import ltlsynth.automata.analysis.simulation as simulation
     from ltlsynth.automata.ltl_to_gba.reduce import clean_acceptance, trim
     from ltlsynth.automata.ltl_to_gba.tableau import tableau
