@@ -25,6 +25,7 @@ the ratio column is ours over the baseline's.
 from __future__ import annotations
 
 import argparse
+import compileall
 import csv
 import json
 import os
@@ -336,6 +337,8 @@ def main(argv: list[str] | None = None) -> int:
     scale = []
     print("\nscale rows (default limits), this checkout" + (" | baseline" if args.baseline else ""))
     roots = {"ours": ROOT} | ({"baseline": args.baseline} if args.baseline else {})
+    for root in roots.values():  # both start from bytecode, also where writing it is off
+        compileall.compile_dir(root / "ltlsynth", quiet=1)
     for what, text, exclusive in SCALE:
         row = {"what": what, **_timed_rows(roots, text, exclusive, args)}
         line = f"  {what:<40} {_show(row['ours'])}"
