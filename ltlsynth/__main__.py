@@ -1,5 +1,5 @@
 """``python -m ltlsynth`` runs the CLI."""
 
-from ltlsynth.cli.main import main
+from ltlsynth.cli.main import entry
 
-raise SystemExit(main())
+entry()

@@ -227,3 +227,26 @@ def test_a_formula_whose_text_doubles_per_level_compiles(capsys, tmp_path: Path,
     assert FORMULA_CHARS < len(normalized) < FORMULA_CHARS + 100
     assert normalized.endswith(" characters)")
     assert all(p.stat().st_size < 10 * FORMULA_CHARS for p in outputs)
+
+
+def test_the_console_script_exits_with_the_code_of_the_command(tmp_path: Path) -> None:
+    """``python -m ltlsynth`` (and the ``ltlsynth`` script, the same ``entry``): the code of
+    the command, its output flushed, after freezing the heap against the last collection."""
+    import subprocess
+    import sys
+
+    ok = subprocess.run(
+        [sys.executable, "-m", "ltlsynth", "compile", "-e", "F a", "-o", str(tmp_path / "a.hoa")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert ok.returncode == 0 and "LDBA states" in ok.stdout
+    assert (tmp_path / "a.hoa").read_text().startswith("HOA: v1")
+    bad = subprocess.run(
+        [sys.executable, "-m", "ltlsynth", "compile", "-e", "F ("],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert (bad.returncode, bad.stdout) == (1, "") and bad.stderr.startswith("ltlsynth: error:")

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import importlib
 import os
 import signal
@@ -27,7 +28,7 @@ from ltlsynth import __version__
 from ltlsynth.cli.messages import one_line, one_line_warnings
 from ltlsynth.errors import Interrupted, LtlsynthError, SpecError
 
-__all__ = ["main", "build_parser", "COMMANDS"]
+__all__ = ["main", "entry", "build_parser", "COMMANDS"]
 
 COMMANDS: tuple[str, ...] = (
     "parse",
@@ -132,5 +133,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         _restore(old_int, old_term)
 
 
+def entry() -> None:
+    """The console script (and ``python -m ltlsynth``): ``main``, then exit with its code.
+    The heap is frozen first (``gc.freeze``), so the interpreter's last collection does not
+    walk every object left: the BDD tables of a large translation hold millions (half a
+    second after the 1,000-term U chain). ``atexit`` handlers and flushing still run."""
+    code = main()
+    gc.freeze()
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    raise SystemExit(main())
+    entry()
