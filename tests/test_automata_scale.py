@@ -286,3 +286,21 @@ def test_a_raw_ldba_is_bounded_by_the_best_one_so_far() -> None:
     assert best.ldba.num_states == 9
     assert len(limits) == 2 and limits[0] >= 10_000  # the second one passed its bound
     assert limits[1] == translate_module.RAW_FACTOR * sizes[0] + 16
+
+
+def test_what_a_translation_leaves_is_old_and_a_callers_frozen_objects_stay_frozen() -> None:
+    """After a translation its objects are in the oldest generation (young collections do
+    not walk them) and nothing is left frozen; objects the caller froze stay frozen."""
+    translate(parse("p0 U p1 U p2 U p3"))
+    assert gc.get_freeze_count() == 0
+    assert gc.get_count()[0] < 100  # the young generation was emptied, not walked
+    mine = [object() for _ in range(10)]
+    gc.freeze()
+    frozen = gc.get_freeze_count()
+    try:
+        translate(parse("p4 U p5 U p6"))
+        # not released by the translation (a few frozen objects may be freed meanwhile)
+        assert gc.get_freeze_count() > frozen - 100
+    finally:
+        gc.unfreeze()
+    assert mine

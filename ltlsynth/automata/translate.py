@@ -115,13 +115,19 @@ def translate(
 def _cyclic_gc_paused() -> Iterator[None]:
     """Pause Python's cyclic garbage collector (reference counting still frees everything).
     A translation holds millions of edges, guards and tuples, and the collector walks all of
-    them again and again while it builds more: 14 of the 35 s of the 1,000-term U chain."""
+    them again and again while it builds more: 14 of the 35 s of the 1,000-term U chain.
+    What it leaves goes to the oldest generation at once (``freeze`` then ``unfreeze``, no
+    walk), so the next young collections do not walk it either (0.23 s after the chain);
+    not where the caller froze objects of its own, which ``unfreeze`` would release."""
     enabled = gc.isenabled()
     gc.disable()
     try:
         yield
     finally:
         if enabled:
+            if not gc.get_freeze_count():
+                gc.freeze()
+                gc.unfreeze()
             gc.enable()
 
 
