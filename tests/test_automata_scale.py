@@ -299,8 +299,9 @@ def test_what_a_translation_leaves_is_old_and_a_callers_frozen_objects_stay_froz
     frozen = gc.get_freeze_count()
     try:
         translate(parse("p4 U p5 U p6"))
-        # not released by the translation (a few frozen objects may be freed meanwhile)
-        assert gc.get_freeze_count() > frozen - 100
+        # not released by the translation (unfreezing empties it; some frozen objects may
+        # be freed meanwhile)
+        assert gc.get_freeze_count() > frozen // 2
     finally:
         gc.unfreeze()
     assert mine
