@@ -22,7 +22,7 @@ import signal
 import sys
 import traceback
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NoReturn
 
 from ltlsynth import __version__
 from ltlsynth.cli.messages import one_line, one_line_warnings
@@ -133,7 +133,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         _restore(old_int, old_term)
 
 
-def entry() -> None:
+def entry() -> NoReturn:
     """The console script (and ``python -m ltlsynth``): ``main``, then exit with its code.
     The heap is frozen first (``gc.freeze``), so the interpreter's last collection does not
     walk every object left: the BDD tables of a large translation hold millions (half a
