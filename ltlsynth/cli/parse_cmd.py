@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from ltlsynth.cli.specs import read_spec
+from ltlsynth.cli.specs import read_source
 from ltlsynth.errors import SpecError
 from ltlsynth.logic.formula import Atom, Binary, Const, Formula, Unary
 from ltlsynth.logic.nnf import to_nnf
@@ -46,14 +46,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 def run(args: argparse.Namespace) -> int:
     """Parse, transform as asked, print; errors surface as ``SpecError`` (exit 1)."""
     if args.formula is not None:
-        formula = parse(args.formula, source="<-e>")
+        text, where = args.formula, "<-e>"
     else:
-        formula = read_spec(args.file)
+        text, where = read_source(args.file)  # "-" is named "<stdin>", as its parse errors
+    formula = parse(text, source=where)
     if args.nnf:
         formula = to_nnf(formula)
     if args.simplify:
         formula = simplify(formula)
-    where = "<-e>" if args.formula is not None else args.file
     form = "its negation normal form" if args.nnf else "the formula"
     why = "(in negation normal form each <-> and xor repeats its operands)"
     length = printed_length(formula, unicode=args.unicode)
