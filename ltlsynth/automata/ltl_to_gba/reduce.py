@@ -236,10 +236,14 @@ def settled_states(aut: Automaton, *, simulation: bool = True) -> int | None:
 
 
 def reduce(aut: Automaton, *, simulation: bool = True) -> Automaton:
-    """All reductions above, repeated to a fixpoint, then ``renumber``."""
+    """All reductions above, repeated to a fixpoint, then ``renumber``. Trimmed once: every
+    pass keeps each state's language, so a productive state stays productive, and
+    ``renumber`` drops what became unreachable (the 1,000-term U chain: a second backward
+    search over 500,000 edges that could not drop a state)."""
+    aut = trim(aut)
     for _ in range(20):
         before = _size(aut)
-        aut = clean_acceptance(trim(aut))
+        aut = clean_acceptance(aut)
         if simulation and not aut.epsilon:
             aut = simulation_reduce(aut)
         aut = renumber(aut)
