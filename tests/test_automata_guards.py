@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from ltlsynth.automata.analysis.language import meeting_pairs
 from ltlsynth.automata.io.hoa import parse_hoa_label
 from ltlsynth.automata.io.hoa_labels import excluded_label, hoa_label
-from ltlsynth.automata.model import guards
+from ltlsynth.automata.model import bdd, guards
 from ltlsynth.automata.model.alphabet import BDD, Alphabet, bdd_variable
 from ltlsynth.automata.model.guards import cubes, format_guard, guard_of_formula, isop
 from ltlsynth.errors import AutomatonError
@@ -224,6 +224,26 @@ def test_meeting_pairs_of_disjoint_guard_lists() -> None:
     ys = (~p & r, p - q, p & q | ~p - r)
     expected = tuple((i, j) for i, x in enumerate(xs) for j, y in enumerate(ys) if x & y)
     assert meeting_pairs(xs, ys) == expected == ((0, 2), (1, 1), (2, 0), (2, 2))
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.integers(1, len(APS)),
+    st.lists(st.integers(0), max_size=12),
+    st.lists(st.integers(0), max_size=12),
+    st.sampled_from([0, 1, 4, bdd._FEW_PAIRS]),
+)
+def test_meeting_finds_exactly_the_pairs_that_share_a_letter(
+    n: int, left: list[int], right: list[int], few: int
+) -> None:
+    """Any two lists of guards, overlapping or not, true and false ones among them, and split
+    down to single pairs or tested pair by pair (``few``)."""
+    alphabet = Alphabet(APS[:n])
+    xs = [alphabet.from_table(t % (1 << alphabet.size)).node for t in left]
+    ys = [alphabet.from_table(t % (1 << alphabet.size)).node for t in right]
+    expected = {(i, j) for i, x in enumerate(xs) for j, y in enumerate(ys) if BDD.conj(x, y)}
+    with mock.patch.object(bdd, "_FEW_PAIRS", few):
+        assert BDD.meeting(xs, ys) == expected
 
 
 def test_thirty_propositions_are_cheap() -> None:

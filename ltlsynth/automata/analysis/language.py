@@ -19,7 +19,7 @@ import functools
 from collections.abc import Iterable
 
 from ltlsynth.automata.analysis.scc import cyclic_sccs
-from ltlsynth.automata.model.alphabet import Guard
+from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton
 
 __all__ = [
@@ -57,17 +57,15 @@ def meeting_pairs(xs: tuple[Guard, ...], ys: tuple[Guard, ...]) -> tuple[tuple[i
     """The index pairs (i, j), sorted, for which ``xs[i]`` and ``ys[j]`` share a letter; the
     guards of each list must be pairwise disjoint (a deterministic state's moves). A guard
     that is also in the other list meets only its twin there, so congruent states pair up in
-    linear time; the rest are checked pairwise. Remembered: the product checks ask about the
-    same guard lists again and again while their targets change."""
+    linear time; the rest are found by ``BDD.meeting``. Remembered: the product checks ask
+    about the same guard lists again and again while their targets change."""
     at = {g: j for j, g in enumerate(ys)}
     twins = {i: at[g] for i, g in enumerate(xs) if g in at}
     taken = set(twins.values())
-    rest = [(j, h) for j, h in enumerate(ys) if j not in taken]
-    pairs = list(twins.items())
-    for i, g in enumerate(xs):
-        if i not in twins:
-            pairs += [(i, j) for j, h in rest if g.meets(h)]
-    return tuple(sorted(pairs))
+    left = [i for i in range(len(xs)) if i not in twins]
+    right = [j for j in range(len(ys)) if j not in taken]
+    met = BDD.meeting([xs[i].node for i in left], [ys[j].node for j in right])
+    return tuple(sorted([*twins.items(), *((left[a], right[b]) for a, b in met)]))
 
 
 def deterministic_inclusions(

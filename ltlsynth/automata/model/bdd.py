@@ -12,7 +12,8 @@ reference counting, no per-call wrappers), and it has no dependency.
 from __future__ import annotations
 
 import bisect
-from collections.abc import Callable, Iterable, Iterator, Mapping
+import itertools
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from fractions import Fraction
 from typing import Any
 
@@ -21,6 +22,7 @@ __all__ = ["FALSE", "TRUE", "Manager", "PathWeights", "bits"]
 FALSE = 0
 TRUE = 1
 _LEAF = 1 << 62  # the variable number of the two leaves: below every real variable
+_FEW_PAIRS = 64  # ``meeting`` tests this many pairs one by one rather than split further
 
 
 def bits(mask: int) -> Iterator[int]:
@@ -282,6 +284,50 @@ class Manager:
                 memo[key] = False
                 stack.pop()
         return False
+
+    def meeting(self, xs: Sequence[int], ys: Sequence[int]) -> set[tuple[int, int]]:
+        """The index pairs (i, j) with ``xs[i] ∧ ys[j] ≠ 0``. Both lists are split on their
+        top variable together until few pairs are left, which are tested by their forced
+        literals (a clash rules a pair out, two cubes without one meet) and else by
+        ``meets``. Two deterministic states of the arbiter ``G(r0 -> F g0) & … & G(r5 -> F
+        g5)`` with mutual exclusion have 64 moves each and some 100 pairs that meet, where a
+        test of every pair asks 4,096. A sub-problem met twice (the same functions under
+        two paths) is solved once."""
+        var, low, high = self.var, self.low, self.high
+        known, literals = self._literals, self.literals
+        found: set[tuple[int, int]] = set()
+        seen: set[tuple[tuple[tuple[int, int], ...], tuple[tuple[int, int], ...]]] = set()
+        start = (
+            tuple((i, u) for i, u in enumerate(xs) if u != FALSE),
+            tuple((j, w) for j, w in enumerate(ys) if w != FALSE),
+        )
+        todo = [start]
+        while todo:
+            key = todo.pop()
+            left, right = key
+            if not left or not right or key in seen:
+                continue
+            seen.add(key)
+            if len(left) * len(right) <= _FEW_PAIRS:
+                lits = [(j, w, known.get(w) or literals(w)) for j, w in right]
+                for i, u in left:
+                    pu, nu, cu = known.get(u) or literals(u)
+                    for j, w, (pw, nw, cw) in lits:
+                        if not (pu & nw or nu & pw) and ((cu and cw) or self.meets(u, w)):
+                            found.add((i, j))
+                continue
+            v = min(var[u] for _, u in itertools.chain(left, right))
+            if v == _LEAF:  # all true
+                found.update((i, j) for i, _ in left for j, _ in right)
+                continue
+            for side in (low, high):
+                todo.append(
+                    (
+                        tuple((i, u2) for i, u in left if (u2 := side[u] if var[u] == v else u)),
+                        tuple((j, w2) for j, w in right if (w2 := side[w] if var[w] == v else w)),
+                    )
+                )
+        return found
 
     def _meets_known(self, u: int, w: int) -> bool | None:
         """Whether u and w meet when a test or a memo says it at once, else None."""
