@@ -83,6 +83,14 @@ def _victoria(n: int) -> str:
     return f"{_sequential(n)} & G(t{n} -> G t{n}) & G(u -> G u)"
 
 
+def _arbiter(n: int) -> str:
+    """n clients' requests each answered, grants mutually exclusive: a deterministic
+    automaton of 2^n states (which requests are pending) plus a sink, dense in edges."""
+    responses = [f"G(r{i} -> F g{i})" for i in range(n)]
+    exclusion = [f"G !(g{i} & g{j})" for i in range(n) for j in range(i + 1, n)]
+    return " & ".join(responses + exclusion)
+
+
 SCALE = [(f"victoria n={n}, exclusive", _victoria(n), "all") for n in (12, 30, 60, 100)] + [
     ("X chain, depth 10,000", "X " * 10_000 + "p", ""),
     ("U chain, 100 terms over 5 propositions", " U ".join(f"p{i % 5}" for i in range(100)), ""),
@@ -93,6 +101,8 @@ SCALE = [(f"victoria n={n}, exclusive", _victoria(n), "all") for n in (12, 30, 6
     ("victoria n=16, not exclusive", _victoria(16), ""),
     ("victoria n=40, not exclusive", _victoria(40), ""),
     ("30 propositions: F(p0 & ... & p29)", "F(" + " & ".join(f"p{i}" for i in range(30)) + ")", ""),
+    ("arbiter, 5 clients", _arbiter(5), ""),
+    ("arbiter, 6 clients", _arbiter(6), ""),
 ]
 """The scale rows: (what, formula, exclusive propositions), with the default limits (issue
 16's targets; docs/automata.md has the table)."""

@@ -124,6 +124,16 @@ def _deterministic(draw: st.DrawFn) -> Automaton:
 
 
 @SETTINGS
+@given(st.one_of(automata(), _deterministic()))
+def test_deterministic_means_at_most_one_move_per_letter(aut: Automaton) -> None:
+    """``is_deterministic`` (densities against the domain) against its definition, letter
+    by letter."""
+    letters = range(aut.alphabet.size)
+    one_move = all(len(aut.successors(q, k)) <= 1 for q in range(aut.num_states) for k in letters)
+    assert aut.is_deterministic == (len(aut.initial) == 1 and not aut.epsilon and one_move)
+
+
+@SETTINGS
 @given(st.one_of(automata(), _deterministic()), st.data())
 def test_letters_into_a_class_are_the_union_of_the_moves_into_it(aut, data):
     # once determinism is known, the class with the most moves is taken from the domain

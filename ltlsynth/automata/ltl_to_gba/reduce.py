@@ -239,14 +239,16 @@ def reduce(aut: Automaton, *, simulation: bool = True) -> Automaton:
     """All reductions above, repeated to a fixpoint, then ``renumber``. Trimmed once: every
     pass keeps each state's language, so a productive state stays productive, and
     ``renumber`` drops what became unreachable (the 1,000-term U chain: a second backward
-    search over 500,000 edges that could not drop a state)."""
+    search over 500,000 edges that could not drop a state). A round whose simulation step
+    changes nothing is the last: the next would meet the same automaton renumbered (the
+    counter tableau of a 7-client arbiter: 672 states, a second bisimulation of 0.8 s)."""
     aut = trim(aut)
     for _ in range(20):
         before = _size(aut)
         aut = clean_acceptance(aut)
-        if simulation and not aut.epsilon:
-            aut = simulation_reduce(aut)
-        aut = renumber(aut)
-        if _size(aut) == before:
+        reduced = simulation_reduce(aut) if simulation and not aut.epsilon else aut
+        settled = reduced is aut
+        aut = renumber(reduced)
+        if settled or _size(aut) == before:
             break
     return aut

@@ -266,15 +266,18 @@ class Automaton:
     @functools.cached_property
     def is_deterministic(self) -> bool:
         """One initial state, no ε-edges, and pairwise disjoint guards out of every state
-        (remembered: the reductions ask it of one automaton several times)."""
+        (remembered: the reductions ask it of one automaton several times). Guards are
+        disjoint exactly when their densities (``BDD.density``, exact) add up to that of
+        their union, the state's remembered domain: no union grown edge by edge, no test per
+        edge (the counter tableau of a 7-client arbiter: 672 states, 38,556 edges)."""
         if len(self.initial) != 1 or self.epsilon:
             return False
-        for es in self._out:
-            seen = self.alphabet.false
-            for e in es:
-                if seen.meets(e.guard):
-                    return False
-                seen |= e.guard
+        density = BDD.density
+        for q, es in enumerate(self._out):
+            if len(es) > 1 and sum(density(e.guard.node) for e in es) != density(
+                self.domain(q).node
+            ):
+                return False
         return True
 
     def known_deterministic(self) -> bool | None:
