@@ -78,10 +78,21 @@ def _successors(aut: Automaton) -> tuple[tuple[int, ...], ...]:
     succ: list[list[int]] = [[] for _ in range(aut.num_states)]
     for e in aut.edges:
         succ[e.src].append(e.dst)
-    for s, d in aut.epsilon:
-        if d not in succ[s]:
-            succ[s].append(d)
+    _add_jumps(succ, aut.epsilon)
     return tuple(map(tuple, succ))
+
+
+def _add_jumps(adjacent: list[list[int]], jumps: Iterable[tuple[int, int]]) -> None:
+    """Append each jump (q, r) to ``adjacent[q]`` unless r is there already (a set per
+    state reached: a Master LDBA's states have hundreds of edges and of jumps)."""
+    present: dict[int, set[int]] = {}
+    for q, r in jumps:
+        have = present.get(q)
+        if have is None:
+            have = present[q] = set(adjacent[q])
+        if r not in have:
+            have.add(r)
+            adjacent[q].append(r)
 
 
 def predecessors(aut: Automaton) -> list[list[int]]:
@@ -89,9 +100,7 @@ def predecessors(aut: Automaton) -> list[list[int]]:
     pred: list[list[int]] = [[] for _ in range(aut.num_states)]
     for e in aut.edges:
         pred[e.dst].append(e.src)
-    for s, d in aut.epsilon:
-        if s not in pred[d]:
-            pred[d].append(s)
+    _add_jumps(pred, ((d, s) for s, d in aut.epsilon))
     return pred
 
 

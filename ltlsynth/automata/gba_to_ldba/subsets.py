@@ -13,7 +13,7 @@ from collections.abc import Iterable, Sequence
 
 from ltlsynth.automata.model.alphabet import BDD, Guard
 from ltlsynth.automata.model.automaton import Automaton
-from ltlsynth.automata.model.bdd import FALSE
+from ltlsynth.automata.model.bdd import bits
 
 __all__ = ["letter_classes", "obligation", "one_of", "settle_round", "subset_name"]
 
@@ -25,9 +25,10 @@ def letter_classes(
     ``(guard, successors of each group)`` with disjoint guards, ordered by the successor sets
     (a class where a group has no successor is kept).
 
-    The letters are split once per distinct guard, on BDD nodes: the states of a subset
-    share most of their guards (a breakpoint state's B is inside its R), so splitting per
-    edge repeated the same splits (the dac-nest patterns: 4,700 calls, 9 million splits)."""
+    The letters are split by all distinct guards at once (``BDD.partition``), guards with
+    the same targets joined first: the states of a subset share most of their guards (a
+    breakpoint state's B is inside its R), and splitting per edge repeated the same splits
+    (the dac-nest patterns: 4,700 calls, 9 million splits)."""
     start = aut.alphabet.true if within is None else within
     empty = tuple(frozenset() for _ in groups)
     reached: dict[int, list[set[int]]] = {}  # guard node -> the targets of each group on it
@@ -38,21 +39,17 @@ def letter_classes(
                 if targets is None:
                     targets = reached[e.guard.node] = [set() for _ in groups]
                 targets[i].add(e.dst)
-    conj, diff = BDD.conj, BDD.diff
-    parts: list[tuple[int, tuple[frozenset[int], ...]]] = [(start.node, empty)]
+    # guards with the same targets act as their union (which of them holds does not matter)
+    alike: dict[tuple[frozenset[int], ...], int] = {}
     for g, more in reached.items():
-        nxt = []
-        for letters, targets in parts:
-            inside = conj(letters, g)
-            if inside != FALSE:
-                nxt.append((inside, tuple(t | m for t, m in zip(targets, more, strict=True))))
-                if inside != letters:
-                    nxt.append((diff(letters, g), targets))
-            else:
-                nxt.append((letters, targets))
-        parts = nxt
+        key = tuple(map(frozenset, more))
+        alike[key] = BDD.disj(alike[key], g) if key in alike else g
+    moves = list(alike.items())
     merged: dict[tuple[frozenset[int], ...], int] = {}
-    for letters, targets in parts:
+    for mask, letters in BDD.partition(start.node, [g for _, g in moves]).items():
+        targets = empty
+        for i in bits(mask):
+            targets = tuple(t | m for t, m in zip(targets, moves[i][0], strict=True))
         merged[targets] = BDD.disj(merged[targets], letters) if targets in merged else letters
     space = start.space
     classes = [(Guard(node, space), targets) for targets, node in merged.items()]

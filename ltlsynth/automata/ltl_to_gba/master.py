@@ -60,7 +60,7 @@ from ltlsynth.logic.formula import (
     chain,
     postorder,
 )
-from ltlsynth.logic.nnf import to_nnf
+from ltlsynth.logic.nnf import NnfMemo, to_nnf
 from ltlsynth.logic.printer import to_string
 
 __all__ = ["GUESSED", "master_gba"]
@@ -93,11 +93,21 @@ def _guessable(f: Formula) -> tuple[list[Formula], list[Formula]]:
     return [g for g in order if g in mus], [g for g in order if g in nus]
 
 
-def _assume(f: Formula, chosen: frozenset[Formula], *, nu: bool) -> Formula:
+def _assume(
+    f: Formula,
+    chosen: frozenset[Formula],
+    *,
+    nu: bool,
+    done: dict[Formula, Formula] | None = None,
+) -> Formula:
     """f[X]_ν (``nu``: the ``U M F`` in X hold infinitely often) or f[Y]_μ (the ``W R G``
-    in Y hold from some time on), bottom-up; constants are folded afterwards."""
-    done: dict[Formula, Formula] = {}
-    for node in postorder(f):
+    in Y hold from some time on), bottom-up; constants are folded afterwards. ``done``
+    (for one ``chosen`` and ``nu``) keeps the subformulas' results for later calls: the
+    residuals a guess is entered from share most of theirs."""
+    done = {} if done is None else done
+    for node in postorder(f, lambda n: () if n in done else n.children):
+        if node in done:
+            continue
         kids = [done[c] for c in node.children]
         out: Formula
         match node:
@@ -165,14 +175,20 @@ def master_gba(formula: Formula, alphabet: Alphabet, limit: int) -> Automaton | 
         ]
         sets = max(1, max(len(g.fresh) for g in guesses))
         entries: dict[tuple[Residual, int], Residual] = {}
+        as_formula: dict[Residual, Formula] = {}  # each residual's, for all its guesses
+        assumed: list[dict[Formula, Formula]] = [{} for _ in guesses]  # _assume's, per guess
+        nnf = NnfMemo()  # the entries' conversions share their subformulas
 
         def entry(rho: Residual, k: int) -> Residual:
             """The safety residual a jump from rho into guess k starts with (1 and 3)."""
             hit = entries.get((rho, k))
             if hit is None:
                 g = guesses[k]
-                start = And(_assume(_formula(rho), g.x, nu=True), g.safety)
-                hit = entries[(rho, k)] = p.lift(to_nnf(start, fold_constants=True))
+                f = as_formula.get(rho)
+                if f is None:
+                    f = as_formula[rho] = _formula(rho)
+                start = And(_assume(f, g.x, nu=True, done=assumed[k]), g.safety)
+                hit = entries[(rho, k)] = p.lift(to_nnf(start, fold_constants=True, memo=nnf))
             return hit
 
         def inside(safe: Residual, k: int, cur: tuple[Residual, ...]) -> list[tuple[Guard, tuple]]:

@@ -260,8 +260,10 @@ class Automaton:
         return len(out) == 1 and out[0].dst == q and out[0].guard == self.alphabet.true
 
     def epsilon_targets(self, q: int) -> tuple[int, ...]:
-        """Targets of the ε-jumps leaving q."""
-        return tuple(d for s, d in self.epsilon if s == q)
+        """Targets of the ε-jumps leaving q, in the order of ``epsilon`` (found once per
+        automaton: completing and renumbering ask every state, and a Master LDBA has
+        thousands of jumps)."""
+        return self.remembered("epsilon_targets", _epsilon_targets)[q]
 
     @functools.cached_property
     def is_deterministic(self) -> bool:
@@ -302,6 +304,14 @@ class Automaton:
         """Every state has a labelled move on every letter."""
         full = self.alphabet.true
         return all(self.domain(q) == full for q in range(self.num_states))
+
+
+def _epsilon_targets(aut: Automaton) -> tuple[tuple[int, ...], ...]:
+    """Each state's ε-targets, in the order of ``epsilon``."""
+    targets: list[list[int]] = [[] for _ in range(aut.num_states)]
+    for s, d in aut.epsilon:
+        targets[s].append(d)
+    return tuple(map(tuple, targets))
 
 
 def _as_edges(triples: Iterable[tuple[int, int, Guard]]) -> tuple[Edge, ...]:

@@ -329,6 +329,68 @@ class Manager:
                 )
         return found
 
+    def partition(self, start: int, nodes: Sequence[int]) -> dict[int, int]:
+        """The assignments of ``start`` split by which of ``nodes`` they satisfy: a bitset
+        of node positions -> the function of the assignments satisfying exactly those
+        (empty parts left out). One Shannon expansion of all the functions together,
+        children first on an explicit stack; a sub-problem met under two paths (the same
+        cofactors) is solved once. Splitting part by part, one function after another,
+        asked a conjunction of every part with every function: 9.6 million on a Master
+        LDBA of 172 states."""
+        var, low, high = self.var, self.low, self.high
+        Key = tuple[int, tuple[tuple[int, int], ...]]  # start, its live (index, function)s
+        solved: dict[Key, dict[int, int]] = {}
+        # a key's two cofactor keys (None: no assignment there) and their forced bitsets
+        plans: dict[Key, tuple[int, tuple[Key | None, int], tuple[Key | None, int]]] = {}
+
+        def cofactor(key: Key, v: int, side: list[int]) -> tuple[Key | None, int]:
+            s, items = key
+            s2 = side[s] if var[s] == v else s
+            if s2 == FALSE:
+                return None, 0
+            forced, live = 0, []
+            for i, u in items:
+                u2 = side[u] if var[u] == v else u
+                if u2 == TRUE:
+                    forced |= 1 << i
+                elif u2 != FALSE:
+                    live.append((i, u2))
+            return (s2, tuple(live)), forced
+
+        if start == FALSE:
+            return {}
+        root: Key = (start, tuple((i, u) for i, u in enumerate(nodes) if u > TRUE))
+        forced_root = sum(1 << i for i, u in enumerate(nodes) if u == TRUE)
+        todo = [root]
+        while todo:
+            key = todo[-1]
+            if key in solved:
+                todo.pop()
+                continue
+            s, items = key
+            if not items:
+                solved[key] = {0: s}
+                todo.pop()
+                continue
+            plan = plans.get(key)
+            if plan is None:
+                v = min(var[s], *(var[u] for _, u in items))
+                plan = plans[key] = (v, cofactor(key, v, low), cofactor(key, v, high))
+                waiting = [k for k, _ in plan[1:] if k is not None and k not in solved]
+                if waiting:
+                    todo += waiting
+                    continue
+            todo.pop()
+            v, (lo_key, lo_forced), (hi_key, hi_forced) = plan
+            halves: dict[int, list[int]] = {}
+            for child, forced, at in ((lo_key, lo_forced, 0), (hi_key, hi_forced, 1)):
+                if child is not None:
+                    for mask, u in solved[child].items():
+                        halves.setdefault(mask | forced, [FALSE, FALSE])[at] = u
+            solved[key] = {m: self.node(v, lo, hi) for m, (lo, hi) in halves.items()}
+            del plans[key]
+        return {mask | forced_root: u for mask, u in solved[root].items()}
+
     def _meets_known(self, u: int, w: int) -> bool | None:
         """Whether u and w meet when a test or a memo says it at once, else None."""
         if u == FALSE or w == FALSE:
