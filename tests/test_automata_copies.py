@@ -251,6 +251,7 @@ def test_a_flipping_self_loop_is_a_bad_set_of_the_exact_check(drawn):
 
 
 def test_no_level_of_the_recurrence_counter_goes():
-    # G F p0 & … & G F p7: a level per conjunct and the round-complete one, all needed
+    # G F p0 & … & G F p7: the cyclic counter, a level per conjunct and a set per level,
+    # all needed (one level fewer, or one set, accepts a word missing some p_i)
     t = translate(parse(" & ".join(f"G F p{i}" for i in range(8))))
-    assert t.ldba.num_states == 9
+    assert t.ldba.num_states == 8 and len(t.ldba.acceptance) == 8

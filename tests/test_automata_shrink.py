@@ -106,16 +106,26 @@ def _gf_fg(draw: st.DrawFn, depth: int = 3) -> Formula:
     return op(draw(_gf_fg(depth - 1)), draw(_gf_fg(depth - 1)))
 
 
+@st.composite
+def _safe_gf_fg(draw: st.DrawFn) -> Formula:
+    """A formula of the fragment, often under a safety conjunct ``G s`` (s propositional)."""
+    f = draw(_gf_fg())
+    if draw(st.booleans()):
+        s = draw(st.sampled_from([Not(Atom(a)) for a in ATOMS] + [Or(Atom("a"), Not(Atom("b")))]))
+        f = And(f, Globally(s)) if draw(st.booleans()) else And(Globally(s), f)
+    return f
+
+
 @settings(max_examples=80, deadline=None, suppress_health_check=list(HealthCheck))
-@given(_gf_fg(), st.lists(lassos(ATOMS, 3, 4), min_size=12, max_size=12), st.booleans())
+@given(_safe_gf_fg(), st.lists(lassos(ATOMS, 3, 4), min_size=12, max_size=12), st.booleans())
 def test_gf_fg_ldba_is_exact(f, words, exclusive):
     alphabet = Alphabet.of(ATOMS, frozenset(ATOMS) if exclusive else frozenset())
-    terms = gf_fg_terms(f, alphabet)
-    if terms is None:  # unsatisfiable
+    fragment = gf_fg_terms(f, alphabet)
+    if fragment is None:  # unsatisfiable
         assert not translate(f, exclusive="all" if exclusive else ()).ldba.acceptance[0]
         return
     negation = reduce(tableau(to_nnf(Not(f), fold_constants=True), alphabet))
-    ldba = gf_fg_ldba(f, terms, alphabet, negation)
+    ldba = gf_fg_ldba(f, fragment, alphabet, negation)
     aut = ldba.automaton
     assert aut.is_complete and is_limit_deterministic(aut)
     for w in words:
@@ -128,17 +138,41 @@ def test_gf_fg_terms_drop_implied_ones():
     alphabet = Alphabet.of(("a", "b"), frozenset())
     # = GF a | FG(a & b), and FG(a & b) implies GF a: one term
     f = parse("(GF a | FG b) & (GF a | FG (a & b))")
-    assert gf_fg_terms(f, alphabet) == {(alphabet.true, frozenset({alphabet.ap("a")}))}
-    assert len(gf_fg_terms(parse("(GF a | FG b) & (GF b | FG a)"), alphabet)) == 3
+    true, a = alphabet.true, alphabet.ap("a")
+    assert gf_fg_terms(f, alphabet) == (true, {(true, frozenset({a}))})
+    assert len(gf_fg_terms(parse("(GF a | FG b) & (GF b | FG a)"), alphabet).terms) == 3
     assert gf_fg_terms(parse("F(a & G b)"), alphabet) is None  # outside the fragment
+    assert gf_fg_terms(parse("G(a -> X b) & GF a"), alphabet) is None  # not propositional
+
+
+def test_a_safety_conjunct_restricts_the_terms():
+    alphabet = Alphabet.of(("a", "b", "u"), frozenset())
+    a, b, u = (alphabet.ap(x) for x in "abu")
+    safe = ~u
+    f = parse("GF a & G !u & (GF b | FG a)")
+    assert gf_fg_terms(f, alphabet) == (safe, {(safe, frozenset({a, b})), (a & safe, frozenset())})
+    # G F u under G !u can never hold, and G !u & G u is empty
+    assert gf_fg_terms(parse("G !u & GF u"), alphabet) is None
+    assert gf_fg_terms(parse("G !u & G u"), alphabet) is None
+
+
+def test_a_patrol_that_avoids_is_one_counter_and_the_sink():
+    """Without exclusive labels the tableau's first state has 2^10 covers; the fragment
+    builds the cyclic counter restricted to the safe letters, 10 levels."""
+    text = " & ".join(f"G F t{i}" for i in range(10)) + " & G !u"
+    ldba = translate(parse(text)).ldba
+    assert not ldba.q_n and ldba.num_states == 11 and len(ldba.sinks) == 1
 
 
 def test_a_conjunction_of_g_f_is_one_deterministic_counter():
     f = parse("GF a & GF b & GF c")
     alphabet = Alphabet.of(ATOMS, frozenset())
     ldba = gf_fg_ldba(f, gf_fg_terms(f, alphabet), alphabet, None)
-    assert not ldba.q_n and ldba.num_states == 4  # three levels and "round complete"
-    assert translate(parse("GFp0 & GFp1 & GFp2 & GFp3 & GFp4")).ldba.num_states == 6
+    assert not ldba.q_n and ldba.num_states == 3  # a level per conjunct, a set per level
+    assert len(ldba.acceptance) == 3
+    assert translate(parse("GFp0 & GFp1 & GFp2 & GFp3 & GFp4")).ldba.num_states == 5
+    # one G F: one level cannot tell a letter of p from the others, so "round complete" too
+    assert translate(parse("GF a")).ldba.num_states == 2
 
 
 def test_gf_fg_chain_matches_seminator():

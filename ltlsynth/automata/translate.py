@@ -180,10 +180,10 @@ def _translate(
         """A raw tableau too big to reduce below ``bound`` (they reduce a lot, not that much)."""
         return raw.num_states > 8 * bound
 
-    terms = gf_fg_terms(normalized, alphabet) if simplify else None
+    gf_fg = gf_fg_terms(normalized, alphabet) if simplify else None
     fragment = None
-    if terms is not None:
-        fragment = gf_fg_ldba(normalized, terms, alphabet, complement(), max_states)
+    if gf_fg is not None:
+        fragment = gf_fg_ldba(normalized, gf_fg, alphabet, complement(), max_states)
         if fragment is not None:
             bound = fragment.num_states + 2
         lap("ldba")
@@ -198,7 +198,7 @@ def _translate(
     too_big: TooManyStatesError | None = None  # raised only if no form gives a candidate
     # each G F g of a term is fulfilled now or postponed, so the tableau's first state alone
     # has 2^k covers for k of them (GF p0 & … & GF p19: 2^20): hopeless beside the fragment
-    skip = fragment is not None and sum(1 << len(gs) for _, gs in terms or ()) > 8 * bound
+    skip = fragment is not None and sum(1 << len(gs) for _, gs in gf_fg.terms) > 8 * bound
     # beside the fragment's LDBA a tableau is built only as far as it could still win
     # (gh-r=7: 145 states, against 11 s for a tableau past the 10,000-state limit)
     cap = max_states if fragment is None else min(max_states, 8 * bound)

@@ -1,4 +1,5 @@
-"""LDBAs for Boolean combinations of ``G F p`` and ``F G p`` (p propositional), by guessing.
+"""LDBAs for Boolean combinations of ``G F p`` and ``F G p`` (p propositional), under a safety
+conjunct ``G s`` (s propositional: "never enter u", "never a and b together"), by guessing.
 
 Such a formula φ is suffix-invariant, and its disjunctive normal form (``logic.dnf``) is a
 disjunction of terms ``F G A ∧ G F g_1 ∧ … ∧ G F g_k`` (A the conjunction of the term's ``F G``
@@ -15,9 +16,17 @@ dropped, ``G F g`` under ``G A`` becomes ``G F (g ∧ A)``, and the result goes 
 usual minimisation and exact jump redirection (``pipeline.finish``). ``translate`` keeps it
 only when it is the smallest candidate: it wins on conjunctions of ``G F a | F G b``, where
 the generalized breakpoint construction of ``to_ldba`` grows large.
+
+The top-level conjuncts ``G s`` make one guard S (their conjunction), which holds of every
+letter of every accepted word: each term's A becomes A ∧ S, and every move of the LDBA,
+the waiting state's included, is restricted to S, so a letter outside S goes to the sink.
+A patrol ``G F t0 & … & G F t9 & G !u`` is then one counter of 11 states and the sink,
+where the tableau's first state alone has 2^10 covers (each ``G F`` fulfilled or postponed).
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.gba_to_ldba.pipeline import finish
@@ -26,10 +35,20 @@ from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.guards import format_guard, guard_of_formula
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.logic.dnf import dnf
-from ltlsynth.logic.formula import Const, Finally, Formula, Globally, is_propositional
+from ltlsynth.logic.formula import (
+    TRUE,
+    And,
+    Const,
+    Finally,
+    Formula,
+    Globally,
+    chain,
+    is_propositional,
+    operands,
+)
 from ltlsynth.logic.printer import NAME_LIMIT, to_string
 
-__all__ = ["TERM_LIMIT", "gf_fg_ldba", "gf_fg_terms"]
+__all__ = ["TERM_LIMIT", "Fragment", "gf_fg_ldba", "gf_fg_terms"]
 
 TERM_LIMIT = 64
 """More DNF terms than this (after dropping implied ones): the construction is not tried."""
@@ -83,26 +102,48 @@ def _leaf(f: Formula, alphabet: Alphabet) -> set[_Term] | None:
     return None
 
 
-def gf_fg_terms(formula: Formula, alphabet: Alphabet) -> frozenset[_Term] | None:
-    """The DNF terms (A, {g_1 … g_k}) of ``formula`` (in NNF), or None when it is not a
-    Boolean combination of ``G F p`` / ``F G p``, is unsatisfiable or has too many terms."""
-    terms = dnf(formula, lambda f: _leaf(f, alphabet), _conjoin, _absorb, TERM_LIMIT)
-    return frozenset(terms) if terms else None
+class Fragment(NamedTuple):
+    """A formula ``G s ∧ ψ`` of the fragment: the guard S of its safety conjuncts (true
+    without any) and the DNF terms (A, {g_1 … g_k}) of ψ, each A within S."""
+
+    always: Guard
+    terms: frozenset[_Term]
+
+
+def gf_fg_terms(formula: Formula, alphabet: Alphabet) -> Fragment | None:
+    """``formula`` (in NNF) as a ``Fragment``, or None when it is not a conjunction of ``G s``
+    (s propositional) with a Boolean combination of ``G F p`` / ``F G p``, is unsatisfiable
+    or has too many terms."""
+    always = alphabet.true
+    rest: list[Formula] = []
+    for f in operands(And, formula):
+        if isinstance(f, Globally) and is_propositional(f.arg):
+            always &= guard_of_formula(f.arg, alphabet)
+        else:
+            rest.append(f)
+    psi = chain(And, rest, TRUE)
+    terms = dnf(psi, lambda f: _leaf(f, alphabet), _conjoin, _absorb, TERM_LIMIT)
+    if terms is None:
+        return None
+    safe = {t for t in (_conjoin(t, (always, frozenset())) for t in terms) if t is not None}
+    return Fragment(always, frozenset(_absorb(safe))) if safe else None
 
 
 def gf_fg_ldba(
     formula: Formula,
-    terms: frozenset[_Term],
+    fragment: Fragment,
     alphabet: Alphabet,
     negation: Automaton | None,
     max_states: int = 10_000,
 ) -> LDBA | None:
-    """The LDBA of the module docstring for ``formula`` with ``gf_fg_terms`` ``terms``;
-    None when it would have more than ``max_states`` states before minimisation."""
+    """The LDBA of the module docstring for ``formula``, whose ``gf_fg_terms`` are
+    ``fragment``; None when it would have more than ``max_states`` states before
+    minimisation."""
+    always, terms = fragment
     if 2 + sum(len(gs) + 1 for _, gs in terms) > max_states:
         return None
     true = alphabet.true
-    edges: list[tuple[int, int, Guard]] = [(0, 0, true)]
+    edges: list[tuple[int, int, Guard]] = [(0, 0, always)]
     eps: list[tuple[int, int]] = []
     accepting: list[int] = []
     names: list[str] = [to_string(formula, limit=NAME_LIMIT)]
@@ -138,11 +179,35 @@ def gf_fg_ldba(
                 passed &= levels[j]
             if passed:
                 edges.append((src, done, passed))
-    if len(terms) == 1 and next(iter(terms))[0] == true:
-        # one term of G F only: its counter alone is a complete DBA, nothing to guess
+    if len(terms) == 1 and next(iter(terms))[0] == always:
+        # one term of G F only (under the safety conjuncts, which hold from the start):
+        # nothing to guess, a counter alone is a DBA
+        ((a, gs),) = terms
+        if len(gs) >= 2:
+            return _cyclic_counter(formula, a, sorted(gs), alphabet, negation)
         names[1] = names[0]
         edges = [e for e in edges if e[0] != 0]
         raw = Automaton.build(alphabet, len(names), [1], edges, [accepting])
         return finish(PartialLDBA(raw, frozenset(), tuple(names)), negation)
     raw = Automaton.build(alphabet, len(names), [0], edges, [accepting], eps)
     return finish(PartialLDBA(raw, frozenset((0,)), tuple(names)), negation)
+
+
+def _cyclic_counter(
+    formula: Formula, a: Guard, levels: list[Guard], alphabet: Alphabet, negation: Automaton | None
+) -> LDBA:
+    """The DBA of ``G A ∧ G F g_0 ∧ … ∧ G F g_{k-1}`` (k ≥ 2) with k states and k accepting
+    sets: state i waits for g_i and moves on to i + 1 (mod k) when it holds, one level per
+    letter, and F_i = {i + 1 mod k}. Every state is visited infinitely often exactly when the
+    run passes each i → i + 1 infinitely often, that is, when each g_i holds infinitely often
+    (one state fewer than the counter with a "round complete" level; one state could not
+    tell a letter of g_0 from the others)."""
+    k = len(levels)
+    edges: list[tuple[int, int, Guard]] = []
+    for i, g in enumerate(levels):
+        edges += [(i, i, a & ~g), (i, (i + 1) % k, a & g)]
+    waiting = [format_guard(g, alphabet) for g in levels]
+    names = [to_string(formula, limit=NAME_LIMIT)]
+    names += [f"{names[0][: NAME_LIMIT // 2]}  [waiting for {w}]" for w in waiting[1:]]
+    raw = Automaton.build(alphabet, k, [0], edges, [[(i + 1) % k] for i in range(k)])
+    return finish(PartialLDBA(raw, frozenset(), tuple(names)), negation)
