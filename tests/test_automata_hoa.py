@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from strategies import formulas, lassos
 
 from ltlsynth.automata.analysis.lasso import accepts
-from ltlsynth.automata.io.hoa import from_hoa, to_hoa
+from ltlsynth.automata.io.hoa import from_hoa, looks_like_hoa, to_hoa
 from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.ldba import LDBA
@@ -288,12 +288,65 @@ HEAD = 'HOA: v1\nStates: 2\nStart: 0\nAP: 1 "a"\nAcceptance: 1 Inf(0)\n--BODY--\
             HEAD.replace('AP: 1 "a"', 'AP: 1 "a"\nltlsynth-q_n:') + "State: 0\n[0] 1\n--END--\n",
             "x.hoa:7:1: not a valid automaton: state 0 has no move on letter []",
         ),
+        (
+            HEAD + "State: 0 {5}\n[t] 0\n--END--\n",
+            "x.hoa:7:11: acceptance mark 5 out of range (Acceptance: declares 1)",
+        ),
+        (
+            HEAD + "State: 0\n[t] 1 {0 3}\n--END--\n",
+            "x.hoa:8:10: acceptance mark 3 out of range (Acceptance: declares 1)",
+        ),
+        (
+            HEAD.replace("States: 2", "States: 2\nStates: 3"),
+            "x.hoa:3:1: header States: given twice (HOA v1 allows it once)",
+        ),
+        (
+            HEAD.replace('AP: 1 "a"', 'AP: 1 "a"\nAP: 1 "b"'),
+            "x.hoa:5:1: header AP: given twice (HOA v1 allows it once)",
+        ),
+        (
+            HEAD.replace("Start: 0", "Start: 0\nAlias: @x 0\nAlias: @x !0"),
+            "x.hoa:5:8: alias @x is defined twice",
+        ),
+        (
+            HEAD.replace("1 Inf(0)", "1 )Inf(0(("),
+            "x.hoa:5:15: acceptance condition ')Inf(0((' is not (generalized) Büchi; "
+            "convert it first, e.g. with 'autfilt -B'",
+        ),
+        (
+            HEAD.replace("Start: 0", "Start: 00"),
+            "x.hoa:3:8: number 00 has a leading zero (not HOA v1)",
+        ),
     ],
 )
 def test_malformed_hoa_golden_messages(text: str, message: str) -> None:
     with pytest.raises(AutomatonError) as err:
         from_hoa(text, "x.hoa")
     assert str(err.value) == message
+
+
+@pytest.mark.parametrize(
+    ("accept", "sets"),
+    [("Inf(0)&t", 1), ("(Inf(0)&(Inf(1)))", 2), ("((Inf(1)))&Inf(0)", 2), ("t&t", 0)],
+)
+def test_acceptance_as_a_conjunction_of_inf(accept: str, sets: int) -> None:
+    """Parentheses anywhere and ``t`` conjuncts: still (generalized) Büchi."""
+    text = HEAD.replace("1 Inf(0)", f"2 {accept}") + "State: 0 {0 1}\n[t] 0\n--END--\n"
+    assert len(from_hoa(text, "x.hoa").acceptance) == sets
+
+
+def test_labels_nested_past_the_recursion_limit_parse() -> None:
+    deep = "(" * 5000 + "0" + ")" * 5000
+    negated = "!" * 100_001 + "0"  # odd: ¬a
+    text = HEAD + f"State: 0\n[{deep}] 0\n[{negated}] 1\nState: 1\n[t] 1\n--END--\n"
+    aut = from_hoa(text, "x.hoa")
+    a = aut.alphabet.ap("a")
+    assert [e.guard for e in aut.out(0)] == [a, ~a]
+
+
+def test_a_byte_order_mark_is_skipped() -> None:
+    text = "\ufeff" + HEAD + "State: 0\n[t] 0\n--END--\n"
+    assert looks_like_hoa(text) and from_hoa(text, "x.hoa").num_states == 2
 
 
 def _strip_ours(text: str) -> str:

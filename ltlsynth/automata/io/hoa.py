@@ -235,6 +235,8 @@ def _tokenize(text: str) -> list[Token]:
         if not m:
             raise _HoaError(line, col, f"unexpected character {text[pos]!r}")
         kind = m.lastgroup
+        if kind == "int" and len(m.group()) > 1 and m.group()[0] == "0":
+            raise _HoaError(line, col, f"number {m.group()} has a leading zero (not HOA v1)")
         if kind == "ws":
             pos = m.end()
         elif kind == "nl":
@@ -310,7 +312,12 @@ class _Header:
     acceptance: list[int] | None = None  # set index of each F_j; [-1] for "f"
     name: str | None = None
     ours: dict[str, tuple[Token, list[Token]]] = field(default_factory=dict)
+    seen: set[str] = field(default_factory=set)  # the items of ``_ONCE`` met so far
+    sets: int = 0  # the acceptance sets declared (``Acceptance: N …``)
 
+
+_ONCE = {"States", "AP", "Acceptance", "acc-name", "tool", "name"}
+"""Header items HOA v1 allows at most once (``Start:``, ``Alias:``, ``properties:`` repeat)."""
 
 _OURS = {"ltlsynth-exclusive", "ltlsynth-q_n", "ltlsynth-sinks", "ltlsynth-epsilon"}
 _OURS |= {"ltlsynth-own-edges"}
@@ -320,6 +327,7 @@ class _Parser:
     def __init__(self, tokens: list[Token]) -> None:
         self.t = tokens
         self.i = 0
+        self.sets = 0  # the acceptance sets the header declared: marks must lie below
 
     def peek(self) -> Token:
         return self.t[self.i]
@@ -359,6 +367,10 @@ class _Parser:
             if tok.kind != "HEADER":
                 raise self.fail(tok, f"expected a header item or --BODY--, got {_show(tok)}")
             name = tok.text
+            if name in _ONCE:
+                if name in h.seen:
+                    raise self.fail(tok, f"header {name}: given twice (HOA v1 allows it once)")
+                h.seen.add(name)
             if name == "States":
                 h.states = self.integer("a number of states")
             elif name == "Start":
@@ -380,11 +392,15 @@ class _Parser:
                 h.aps, h.ap_token = aps, tok
             elif name == "Alias":
                 alias = self.expect("ALIAS", "an alias name such as @a")
+                if alias.text in h.aliases:
+                    raise self.fail(alias, f"alias {alias.text} is defined twice")
                 start = self.i
                 self._skip_values()
                 h.aliases[alias.text] = (start, self.i)
             elif name == "Acceptance":
-                h.acceptance = self.acceptance()
+                count = self.peek()
+                h.sets = self.integer("the number of acceptance sets")
+                h.acceptance = self.acceptance(h.sets, count)
             elif name == "name":
                 h.name = self.expect("STRING", "the automaton's name, a quoted string").text
             elif name in _OURS:
@@ -401,9 +417,10 @@ class _Parser:
         while self.peek().kind not in ("HEADER", "BODY", "EOF"):
             self.next()
 
-    def acceptance(self) -> list[int]:
-        count_tok = self.peek()
-        count = self.integer("the number of acceptance sets")
+    def acceptance(self, count: int, count_tok: Token) -> list[int]:
+        """The sets of an ``Acceptance:`` condition after its count: ``t``, ``f``, or a
+        conjunction of ``Inf(n)`` (parentheses and ``t`` conjuncts allowed); anything else is
+        refused with the advice to convert it."""
         start = self.i
         self._skip_values()
         toks = self.t[start : self.i]
@@ -414,17 +431,13 @@ class _Parser:
             return []
         if compact == "f":
             return [-1]
-        parts = compact.replace("(", " ").replace(")", " ").split("&")
-        sets: list[int] = []
-        for part in parts:
-            m = re.fullmatch(r"\s*Inf\s+(\d+)\s*", part)
-            if not m or "|" in compact or "Fin" in compact or "!" in compact:
-                raise self.fail(
-                    toks[0],
-                    f"acceptance condition {compact!r} is not (generalized) Büchi; convert it "
-                    "first, e.g. with 'autfilt -B'",
-                )
-            sets.append(int(m.group(1)))
+        sets = _inf_conjunction(compact)
+        if sets is None:
+            raise self.fail(
+                toks[0],
+                f"acceptance condition {compact!r} is not (generalized) Büchi; convert it "
+                "first, e.g. with 'autfilt -B'",
+            )
         bad = [s for s in sets if s >= count]
         if bad:
             raise self.fail(count_tok, f"acceptance set {bad[0]} used but only {count} declared")
@@ -457,7 +470,13 @@ class _Parser:
         self.next()
         out = set()
         while self.peek().kind == "INT":
-            out.add(int(self.next().text))
+            tok = self.next()
+            if int(tok.text) >= self.sets:
+                raise self.fail(
+                    tok,
+                    f"acceptance mark {tok.text} out of range (Acceptance: declares {self.sets})",
+                )
+            out.add(int(tok.text))
         self.expect("PUNCT", "'}' closing the acceptance marks", "}")
         return frozenset(out)
 
@@ -496,6 +515,27 @@ class _Parser:
             current.edges.append(_Edge(dst, label, self.marks(), dst_tok))
 
 
+def _inf_conjunction(compact: str) -> list[int] | None:
+    """The sets n of a condition (blanks removed) that is a conjunction of ``Inf(n)`` and
+    ``t``, parenthesized in any way; None for anything else."""
+    sets: list[int] = []
+    depth, operand = 0, True  # operand: an item (or '(') comes next, else '&' or ')'
+    for tok in re.findall(r"Inf\(\d+\)|.", compact):
+        if operand and tok == "(":
+            depth += 1
+        elif operand and (tok == "t" or tok.startswith("Inf(")):
+            if tok != "t":
+                sets.append(int(tok[4:-1]))
+            operand = False
+        elif not operand and tok == "&":
+            operand = True
+        elif not operand and tok == ")" and depth:
+            depth -= 1
+        else:
+            return None
+    return sets if not operand and not depth else None
+
+
 def _show(tok: Token) -> str:
     if tok.kind == "EOF":
         return "end of file"
@@ -516,7 +556,7 @@ class HoaFile:
     name: str | None
 
 
-_HOA_START = re.compile(r"\A\s*(?:/\*.*?\*/\s*)*HOA:", re.DOTALL)
+_HOA_START = re.compile(r"\A\ufeff?\s*(?:/\*.*?\*/\s*)*HOA:", re.DOTALL)
 
 
 def looks_like_hoa(text: str) -> bool:
@@ -546,9 +586,10 @@ def read_hoa(text: str, source: str = "<hoa>", exclusive: Iterable[str] = ()) ->
 
 
 def _read(text: str, extra_exclusive: frozenset[str]) -> HoaFile:
-    tokens = _tokenize(text)
+    tokens = _tokenize(text.removeprefix("\ufeff"))  # a byte-order mark, as editors write
     p = _Parser(tokens)
     h = p.header()
+    p.sets = h.sets
     body_tok = tokens[p.i - 1]
     states = p.body()
     extra = p.peek()

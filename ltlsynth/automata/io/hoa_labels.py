@@ -133,7 +133,9 @@ class LabelError(Exception):
 
 
 class LabelParser:
-    """Recursive-descent parser of HOA label expressions into guards over an alphabet.
+    """Parser of HOA label expressions into guards over an alphabet, by operator precedence
+    on an explicit stack: a label nested thousands deep (parentheses or ``!``) parses like
+    any other.
 
     Grammar (HOA v1): ``or := and ('|' and)*``, ``and := not ('&' not)*``,
     ``not := '!' not | 't' | 'f' | INT | ALIAS | '(' or ')'``.
@@ -153,39 +155,45 @@ class LabelParser:
 
     def parse(self, tokens: Sequence[Token], pos: int = 0) -> tuple[Guard, int]:
         """Parse one expression starting at ``tokens[pos]``; return its guard and the next index."""
-        self._tokens, self._pos = tokens, pos
-        guard = self._or()
-        return guard, self._pos
+        # per open level: the disjunction so far, the conjunction so far, and whether the
+        # level (a parenthesis) is negated when it closes; the outermost level is the label
+        levels: list[list] = [[None, None, False]]
+        while True:
+            negated = False
+            tok = tokens[pos]
+            while _punct(tok, "!"):
+                negated, pos = not negated, pos + 1
+                tok = tokens[pos]
+            pos += 1
+            if _punct(tok, "("):
+                levels.append([None, None, negated])
+                continue
+            value = self._operand(tok)
+            if negated:
+                value = self.alphabet.negate(value)
+            while True:  # the operand joins its conjunction; a ')' closes its level
+                level = levels[-1]
+                level[1] = value if level[1] is None else level[1] & value
+                tok = tokens[pos]
+                if _punct(tok, "&"):
+                    pos += 1
+                    break
+                if _punct(tok, "|"):
+                    level[0] = level[1] if level[0] is None else level[0] | level[1]
+                    level[1] = None
+                    pos += 1
+                    break
+                value = level[1] if level[0] is None else level[0] | level[1]
+                if len(levels) == 1:
+                    return value, pos
+                if not _punct(tok, ")"):
+                    raise LabelError(tok, f"expected ')' in label, got {_describe(tok)}")
+                pos += 1
+                if levels.pop()[2]:
+                    value = self.alphabet.negate(value)
 
-    def _peek(self) -> Token:
-        return self._tokens[self._pos]
-
-    def _or(self) -> Guard:
-        g = self._and()
-        while self._peek().text == "|" and self._peek().kind == "PUNCT":
-            self._pos += 1
-            g |= self._and()
-        return g
-
-    def _and(self) -> Guard:
-        g = self._not()
-        while self._peek().text == "&" and self._peek().kind == "PUNCT":
-            self._pos += 1
-            g &= self._not()
-        return g
-
-    def _not(self) -> Guard:
-        tok = self._peek()
-        self._pos += 1
-        if tok.kind == "PUNCT" and tok.text == "!":
-            return self.alphabet.negate(self._not())
-        if tok.kind == "PUNCT" and tok.text == "(":
-            g = self._or()
-            close = self._peek()
-            if close.kind != "PUNCT" or close.text != ")":
-                raise LabelError(close, f"expected ')' in label, got {_describe(close)}")
-            self._pos += 1
-            return g
+    def _operand(self, tok: Token) -> Guard:
+        """The guard of a constant, a proposition number or an alias."""
         if tok.kind == "IDENT" and tok.text in ("t", "f"):
             return self.alphabet.true if tok.text == "t" else self.alphabet.false
         if tok.kind == "INT":
@@ -200,6 +208,10 @@ class LabelParser:
                 raise LabelError(tok, f"undefined alias {tok.text}")
             return self.aliases[tok.text]
         raise LabelError(tok, f"expected a label expression, got {_describe(tok)}")
+
+
+def _punct(tok: Token, text: str) -> bool:
+    return tok.kind == "PUNCT" and tok.text == text
 
 
 def _describe(tok: Token) -> str:
