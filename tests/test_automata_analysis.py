@@ -57,7 +57,10 @@ def test_limit_determinism_partition_and_reason():
     bad = Automaton.build(AL, 2, [0], [(0, 0, T), (0, 1, A), (1, 1, A), (1, 0, A)], [[1]])
     ld = is_limit_deterministic(bad)
     assert not ld
-    assert ld.reason == "accepting state 1 (in F1) has two successors on a (state 0 and state 1)"
+    assert (
+        ld.reason
+        == "accepting state 1 (in F1) has two successors on the letters of a (state 0 and state 1)"
+    )
 
 
 def test_sinks_are_bottom_components_without_acceptance():

@@ -286,7 +286,8 @@ HEAD = 'HOA: v1\nStates: 2\nStart: 0\nAP: 1 "a"\nAcceptance: 1 Inf(0)\n--BODY--\
         ),
         (
             HEAD.replace('AP: 1 "a"', 'AP: 1 "a"\nltlsynth-q_n:') + "State: 0\n[0] 1\n--END--\n",
-            "x.hoa:7:1: not a valid automaton: state 0 has no move on letter []",
+            "x.hoa:7:1: not a valid automaton: state 0 has no move on the letter {} "
+            "(no proposition true)",
         ),
         (
             HEAD + "State: 0 {5}\n[t] 0\n--END--\n",

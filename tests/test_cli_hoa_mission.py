@@ -76,7 +76,13 @@ def test_compile_reads_an_automaton_from_stdin(capsys, monkeypatch) -> None:
 @pytest.mark.parametrize(
     ("text", "needles"),
     [
-        (NOT_LD, ["bad.hoa: the automaton is not limit-deterministic", "two successors on a"]),
+        (
+            NOT_LD,
+            [
+                "bad.hoa: the automaton is not limit-deterministic",
+                "two successors on the letters of a",
+            ],
+        ),
         (
             NOT_LD.replace("Acceptance: 1 Inf(0)", "Acceptance: 1 Fin(0)"),
             ["bad.hoa:5:15: acceptance condition 'Fin(0)' is not (generalized) Büchi"],

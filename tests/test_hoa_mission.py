@@ -154,8 +154,8 @@ def test_not_limit_deterministic_is_refused_with_the_states_and_letters() -> Non
     message = str(exc.value)
     assert message.startswith("gfa.hoa: the automaton is not limit-deterministic: ")
     assert (
-        "accepting HOA state 0 (in F1) has two successors on a (HOA state 0 and HOA state 1)"
-        in message
+        "accepting HOA state 0 (in F1) has two successors on the letters of a "
+        "(HOA state 0 and HOA state 1)" in message
     )
 
 

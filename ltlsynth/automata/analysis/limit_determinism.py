@@ -72,7 +72,10 @@ def is_limit_deterministic(
         conflict = None if disjoint else _first_conflict(aut, q)
         if conflict is not None:
             clash, a, b = conflict
-            letters = format_guard(clash, aut.alphabet)
+            if clash == aut.alphabet.true:
+                letters = "every letter"
+            else:
+                letters = f"the letters of {format_guard(clash, aut.alphabet)}"
             why[q] = f"has two successors on {letters} ({describe(a)} and {describe(b)})"
         elif q in eps_out:
             why[q] = "has an ε-edge"

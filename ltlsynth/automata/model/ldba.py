@@ -60,16 +60,16 @@ class LDBA:
                 for e in moves:
                     clash = conj(seen, e.guard.node)
                     if clash != FALSE:
-                        letter = sorted(alphabet.letter_aps(space.lowest(clash)))
-                        raise AutomatonError(f"state {q} has two moves on letter {letter}")
+                        letter = _letter(alphabet, space.lowest(clash))
+                        raise AutomatonError(f"state {q} has two moves on the letter {letter}")
                     seen = disj(seen, e.guard.node)
             if q in self.q_d and not self.q_d.issuperset(e.dst for e in aut.out(q)):
                 dst = next(e.dst for e in aut.out(q) if e.dst not in self.q_d)
                 raise AutomatonError(f"edge {q} -> {dst} leaves Q_D")
             missing = BDD.diff(space.care, seen)
             if missing != FALSE:
-                letter = sorted(alphabet.letter_aps(space.lowest(missing)))
-                raise AutomatonError(f"state {q} has no move on letter {letter}")
+                letter = _letter(alphabet, space.lowest(missing))
+                raise AutomatonError(f"state {q} has no move on the letter {letter}")
 
     @property
     def alphabet(self) -> Alphabet:
@@ -106,3 +106,9 @@ class LDBA:
     def epsilon_targets(self, q: int) -> tuple[int, ...]:
         """States that q may jump to without reading a letter, ascending."""
         return self.automaton.epsilon_targets(q)
+
+
+def _letter(alphabet: Alphabet, index: int) -> str:
+    """A letter for an error message: its true propositions, ``{a, b}``, or ``{}`` named."""
+    aps = sorted(alphabet.letter_aps(index))
+    return "{" + ", ".join(aps) + "}" if aps else "{} (no proposition true)"
