@@ -4,16 +4,22 @@ from __future__ import annotations
 
 import networkx as nx
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
-from strategies import formulas, lassos
+from strategies import automata, formulas, lassos
 
 from ltlsynth.automata.analysis.lasso import accepts
 from ltlsynth.automata.analysis.limit_determinism import is_limit_deterministic
 from ltlsynth.automata.analysis.scc import cyclic_sccs
-from ltlsynth.automata.gba_to_ldba.gf_fg import gf_fg_ldba, gf_fg_terms
+from ltlsynth.automata.gba_to_ldba.gf_fg import (
+    gf_fg_ldba,
+    gf_fg_terms,
+    recurrence_counter,
+    recurrences,
+)
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
 from ltlsynth.automata.gba_to_ldba.passes.merge_equivalent import merge_equivalent
+from ltlsynth.automata.ltl_to_gba.product import product
 from ltlsynth.automata.ltl_to_gba.reduce import reduce
 from ltlsynth.automata.ltl_to_gba.tableau import tableau
 from ltlsynth.automata.model.alphabet import Alphabet
@@ -251,3 +257,48 @@ def test_cyclic_sccs_agree_with_networkx(n, data):
         seen |= nx.descendants(g, r) | {r}
     from_roots = [c for c in want if set(c) <= seen]
     assert sorted(sorted(c) for c in cyclic_sccs(nodes, succ.__getitem__, roots)) == from_roots
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+@given(automata(), automata(), st.lists(lassos(("a", "b"), 3, 4), min_size=12, max_size=12))
+def test_the_product_accepts_what_both_accept(a: Automaton, b: Automaton, words) -> None:
+    both = product(a, b, 1_000)
+    for w in words:
+        assert accepts(both, w) == (accepts(a, w) and accepts(b, w))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+@given(
+    formulas(ATOMS, 8),
+    st.lists(st.sampled_from(ATOMS), min_size=2, max_size=3, unique=True),
+    st.booleans(),
+    st.lists(lassos(ATOMS, 3, 4), min_size=12, max_size=12),
+)
+def test_recurrences_beside_other_conjuncts_keep_the_language(rest, recurring, safe, words):
+    """``G F p ∧ G F q ∧ (G !c) ∧ χ``: the recurrence product is a candidate, the LDBA
+    chosen among all of them reads the formula's language."""
+    f = rest
+    for p in recurring:
+        f = And(f, Globally(Finally(Atom(p))))
+    if safe:
+        f = And(Globally(Not(Atom("c"))), f)
+    alphabet = Alphabet.of(ATOMS)
+    split = recurrences(f, alphabet)
+    assume(split is not None)  # χ may itself be one of the G F conjuncts
+    counter = recurrence_counter(split.always, split.levels, alphabet)
+    rest = reduce(tableau(to_nnf(split.rest, fold_constants=True), alphabet))
+    candidate = product(rest, counter, 10_000)
+    chosen = translate(f).ldba.automaton
+    for w in words:
+        assert accepts(candidate, w) == accepts(chosen, w) == satisfies(f, w)
+
+
+def test_a_patrol_with_a_response_is_the_product_of_two_small_automata():
+    """Eight patrol targets, recharging when low, never u, without exclusive labels: the
+    tableau of the whole formula took 45 s for 769 states."""
+    targets = " & ".join(f"G F t{i}" for i in range(8))
+    f = parse(f"{targets} & G(low -> (!move U charge)) & G F charge & G !u")
+    split = recurrences(f, Alphabet.of(f.atoms))
+    assert split is not None and len(split.levels) == 9
+    ldba = translate(f).ldba
+    assert not ldba.q_n and ldba.num_states == 19  # 9 levels x (charge owed or not), the sink

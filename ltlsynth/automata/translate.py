@@ -14,9 +14,15 @@ from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
-from ltlsynth.automata.gba_to_ldba.gf_fg import gf_fg_ldba, gf_fg_terms
+from ltlsynth.automata.gba_to_ldba.gf_fg import (
+    gf_fg_ldba,
+    gf_fg_terms,
+    recurrence_counter,
+    recurrences,
+)
 from ltlsynth.automata.gba_to_ldba.to_ldba import to_ldba
 from ltlsynth.automata.ltl_to_gba.master import master_gba
+from ltlsynth.automata.ltl_to_gba.product import product
 from ltlsynth.automata.ltl_to_gba.progression import progression_dba
 from ltlsynth.automata.ltl_to_gba.reduce import reduce, renumber, settled_states
 from ltlsynth.automata.ltl_to_gba.tableau import Expander, tableau
@@ -199,6 +205,14 @@ def _translate(
     # each G F g of a term is fulfilled now or postponed, so the tableau's first state alone
     # has 2^k covers for k of them (GF p0 & … & GF p19: 2^20): hopeless beside the fragment
     skip = fragment is not None and sum(1 << len(gs) for _, gs in gf_fg.terms) > 8 * bound
+    # G F conjuncts beside others (a patrol with a response to serve): the product of the
+    # others' GBA with the recurrences' counter, and where it is deterministic and far
+    # smaller than those 2^k covers, the tableaux of the whole formula are not built
+    recurrent = _recurrent(normalized, alphabet, max_states) if fragment is None else None
+    lap("tableau")
+    if recurrent is not None and recurrent[1].is_deterministic:
+        bound = min(bound, recurrent[1].num_states + 2)
+        skip = 1 << recurrent[0] > 8 * bound
     # beside the fragment's LDBA a tableau is built only as far as it could still win
     # (gh-r=7: 145 states, against 11 s for a tableau past the 10,000-state limit)
     cap = max_states if fragment is None else min(max_states, 8 * bound)
@@ -252,6 +266,8 @@ def _translate(
                 if cyclic.num_states <= counter_states:
                     candidates.append((form, cyclic))
 
+    if recurrent is not None:  # after the tableaux: ties go to them (and their names)
+        candidates.append((normalized, recurrent[1]))
     # only a non-deterministic GBA's LDBA uses the complement (jumps, the DBAs of to_ldba):
     # the 1,000-term U chain's counter tableau (2,000 states, not simulation-reduced) is
     # far bigger, and its complement's tableau alone took minutes
@@ -392,6 +408,23 @@ def _guessed(
             ldba = to_ldba(cand, max_states=max_states, negation=complement(), quick=True)
             out.append((form, cand, ldba))
     return out
+
+
+def _recurrent(
+    formula: Formula, alphabet: Alphabet, max_states: int
+) -> tuple[int, Automaton] | None:
+    """For ``G s ∧ G F g_1 ∧ … ∧ G F g_k ∧ χ`` (k ≥ 2): k and the reduced product of χ's
+    reduced tableau GBA with the cyclic counter of the recurrences under S; None for other
+    formulas, or where χ's tableau or the product passes ``max_states``."""
+    split = recurrences(formula, alphabet)
+    if split is None:
+        return None
+    counter = recurrence_counter(split.always, split.levels, alphabet)
+    try:
+        rest = reduce(tableau(split.rest, alphabet, max_states=max_states))
+        return len(split.levels), reduce(product(rest, counter, max_states))
+    except AutomatonError:  # too big, or a GBA with several initial states
+        return None
 
 
 def _optional_tableau(

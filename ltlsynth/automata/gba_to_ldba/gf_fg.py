@@ -26,6 +26,7 @@ where the tableau's first state alone has 2^10 covers (each ``G F`` fulfilled or
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
@@ -48,7 +49,15 @@ from ltlsynth.logic.formula import (
 )
 from ltlsynth.logic.printer import NAME_LIMIT, to_string
 
-__all__ = ["TERM_LIMIT", "Fragment", "gf_fg_ldba", "gf_fg_terms"]
+__all__ = [
+    "TERM_LIMIT",
+    "Fragment",
+    "Recurrences",
+    "gf_fg_ldba",
+    "gf_fg_terms",
+    "recurrence_counter",
+    "recurrences",
+]
 
 TERM_LIMIT = 64
 """More DNF terms than this (after dropping implied ones): the construction is not tried."""
@@ -196,18 +205,51 @@ def gf_fg_ldba(
 def _cyclic_counter(
     formula: Formula, a: Guard, levels: list[Guard], alphabet: Alphabet, negation: Automaton | None
 ) -> LDBA:
-    """The DBA of ``G A ∧ G F g_0 ∧ … ∧ G F g_{k-1}`` (k ≥ 2) with k states and k accepting
-    sets: state i waits for g_i and moves on to i + 1 (mod k) when it holds, one level per
-    letter, and F_i = {i + 1 mod k}. Every state is visited infinitely often exactly when the
-    run passes each i → i + 1 infinitely often, that is, when each g_i holds infinitely often
-    (one state fewer than the counter with a "round complete" level; one state could not
-    tell a letter of g_0 from the others)."""
+    """The DBA of ``G A ∧ G F g_0 ∧ … ∧ G F g_{k-1}`` (k ≥ 2): ``recurrence_counter``."""
+    waiting = [format_guard(g, alphabet) for g in levels]
+    names = [to_string(formula, limit=NAME_LIMIT)]
+    names += [f"{names[0][: NAME_LIMIT // 2]}  [waiting for {w}]" for w in waiting[1:]]
+    raw = recurrence_counter(a, levels, alphabet)
+    return finish(PartialLDBA(raw, frozenset(), tuple(names)), negation)
+
+
+def recurrence_counter(a: Guard, levels: Sequence[Guard], alphabet: Alphabet) -> Automaton:
+    """The deterministic GBA of ``G A ∧ G F g_0 ∧ … ∧ G F g_{k-1}`` (k ≥ 2) with k states
+    and k accepting sets: state i waits for g_i and moves on to i + 1 (mod k) when it holds,
+    one level per letter, and F_i = {i + 1 mod k}. Every state is visited infinitely often
+    exactly when the run passes each i → i + 1 infinitely often, that is, when each g_i
+    holds infinitely often (one state fewer than the counter with a "round complete" level;
+    one state could not tell a letter of g_0 from the others)."""
     k = len(levels)
     edges: list[tuple[int, int, Guard]] = []
     for i, g in enumerate(levels):
         edges += [(i, i, a & ~g), (i, (i + 1) % k, a & g)]
-    waiting = [format_guard(g, alphabet) for g in levels]
-    names = [to_string(formula, limit=NAME_LIMIT)]
-    names += [f"{names[0][: NAME_LIMIT // 2]}  [waiting for {w}]" for w in waiting[1:]]
-    raw = Automaton.build(alphabet, k, [0], edges, [[(i + 1) % k] for i in range(k)])
-    return finish(PartialLDBA(raw, frozenset(), tuple(names)), negation)
+    return Automaton.build(alphabet, k, [0], edges, [[(i + 1) % k] for i in range(k)])
+
+
+class Recurrences(NamedTuple):
+    """A conjunction ``G s ∧ G F g_1 ∧ … ∧ G F g_k ∧ χ`` split: the safety guard S, the
+    recurrence guards g_i (sorted) and the rest χ (a conjunction of the other conjuncts)."""
+
+    always: Guard
+    levels: tuple[Guard, ...]
+    rest: Formula
+
+
+def recurrences(formula: Formula, alphabet: Alphabet) -> Recurrences | None:
+    """``formula``'s top-level conjuncts split as ``Recurrences``; None with fewer than two
+    ``G F p`` conjuncts (p propositional) or none of anything else."""
+    always = alphabet.true
+    levels: set[Guard] = set()
+    rest: list[Formula] = []
+    for f in operands(And, formula):
+        match f:
+            case Globally(arg=p) if is_propositional(p):
+                always &= guard_of_formula(p, alphabet)
+            case Globally(arg=Finally(arg=p)) if is_propositional(p):
+                levels.add(guard_of_formula(p, alphabet))
+            case _:
+                rest.append(f)
+    if len(levels) < 2 or not rest:
+        return None
+    return Recurrences(always, tuple(sorted(levels)), chain(And, rest, TRUE))
