@@ -28,6 +28,7 @@ DBAs; exact DBA minimisation is NP-hard for Büchi acceptance (Schewe, FSTTCS 20
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Hashable
 
 from ltlsynth.automata.analysis.language import meeting_pairs
@@ -75,8 +76,8 @@ def _choices(f: int) -> list[frozenset[int]]:
     """The sets of accepting sets that take the union of the merged marks (the others take
     the intersection): all of them, none, then the mixed ones (at most 8 in all)."""
     full = frozenset(range(f))
-    mixed = [frozenset(j for j in range(f) if k >> j & 1) for k in range(1, (1 << f) - 1)]
-    return [full, frozenset(), *mixed[:6]]
+    mixed = (frozenset(j for j in range(f) if k >> j & 1) for k in range(1, (1 << f) - 1))
+    return [full, frozenset(), *itertools.islice(mixed, 6)]  # not all 2^f: 20 sets are 10^6
 
 
 def _close(aut: Automaton, blocks: _Blocks, y: int, z: int) -> list[list[int]] | None:
