@@ -246,6 +246,31 @@ def test_meeting_finds_exactly_the_pairs_that_share_a_letter(
         assert BDD.meeting(xs, ys) == expected
 
 
+@settings(max_examples=150, deadline=None)
+@given(
+    st.integers(1, len(APS)),
+    st.integers(0),
+    st.lists(st.integers(0), max_size=8),
+)
+def test_partition_splits_the_letters_by_which_guards_hold(
+    n: int, start: int, tables: list[int]
+) -> None:
+    """Each part is the letters of ``start`` that satisfy exactly the guards of its bitset;
+    the parts are not empty and cover ``start``."""
+    alphabet = Alphabet(APS[:n])
+    tables_of = 1 << alphabet.size  # the truth tables over its letters
+    s = alphabet.from_table(start % tables_of).node
+    nodes = [alphabet.from_table(t % tables_of).node for t in tables]
+    parts = BDD.partition(s, nodes)
+    covered = BDD.disj_all(parts.values())
+    assert covered == s and all(parts.values())
+    for mask, part in parts.items():
+        want = s
+        for i, u in enumerate(nodes):
+            want = BDD.conj(want, u) if mask >> i & 1 else BDD.diff(want, u)
+        assert part == want
+
+
 def test_thirty_propositions_are_cheap() -> None:
     a = Alphabet.of(f"p{i}" for i in range(30))
     g = a.ap("p0") & a.negate(a.ap("p29")) | a.ap("p7")

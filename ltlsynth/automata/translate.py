@@ -208,8 +208,10 @@ def _translate(
     # G F conjuncts beside others (a patrol with a response to serve): the product of the
     # others' GBA with the recurrences' counter, and where it is deterministic and far
     # smaller than those 2^k covers, the tableaux of the whole formula are not built
-    recurrent = _recurrent(normalized, alphabet, max_states) if fragment is None else None
-    lap("tableau")
+    recurrent = None
+    if fragment is None and simplify:
+        recurrent = _recurrent(normalized, alphabet, max_states)
+        lap("tableau")
     if recurrent is not None and recurrent[1].is_deterministic:
         bound = min(bound, recurrent[1].num_states + 2)
         skip = 1 << recurrent[0] > 8 * bound

@@ -20,8 +20,9 @@ the generalized breakpoint construction of ``to_ldba`` grows large.
 The top-level conjuncts ``G s`` make one guard S (their conjunction), which holds of every
 letter of every accepted word: each term's A becomes A ∧ S, and every move of the LDBA,
 the waiting state's included, is restricted to S, so a letter outside S goes to the sink.
-A patrol ``G F t0 & … & G F t9 & G !u`` is then one counter of 11 states and the sink,
-where the tableau's first state alone has 2^10 covers (each ``G F`` fulfilled or postponed).
+A patrol ``G F t0 & … & G F t9 & G !u`` is then the cyclic counter (below: 10 levels) and
+the sink, where the tableau's first state alone has 2^10 covers (each ``G F`` fulfilled or
+postponed).
 """
 
 from __future__ import annotations
@@ -119,10 +120,9 @@ class Fragment(NamedTuple):
     terms: frozenset[_Term]
 
 
-def gf_fg_terms(formula: Formula, alphabet: Alphabet) -> Fragment | None:
-    """``formula`` (in NNF) as a ``Fragment``, or None when it is not a conjunction of ``G s``
-    (s propositional) with a Boolean combination of ``G F p`` / ``F G p``, is unsatisfiable
-    or has too many terms."""
+def _safety(formula: Formula, alphabet: Alphabet) -> tuple[Guard, list[Formula]]:
+    """The conjunction S of ``formula``'s top-level conjuncts ``G s`` (s propositional) and
+    its other top-level conjuncts."""
     always = alphabet.true
     rest: list[Formula] = []
     for f in operands(And, formula):
@@ -130,6 +130,14 @@ def gf_fg_terms(formula: Formula, alphabet: Alphabet) -> Fragment | None:
             always &= guard_of_formula(f.arg, alphabet)
         else:
             rest.append(f)
+    return always, rest
+
+
+def gf_fg_terms(formula: Formula, alphabet: Alphabet) -> Fragment | None:
+    """``formula`` (in NNF) as a ``Fragment``, or None when it is not a conjunction of ``G s``
+    (s propositional) with a Boolean combination of ``G F p`` / ``F G p``, is unsatisfiable
+    or has too many terms."""
+    always, rest = _safety(formula, alphabet)
     psi = chain(And, rest, TRUE)
     terms = dnf(psi, lambda f: _leaf(f, alphabet), _conjoin, _absorb, TERM_LIMIT)
     if terms is None:
@@ -239,13 +247,11 @@ class Recurrences(NamedTuple):
 def recurrences(formula: Formula, alphabet: Alphabet) -> Recurrences | None:
     """``formula``'s top-level conjuncts split as ``Recurrences``; None with fewer than two
     ``G F p`` conjuncts (p propositional) or none of anything else."""
-    always = alphabet.true
+    always, conjuncts = _safety(formula, alphabet)
     levels: set[Guard] = set()
     rest: list[Formula] = []
-    for f in operands(And, formula):
+    for f in conjuncts:
         match f:
-            case Globally(arg=p) if is_propositional(p):
-                always &= guard_of_formula(p, alphabet)
             case Globally(arg=Finally(arg=p)) if is_propositional(p):
                 levels.add(guard_of_formula(p, alphabet))
             case _:
