@@ -149,6 +149,11 @@ def test_gf_fg_terms_drop_implied_ones():
     assert len(gf_fg_terms(parse("(GF a | FG b) & (GF b | FG a)"), alphabet).terms) == 3
     assert gf_fg_terms(parse("F(a & G b)"), alphabet) is None  # outside the fragment
     assert gf_fg_terms(parse("G(a -> X b) & GF a"), alphabet) is None  # not propositional
+    # G F a implies G F (a | b); G F (a & b) implies G F a (and under G b they are one)
+    assert gf_fg_terms(parse("GF a & GF (a | b)"), alphabet) == (true, {(true, frozenset({a}))})
+    b = alphabet.ap("b")
+    terms = gf_fg_terms(parse("G b & GF a & GF (a & b)"), alphabet).terms
+    assert terms == {(b, frozenset({a & b}))}
 
 
 def test_a_safety_conjunct_restricts_the_terms():

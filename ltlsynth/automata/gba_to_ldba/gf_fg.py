@@ -27,11 +27,13 @@ postponed).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import NamedTuple
 
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
-from ltlsynth.automata.gba_to_ldba.pipeline import finish
+from ltlsynth.automata.gba_to_ldba.passes.complete import complete
+from ltlsynth.automata.gba_to_ldba.passes.trim import trim
+from ltlsynth.automata.gba_to_ldba.pipeline import finish, shrink
 from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.guards import format_guard, guard_of_formula
@@ -67,12 +69,27 @@ _Term = tuple[Guard, frozenset[Guard]]  # (A, {g_1 … g_k}) for F G A ∧ G F g
 
 
 def _normal(term: _Term) -> _Term | None:
-    """Drop ``G F g`` implied by ``G A`` (A ⊆ g); None if unsatisfiable (A or g ∧ A empty).
-    Under ``G A``, ``G F g`` means ``G F (g ∧ A)``: the checks below use g ∧ A."""
+    """Drop ``G F g`` implied by ``G A`` (A ⊆ g) or by another ``G F h`` (``_strongest``);
+    None if unsatisfiable (A or g ∧ A empty). Under ``G A``, ``G F g`` means ``G F (g ∧
+    A)``: the checks below use g ∧ A."""
     a, gs = term
     if not a or any(not g & a for g in gs):
         return None
-    return a, frozenset(g for g in gs if a & ~g)
+    return a, _strongest(a, (g for g in gs if a & ~g))
+
+
+def _strongest(a: Guard, gs: Iterable[Guard]) -> frozenset[Guard]:
+    """The g whose ``G F g`` no other ``G F h`` implies under ``G A`` (h ∧ A ⊆ g): of two
+    equal under A, the first. A counter level for an implied one would be a level too many."""
+    ordered = sorted(gs)
+    within = [h & a for h in ordered]
+    return frozenset(
+        g
+        for i, g in enumerate(ordered)
+        if not any(
+            j != i and h.implies(g) and (h != within[i] or j < i) for j, h in enumerate(within)
+        )
+    )
 
 
 def _conjoin(t: _Term, o: _Term) -> _Term | None:
@@ -201,7 +218,7 @@ def gf_fg_ldba(
         # nothing to guess, a counter alone is a DBA
         ((a, gs),) = terms
         if len(gs) >= 2:
-            return _cyclic_counter(formula, a, sorted(gs), alphabet, negation)
+            return _cyclic_counter(formula, a, sorted(gs), alphabet)
         names[1] = names[0]
         edges = [e for e in edges if e[0] != 0]
         raw = Automaton.build(alphabet, len(names), [1], edges, [accepting])
@@ -210,15 +227,16 @@ def gf_fg_ldba(
     return finish(PartialLDBA(raw, frozenset((0,)), tuple(names)), negation)
 
 
-def _cyclic_counter(
-    formula: Formula, a: Guard, levels: list[Guard], alphabet: Alphabet, negation: Automaton | None
-) -> LDBA:
+def _cyclic_counter(formula: Formula, a: Guard, levels: list[Guard], alphabet: Alphabet) -> LDBA:
     """The DBA of ``G A ∧ G F g_0 ∧ … ∧ G F g_{k-1}`` (k ≥ 2): ``recurrence_counter``."""
     waiting = [format_guard(g, alphabet) for g in levels]
     names = [to_string(formula, limit=NAME_LIMIT)]
     names += [f"{names[0][: NAME_LIMIT // 2]}  [waiting for {w}]" for w in waiting[1:]]
-    raw = recurrence_counter(a, levels, alphabet)
-    return finish(PartialLDBA(raw, frozenset(), tuple(names)), negation)
+    part = PartialLDBA(recurrence_counter(a, levels, alphabet), frozenset(), tuple(names))
+    # no level is implied by another (``_strongest``): the jump passes have no jump to work
+    # on, and dropping copies would spend its 30 exact checks on k copies of one language,
+    # each over k sets (0.5 s at k = 20), so the quotients and the completion only
+    return complete(shrink(trim(part)))
 
 
 def recurrence_counter(a: Guard, levels: Sequence[Guard], alphabet: Alphabet) -> Automaton:
@@ -256,6 +274,7 @@ def recurrences(formula: Formula, alphabet: Alphabet) -> Recurrences | None:
                 levels.add(guard_of_formula(p, alphabet))
             case _:
                 rest.append(f)
-    if len(levels) < 2 or not rest:
+    strongest = _strongest(always, levels)
+    if len(strongest) < 2 or not rest:
         return None
-    return Recurrences(always, tuple(sorted(levels)), chain(And, rest, TRUE))
+    return Recurrences(always, tuple(sorted(strongest)), chain(And, rest, TRUE))
