@@ -103,6 +103,20 @@ def test_round_trip_print_then_parse(f: object) -> None:
     assert parse(to_string(f)) is f
 
 
+@settings(max_examples=300, deadline=None)
+@given(formulas(atoms=("a", "b", "true", "Room 1", 'q"x'), max_nodes=30))
+def test_round_trip_of_the_unicode_form(f: object) -> None:
+    assert parse(to_string(f, unicode=True)) is f
+
+
+@pytest.mark.parametrize(
+    ("text", "ascii"),
+    [("○ a 𝖴 b 𝖱 c", "Xa U b R c"), ("a ⇒ b ⇔ c", "a -> b <-> c"), ("a 𝖶 b 𝖬 c", "a W b M c")],
+)
+def test_spots_unicode_spellings_parse(text: str, ascii: str) -> None:
+    assert parse(text) is parse(ascii)
+
+
 @settings(max_examples=200, deadline=None)
 @given(formulas(max_nodes=30))
 def test_printed_form_is_stable(f: object) -> None:

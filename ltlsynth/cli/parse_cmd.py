@@ -37,7 +37,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     source.add_argument("-e", "--formula", metavar="FORMULA", help="the formula itself")
     p.add_argument("--nnf", action="store_true", help="print the negation normal form")
     p.add_argument("--simplify", action="store_true", help="apply the LTL rewrite rules")
-    p.add_argument("--unicode", action="store_true", help="print with ¬ ∧ ∨ → ◯ ◇ □ (for docs)")
+    p.add_argument("--unicode", action="store_true", help="print with ¬ ∧ ∨ → ◯ ◇ □ (parses back)")
     p.add_argument("--json", action="store_true", help="print formula, ast, atoms and size as JSON")
     p.set_defaults(handler=run)
     return p

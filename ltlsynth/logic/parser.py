@@ -47,7 +47,8 @@ _UNARY_TERMINALS = frozenset(
 )
 _MAX_BOUND = 10_000  # largest n, m of X[n], F[n..m], G[n..m] (each expands to ~n nodes)
 _OPERAND_TERMINALS = (
-    frozenset({"NAME", "QUOTED", "TRUE", "FALSE", "ONE", "ZERO", "LPAR"}) | _UNARY_TERMINALS
+    frozenset({"NAME", "QUOTED", "TRUE", "FALSE", "ONE", "ZERO", "TOP", "BOTTOM", "LPAR"})
+    | _UNARY_TERMINALS
 )
 _OPERATOR_CHARS = frozenset("-<>=/\\[]|&^!~*+%")
 

@@ -143,7 +143,8 @@ def _template(node: Formula, symbols: dict[type, str], unicode: bool) -> list[st
 
 
 def to_string(formula: Formula, unicode: bool = False, limit: int | None = None) -> str:
-    """Spot syntax for ``formula`` (``parse(to_string(f)) is f``); ``unicode`` for docs only.
+    """Spot syntax for ``formula`` (``parse(to_string(f)) is f``); ``unicode``: ¬ ∧ ∨ ◇ □ …,
+    which parses back too.
     With ``limit``, a text longer than ``limit`` characters is cut there and ends in ``…``
     (the time is then linear in ``limit``, whatever the length of the whole text)."""
     symbols = _UNICODE if unicode else _ASCII
