@@ -90,6 +90,12 @@ def test_compile_reads_an_automaton_from_stdin(capsys, monkeypatch) -> None:
         (NOT_LD.replace("[0] 1", "[0] 7"), ["bad.hoa:9:5: target state 7 out of range"]),
         (NOT_LD.replace('AP: 1 "a"', 'AP: 2 "a"'), ["bad.hoa:4:5: AP: declares 2"]),
         ("HOA: v1\nStates: 1\n", ["bad.hoa:3:1: expected a header item or --BODY--"]),
+        (
+            NOT_LD.replace(
+                "Acceptance:", "ltlsynth-epsilon: 0 1\nltlsynth-own-edges: 2 1\nAcceptance:"
+            ),
+            ["bad.hoa: ltlsynth-epsilon: needs ltlsynth-q_n: as well"],
+        ),
     ],
 )
 def test_a_bad_automaton_is_one_error_line(capsys, tmp_path, text, needles) -> None:

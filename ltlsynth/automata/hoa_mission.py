@@ -69,6 +69,8 @@ def hoa_mission(
         aut = given.automaton
         ldba = LDBA(aut, given.q_n, given.q_d, sink_components(aut))
     else:
+        if given.epsilon:  # jumps are ours only, and only with the partition they leave
+            raise AutomatonError(f"{source}: ltlsynth-epsilon: needs ltlsynth-q_n: as well")
         aut = _prepared(given, read.origin)
         describe = _describer(aut, read.origin)
         verdict = is_limit_deterministic(aut, describe)
@@ -109,10 +111,8 @@ def _describer(aut: Automaton, origin: tuple[int, ...]) -> Callable[[int], str]:
 
 
 def _prepared(aut: Automaton, origin: tuple[int, ...]) -> Automaton:
-    """``aut`` with one initial state, every state named, one accepting set at least, and no
-    marks outside accepting cycles; the language is unchanged."""
-    if aut.epsilon:
-        raise AutomatonError("ltlsynth-epsilon: needs the partition ltlsynth-q_n: as well")
+    """``aut`` (without ε-jumps) with one initial state, every state named, one accepting set
+    at least, and no marks outside accepting cycles; the language is unchanged."""
     n = aut.num_states
     names = [
         (aut.names[q] if aut.names and aut.names[q] else f"HOA state {origin[q]}") for q in range(n)
