@@ -31,9 +31,7 @@ from collections.abc import Iterable, Sequence
 from typing import NamedTuple
 
 from ltlsynth.automata.gba_to_ldba.partial import PartialLDBA
-from ltlsynth.automata.gba_to_ldba.passes.complete import complete
-from ltlsynth.automata.gba_to_ldba.passes.trim import trim
-from ltlsynth.automata.gba_to_ldba.pipeline import finish, shrink
+from ltlsynth.automata.gba_to_ldba.pipeline import finish
 from ltlsynth.automata.model.alphabet import Alphabet, Guard
 from ltlsynth.automata.model.automaton import Automaton
 from ltlsynth.automata.model.guards import format_guard, guard_of_formula
@@ -236,7 +234,7 @@ def _cyclic_counter(formula: Formula, a: Guard, levels: list[Guard], alphabet: A
     # no level is implied by another (``_strongest``): the jump passes have no jump to work
     # on, and dropping copies would spend its 30 exact checks on k copies of one language,
     # each over k sets (0.5 s at k = 20), so the quotients and the completion only
-    return complete(shrink(trim(part)))
+    return finish(part, None, steps=())
 
 
 def recurrence_counter(a: Guard, levels: Sequence[Guard], alphabet: Alphabet) -> Automaton:

@@ -70,10 +70,13 @@ def passes(negation: Automaton | None) -> tuple[Pass, ...]:
     )
 
 
-def finish(raw: PartialLDBA, negation: Automaton | None) -> LDBA:
+def finish(
+    raw: PartialLDBA, negation: Automaton | None, *, steps: tuple[Pass, ...] | None = None
+) -> LDBA:
     """The complete LDBA of a raw one: every pass of the module docstring, in order.
     ``negation`` (a GBA of the complement language, or None) is the exact oracle of the
-    jump redirection."""
+    jump redirection. ``steps`` replaces the passes between ``shrink`` and ``complete``
+    (``()``: none, for an automaton with no jump and no redundant copy by construction)."""
     part = trim(raw)
     aut = part.automaton
     if not aut.initial <= productive(aut):
@@ -82,7 +85,7 @@ def finish(raw: PartialLDBA, negation: Automaton | None) -> LDBA:
         sink = Automaton.build(alphabet, 1, [0], [(0, 0, alphabet.true)], empty)
         return LDBA(sink, frozenset(), frozenset((0,)), frozenset((0,)))
     part = shrink(part)
-    for step in passes(negation):
+    for step in passes(negation) if steps is None else steps:
         part = _run(step, part)
     return complete(part)
 
