@@ -80,3 +80,4 @@ def test_letter_classes_split_the_letters_by_each_group_s_successors(aut, data):
                 assert reached == {d for q in group for d in aut.successors(q, letter)}
     assert seen == set(range(ALPHABET.size))
     assert len({t for _, t in classes}) == len(classes)  # one class per successor tuple
+    assert letter_classes(aut, groups) is classes  # remembered: the automaton never changes

@@ -129,6 +129,18 @@ def test_residuals_drop_implied_terms():
     assert p.lift(And(Finally(a), Or(Finally(a), Finally(b)))) == weak  # absorption
 
 
+_TERMS = st.lists(st.frozensets(st.sampled_from([Atom(x) for x in "abcde"]), max_size=4))
+
+
+@settings(max_examples=200, deadline=None)
+@given(_TERMS)
+def test_syntactic_residuals_keep_the_minimal_terms(terms):
+    """With implication by identity (the Master construction's), a disjunction keeps exactly
+    the terms that contain no other term."""
+    kept = Progression(Alphabet.of(tuple("abcde")), syntactic=True)._antichain(terms)
+    assert kept == {t for t in terms if not any(u < t for u in terms)}
+
+
 def test_moves_partition_the_letters():
     alphabet = Alphabet.of(("a", "b", "c"))
     p = Progression(alphabet)

@@ -138,10 +138,18 @@ def semi_determinize(
         return b.state(("d", q), gmarks[q], False)
 
     shapes: list[tuple[int, int, frozenset[tuple[int, Guard]]]] = []  # made when first needed
+    entries: dict[int, list[int]] = {}  # q -> its entry states (every subset holding q asks)
 
     def entry_states(q: int) -> list[int]:
         """Entry states for q's moves into D: first whole copies of a D state's moves (these
         merge with that state), then the rest grouped greedily into deterministic groups."""
+        hit = entries.get(q)
+        if hit is None:
+            hit = entries[q] = grouped_entries(q)
+        return hit
+
+    def grouped_entries(q: int) -> list[int]:
+        """``entry_states``, computed."""
         into = frozenset((e.dst, e.guard) for e in gba.out(q) if e.dst in det)
         if not into:
             return []
@@ -165,7 +173,7 @@ def semi_determinize(
         extra: list[list[tuple[int, Guard]]] = []
         for dst, g in sorted(remaining):
             for grp in extra:
-                if all(not g & h for _, h in grp):
+                if not any(g.meets(h) for _, h in grp):
                     grp.append((dst, g))
                     break
             else:

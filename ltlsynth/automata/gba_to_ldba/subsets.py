@@ -20,17 +20,30 @@ __all__ = ["letter_classes", "obligation", "one_of", "settle_round", "subset_nam
 
 def letter_classes(
     aut: Automaton, groups: Sequence[frozenset[int]], within: Guard | None = None
-) -> list[tuple[Guard, tuple[frozenset[int], ...]]]:
+) -> tuple[tuple[Guard, tuple[frozenset[int], ...]], ...]:
     """The letters of ``within`` (default: all) split by the successor set of each group:
     ``(guard, successors of each group)`` with disjoint guards, ordered by the successor sets
     (a class where a group has no successor is kept).
 
-    The letters are split by all distinct guards at once (``BDD.partition``), guards with
-    the same targets joined first: the states of a subset share most of their guards (a
-    breakpoint state's B is inside its R), and splitting per edge repeated the same splits
-    (the dac-nest patterns: 4,700 calls, 9 million splits)."""
+    Remembered per automaton: the variants of the semi-determinisation and the DBAs built
+    from one GBA meet the same subsets and breakpoints (a third of the calls on a random
+    size-50 formula's 122-state GBA)."""
+    known = aut.remembered("letter_classes", lambda _: {})
+    key = (tuple(groups), within)
+    hit = known.get(key)
+    if hit is None:
+        hit = known[key] = _letter_classes(aut, groups, within)
+    return hit
+
+
+def _letter_classes(
+    aut: Automaton, groups: Sequence[frozenset[int]], within: Guard | None
+) -> tuple[tuple[Guard, tuple[frozenset[int], ...]], ...]:
+    """``letter_classes``, computed. The letters are split by all distinct guards at once
+    (``BDD.partition``), guards with the same targets joined first: the states of a subset
+    share most of their guards (a breakpoint state's B is inside its R), and splitting per
+    edge repeated the same splits (the dac-nest patterns: 4,700 calls, 9 million splits)."""
     start = aut.alphabet.true if within is None else within
-    empty = tuple(frozenset() for _ in groups)
     reached: dict[int, list[set[int]]] = {}  # guard node -> the targets of each group on it
     for i, states in enumerate(groups):
         for q in states:
@@ -44,16 +57,19 @@ def letter_classes(
     for g, more in reached.items():
         key = tuple(map(frozenset, more))
         alike[key] = BDD.disj(alike[key], g) if key in alike else g
-    moves = list(alike.items())
+    reach = list(alike)
     merged: dict[tuple[frozenset[int], ...], int] = {}
-    for mask, letters in BDD.partition(start.node, [g for _, g in moves]).items():
-        targets = empty
-        for i in bits(mask):
-            targets = tuple(t | m for t, m in zip(targets, moves[i][0], strict=True))
+    for mask, letters in BDD.partition(start.node, list(alike.values())).items():
+        chosen = [reach[i] for i in bits(mask)]
+        targets = (
+            tuple(frozenset().union(*(c[i] for c in chosen)) for i in range(len(groups)))
+            if len(chosen) != 1
+            else chosen[0]
+        )
         merged[targets] = BDD.disj(merged[targets], letters) if targets in merged else letters
     space = start.space
     classes = [(Guard(node, space), targets) for targets, node in merged.items()]
-    return sorted(classes, key=lambda x: [sorted(t) for t in x[1]])
+    return tuple(sorted(classes, key=lambda x: [sorted(t) for t in x[1]]))
 
 
 def settle_round(

@@ -160,6 +160,8 @@ class Progression:
     def _antichain(self, terms: Iterable[Term]) -> Residual:
         """The terms with each one's redundant members dropped, and without the terms that
         imply another (a disjunction keeps only its weakest terms)."""
+        if self.syntactic:
+            return self._syntactic_antichain(terms)
         cleaned: set[Term] = set()
         for t in terms:
             members = list(t)
@@ -183,6 +185,20 @@ class Progression:
         for t in ordered:
             if not any(self._term_implies(t, u) for u in result):
                 result = [u for u in result if not self._term_implies(u, t)]
+                result.append(t)
+        return frozenset(result)
+
+    def _syntactic_antichain(self, terms: Iterable[Term]) -> Residual:
+        """``_antichain`` where implication is identity (formulas are hash-consed): no member
+        of a term implies another, and t implies u exactly when u ⊆ t, so the weakest terms
+        are the minimal sets, each found by set inclusion (the Master construction of a
+        random size-50 formula: 20 s of pairwise identity tests in generators)."""
+        cleaned = set(terms)
+        if len(cleaned) > PIECES:
+            raise TooBig
+        result: list[Term] = []
+        for t in sorted(cleaned, key=len):  # a subset of t is no longer than t
+            if not any(u <= t for u in result):
                 result.append(t)
         return frozenset(result)
 
