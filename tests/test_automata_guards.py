@@ -271,6 +271,17 @@ def test_partition_splits_the_letters_by_which_guards_hold(
         assert part == want
 
 
+@settings(max_examples=150, deadline=None)
+@given(st.integers(1, len(APS)), st.lists(st.integers(0), max_size=10))
+def test_claims_are_the_letters_no_earlier_guard_holds_on(n: int, tables: list[int]) -> None:
+    """Each claim is its guard less the union of the guards before it (true, false and
+    repeated guards among them)."""
+    alphabet = Alphabet(APS[:n])
+    nodes = [alphabet.from_table(t % (1 << alphabet.size)).node for t in tables]
+    expected = [BDD.diff(u, BDD.disj_all(nodes[:k])) for k, u in enumerate(nodes)]
+    assert BDD.claims(nodes) == expected
+
+
 def test_thirty_propositions_are_cheap() -> None:
     a = Alphabet.of(f"p{i}" for i in range(30))
     g = a.ap("p0") & a.negate(a.ap("p29")) | a.ap("p7")

@@ -179,16 +179,11 @@ def _without_little_brothers(
     rank, at = order.rank, order.at
     ranks = sorted(rank[d] for d in outs)
     disj, diff = BDD.disj, BDD.diff
+    if _one_chain(ranks, order):  # each move keeps the letters of no move before it
+        targets = [at[r] for r in ranks]
+        claimed = BDD.claims([outs[d] for d in targets])
+        return [(d, g) for d, g in zip(targets, claimed, strict=True) if g != FALSE], True
     kept = []
-    if _one_chain(ranks, order):
-        letters = FALSE  # the letters of the moves before d
-        for r in ranks:
-            d = at[r]
-            g = diff(outs[d], letters)
-            if g != FALSE:
-                kept.append((d, g))
-            letters = disj(letters, outs[d])
-        return kept, True
     present = 0
     for r in ranks:
         present |= 1 << r

@@ -15,13 +15,14 @@ import bisect
 import itertools
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from fractions import Fraction
-from typing import Any
+from typing import Any, TypeVar
 
 __all__ = ["FALSE", "TRUE", "Manager", "PathWeights", "bits"]
 
 FALSE = 0
 TRUE = 1
 _LEAF = 1 << 62  # the variable number of the two leaves: below every real variable
+R = TypeVar("R")  # what a binary operation builds: a node, or a pair of nodes (``claims``)
 _FEW_PAIRS = 64  # ``meeting`` tests this many pairs one by one rather than split further
 
 
@@ -46,6 +47,7 @@ class Manager:
         self._disj: dict[int, int] = {}
         self._xor: dict[int, int] = {}
         self._diff: dict[int, int] = {}
+        self._claims: dict[int, tuple[int, int]] = {}  # u << 32 | w -> (u ∧ ¬w, u ∨ w)
         self._cofactor: dict[tuple[int, int, bool], int] = {}
         self._meets: dict[int, bool] = {}  # u << 32 | w (u <= w) -> u ∧ w ≠ 0
         self._literals: dict[int, tuple[int, int, bool]] = {TRUE: (0, 0, True)}
@@ -153,25 +155,59 @@ class Manager:
             return TRUE
         return self._disj.get(u << 32 | w if u < w else w << 32 | u)
 
+    def claims(self, nodes: Sequence[int]) -> list[int]:
+        """Each node less the union of the nodes before it: the letters on which it is the
+        first of the list to hold (moves in order of preference). The difference and the
+        growing union come from one walk per node (the little brothers of the 1,000-term
+        U chain: 1,000 targets a state, in one chain)."""
+        claimed = []
+        letters = FALSE
+        for u in nodes:
+            hit = self._claim_known(u, letters)
+            if hit is None:
+                hit = self._apply(u, letters, self._claim_known, self._claims, False, self._pair)
+            first, letters = hit
+            claimed.append(first)
+        return claimed
+
+    def _claim_known(self, u: int, w: int) -> tuple[int, int] | None:
+        """``(u ∧ ¬w, u ∨ w)`` when a terminal case or the memo gives it at once, else None."""
+        if w == FALSE:
+            return u, u
+        if u in (FALSE, w):
+            return FALSE, w
+        if w == TRUE:
+            return FALSE, TRUE
+        if u == TRUE:
+            return self.neg(w), TRUE
+        return self._claims.get(u << 32 | w)
+
+    def _pair(self, v: int, low: tuple[int, int], high: tuple[int, int]) -> tuple[int, int]:
+        """The nodes testing v for each of two results at once (``claims``)."""
+        return self.node(v, low[0], high[0]), self.node(v, low[1], high[1])
+
     def _apply(
         self,
         u: int,
         w: int,
-        known: Callable[[int, int], int | None],
-        memo: dict[int, int],
+        known: Callable[[int, int], R | None],
+        memo: dict[int, R],
         commutative: bool = True,
-    ) -> int:
+        join: Callable[[int, R, R], R] | None = None,
+    ) -> R:
         """A binary operation by Shannon expansion on an explicit stack (a BDD over 1,000
         propositions is deeper than Python's recursion limit); ``known`` gives the terminal
         cases and memo hits, ``memo`` (keyed ``u << 32 | w``, u ≤ w when ``commutative``) is
-        filled. A pair whose two cofactor pairs are known is joined at once, and only the
+        filled, ``join`` (default ``node``) builds a result from its variable and cofactor
+        results. A pair whose two cofactor pairs are known is joined at once, and only the
         unknown cofactor pairs are pushed (the chains of the U chain's little brothers:
         one of each two is a leaf or a memo hit)."""
+        join = join or self.node
         var, low, high = self.var, self.low, self.high
         # (a, b, v, low result, high result): a pair to expand (v < 0) or to join, where
         # a result still None is waiting on ``done``
-        todo: list[tuple[int, int, int, int | None, int | None]] = [(u, w, -1, None, None)]
-        done: list[int] = []
+        todo: list[tuple[int, int, int, R | None, R | None]] = [(u, w, -1, None, None)]
+        done: list[R] = []
         while todo:
             a, b, v, lo, hi = todo.pop()
             if v < 0:
@@ -197,7 +233,7 @@ class Manager:
                     hi = done.pop()
                 if lo is None:
                     lo = done.pop()
-            r = self.node(v, lo, hi)
+            r = join(v, lo, hi)
             memo[a << 32 | b] = r
             done.append(r)
         return done[0]
