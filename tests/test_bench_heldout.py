@@ -75,3 +75,15 @@ def test_a_formula_over_the_time_limit_is_reported_and_the_next_one_still_runs()
         worker.close()
     summary = bench.report([row, quick])
     assert summary["timed_out"] == 1 and summary["errors"] == 0 and summary["translated"] == 1
+
+
+def test_large_random_formulas_are_fixed_and_parse_back():
+    """bench/large_random.py: formula i is the same whatever the count, over 4-8
+    propositions, and its printed text parses back to the drawn formula."""
+    bench = _load("large_random")
+    few, more = bench.formulas(5), bench.formulas(12)
+    assert more[:5] == few and len(set(more)) == 12
+    names = {f"p{i}" for i in range(8)}
+    for text in more:
+        f = parse(text)
+        assert f.atoms <= names and 25 <= f.size <= 60

@@ -42,7 +42,7 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     counter-degeneralized tableau of the Victoria sequence, 315 states, has 160 classes: a
     quarter of the pairs to check; that of the 100-term ``U`` chain over 5 propositions, 161
     states, has 81, found by a refinement cheaper than one pass of the simulation over its
-    pairs); not where it would merge under a tenth of the states (the 1,000-term ``U``
+    pairs); not where it would merge under a hundredth of the states (the 1,000-term ``U``
     chain's tableau: one pair of 1,001 states, and a quotient of 500,000 edges to build).
     Greatest fixpoint by refinement with a worklist: the pairs that ``_covering`` proves
     are never checked; every other candidate pair is checked once in full; after that,
@@ -53,7 +53,7 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     """
     block = bisimulation_classes(aut)
     domains = tuple(aut.domain(q).node for q in range(aut.num_states))
-    if 10 * (max(block, default=-1) + 1) >= 9 * aut.num_states:  # few merge
+    if 100 * (max(block, default=-1) + 1) >= 99 * aut.num_states:  # few merge
         return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance, domains)
     quotient = _quotient(aut, block)
     on_classes = _simulation(
