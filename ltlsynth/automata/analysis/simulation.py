@@ -42,26 +42,19 @@ def direct_simulation(aut: Automaton) -> tuple[int, ...]:
     counter-degeneralized tableau of the Victoria sequence, 315 states, has 160 classes: a
     quarter of the pairs to check; that of the 100-term ``U`` chain over 5 propositions, 161
     states, has 81, found by a refinement cheaper than one pass of the simulation over its
-    pairs); not where it would merge under a hundredth of the states (the 1,000-term ``U``
-    chain's tableau: one pair of 1,001 states, and a quotient of 500,000 edges to build).
-    Greatest fixpoint by refinement with a worklist: the pairs that ``_covering`` proves
-    are never checked; every other candidate pair is checked once in full; after that,
-    dropping (q', p') can only break the one edge q → q' of a pair (q, p) with p → p', so
-    only that edge is checked again. Remembered by the automaton's structure (names aside):
-    the reductions of one translation meet the same automaton again (a reduction's last
-    round, the tableaux of two forms).
+    pairs). Greatest fixpoint by refinement with a
+    worklist: the pairs that ``_covering`` proves are never checked; every other candidate
+    pair is checked once in full; after that, dropping (q', p') can only break the one edge
+    q → q' of a pair (q, p) with p → p', so only that edge is checked again. Remembered by
+    the automaton's structure (names aside): the reductions of one translation meet the same
+    automaton again (a reduction's last round, the tableaux of two forms).
     """
     block = bisimulation_classes(aut)
-    domains = tuple(aut.domain(q).node for q in range(aut.num_states))
-    if 100 * (max(block, default=-1) + 1) >= 99 * aut.num_states:  # few merge
-        return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance, domains)
+    if max(block, default=-1) + 1 == aut.num_states:
+        return _simulation(aut.alphabet.false, aut.num_states, aut.edges, aut.acceptance)
     quotient = _quotient(aut, block)
     on_classes = _simulation(
-        aut.alphabet.false,
-        quotient.num_states,
-        quotient.edges,
-        quotient.acceptance,
-        tuple(domains[q] for q in first_members(block)),  # members move on the same letters
+        aut.alphabet.false, quotient.num_states, quotient.edges, quotient.acceptance
     )
     members = [0] * quotient.num_states
     for q, c in enumerate(block):
@@ -137,14 +130,9 @@ def _quotient(aut: Automaton, block: list[int]) -> Automaton:
 
 @functools.lru_cache(maxsize=64)
 def _simulation(
-    false: Guard,
-    n: int,
-    edges: tuple[Edge, ...],
-    acceptance: tuple[frozenset[int], ...],
-    domains: tuple[int, ...],
+    false: Guard, n: int, edges: tuple[Edge, ...], acceptance: tuple[frozenset[int], ...]
 ) -> tuple[int, ...]:
-    """``direct_simulation`` of the automaton with these states, edges, accepting sets and
-    states' domains (the union of each one's guards, which the automaton remembers).
+    """``direct_simulation`` of the automaton with these states, edges and accepting sets.
 
     Works on the guards' BDD nodes (``BDD.disj``, ``BDD.implies``): the checks below run
     millions of times on automata of a few hundred dense states (the Victoria sequence
@@ -156,7 +144,7 @@ def _simulation(
         pred[e.dst].add(e.src)
     marked = _marked(acceptance, n)
     sure = _covering(moves, pred, marked)
-    sim = _candidates(domains, marked, sure)
+    sim = _candidates(moves, marked, sure)
     matched = _matcher(moves, sim)
     preds = [sum(1 << p for p in pred[q]) for q in range(n)]  # pred as bitsets
     # states successors first (Tarjan's order of completion), so a pair's checks mostly read
@@ -207,14 +195,18 @@ def _marked(acceptance: tuple[frozenset[int], ...], n: int) -> list[int]:
     return [up[m] for m in marks]
 
 
-def _candidates(support: Sequence[int], marked: list[int], sure: list[int]) -> list[int]:
+def _candidates(moves: list[dict[int, int]], marked: list[int], sure: list[int]) -> list[int]:
     """The pairs the refinement starts from: p may simulate q when p is in every accepting
     set q is in (``marked``) and p moves on every letter q moves on (``sim[q]``: a bitset of
     such p). A covering pair (``sure``) moves on q's letters by definition: only the others
     ask the implication, the one that costs a whole walk when it holds, and only when p
     moves on at least as many letters (the 1,000-term U chain: 500,000 pairs, none of them
     candidates, each a 1,000-deep walk otherwise)."""
-    n = len(support)
+    n = len(moves)
+    support = [FALSE] * n
+    for q in range(n):
+        for g in moves[q].values():
+            support[q] = BDD.disj(support[q], g)
     sim = list(sure)
     letters: list[int] = []  # an implication needs no more letters on the left
     for q in range(n):
