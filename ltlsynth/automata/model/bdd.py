@@ -22,7 +22,7 @@ __all__ = ["FALSE", "TRUE", "Manager", "PathWeights", "bits"]
 FALSE = 0
 TRUE = 1
 _LEAF = 1 << 62  # the variable number of the two leaves: below every real variable
-R = TypeVar("R")  # what a binary operation builds: a node, or a pair of nodes (``claims``)
+_R = TypeVar("_R")  # what a binary operation builds: a node, or a pair of nodes (``claims``)
 _FEW_PAIRS = 64  # ``meeting`` tests this many pairs one by one rather than split further
 
 
@@ -190,11 +190,11 @@ class Manager:
         self,
         u: int,
         w: int,
-        known: Callable[[int, int], R | None],
-        memo: dict[int, R],
+        known: Callable[[int, int], _R | None],
+        memo: dict[int, _R],
         commutative: bool = True,
-        join: Callable[[int, R, R], R] | None = None,
-    ) -> R:
+        join: Callable[[int, _R, _R], _R] | None = None,
+    ) -> _R:
         """A binary operation by Shannon expansion on an explicit stack (a BDD over 1,000
         propositions is deeper than Python's recursion limit); ``known`` gives the terminal
         cases and memo hits, ``memo`` (keyed ``u << 32 | w``, u ≤ w when ``commutative``) is
@@ -206,8 +206,8 @@ class Manager:
         var, low, high = self.var, self.low, self.high
         # (a, b, v, low result, high result): a pair to expand (v < 0) or to join, where
         # a result still None is waiting on ``done``
-        todo: list[tuple[int, int, int, R | None, R | None]] = [(u, w, -1, None, None)]
-        done: list[R] = []
+        todo: list[tuple[int, int, int, _R | None, _R | None]] = [(u, w, -1, None, None)]
+        done: list[_R] = []
         while todo:
             a, b, v, lo, hi = todo.pop()
             if v < 0:
