@@ -121,10 +121,11 @@ def main() -> None:
         print(f"{i + 1:4d}  {cells}", flush=True)
     summary = {n: _summary([r[n] for r in rows]) for n in roots}
     print(f"\n{args.count} formulas (seed {SEED}), {args.timeout:g} s each")
-    print("checkout   translated  refused  timed out  total s  median s  worst s")
+    print("checkout   translated  refused  timed out  crashed  total s  median s  worst s")
     for n, s in summary.items():
         print(
             f"{n:9}  {s['translated']:10d}  {s['refused']:7d}  {s['timed_out']:9d}  "
+            f"{s['errors']:7d}  "
             f"{s['total_s']:7.1f}  {s['median_s']:8.3f}  {s['worst_s']:7.2f}"
         )
     if args.baseline:

@@ -313,7 +313,6 @@ class _Header:
     name: str | None = None
     ours: dict[str, tuple[Token, list[Token]]] = field(default_factory=dict)
     seen: set[str] = field(default_factory=set)  # the items of ``_ONCE`` met so far
-    sets: int = 0  # the acceptance sets declared (``Acceptance: N …``)
 
 
 _ONCE = {"States", "AP", "Acceptance", "acc-name", "tool", "name"}
@@ -399,8 +398,8 @@ class _Parser:
                 h.aliases[alias.text] = (start, self.i)
             elif name == "Acceptance":
                 count = self.peek()
-                h.sets = self.integer("the number of acceptance sets")
-                h.acceptance = self.acceptance(h.sets, count)
+                self.sets = self.integer("the number of acceptance sets")
+                h.acceptance = self.acceptance(self.sets, count)
             elif name == "name":
                 h.name = self.expect("STRING", "the automaton's name, a quoted string").text
             elif name in _OURS:
@@ -589,7 +588,6 @@ def _read(text: str, extra_exclusive: frozenset[str]) -> HoaFile:
     tokens = _tokenize(text.removeprefix("\ufeff"))  # a byte-order mark, as editors write
     p = _Parser(tokens)
     h = p.header()
-    p.sets = h.sets
     body_tok = tokens[p.i - 1]
     states = p.body()
     extra = p.peek()
