@@ -36,7 +36,7 @@ def guided_outcomes(spec: Path, legend: Path, grid: int, runs: int) -> dict[str,
     """Success / fail / time-out shares of the guide alone from the evaluation starts."""
     formula = parse_file(spec)
     lmap = load_map(legend)
-    ldba = translate(formula, exclusive=tuple(n for n in lmap.propositions if n in formula.atoms))
+    ldba = translate(formula, exclusive=tuple(n for n in lmap.exclusive if n in formula.atoms))
     starts = start_positions("grid", ldba.ldba, lmap, runs=runs, max_grid=grid)
     env = ProductEnv(ldba.ldba, lmap, num_envs=len(starts), seed=0)
     t0 = time.monotonic()

@@ -266,7 +266,7 @@ def train_and_eval(
     legend = ROOT / "specs" / "maps" / f"{name}.toml"
     f = parse_file(spec)
     lmap = load_map(legend)
-    ldba = translate(f, exclusive=tuple(n for n in lmap.propositions if n in f.atoms)).ldba
+    ldba = translate(f, exclusive=tuple(n for n in lmap.exclusive if n in f.atoms)).ldba
     base = preset(preset_name) if preset_name else DDPGConfig()
     cfg = base.replace(algo=algo, seed=seed, threads=1)
     env_config = None

@@ -16,6 +16,11 @@ from ltlsynth.env.maps import StartSpec
 from ltlsynth.env.product import ProductEnv, build_tables
 
 
+def _classes(props: tuple[str, ...]) -> list[frozenset[str]]:
+    """The label classes of an exclusive legend binding these propositions."""
+    return [frozenset(), *(frozenset((p,)) for p in props)]
+
+
 def grid_bfs(labels: np.ndarray, goal: int, blocked: set[int]) -> np.ndarray:
     """Fewest 8-connected moves from every pixel onto a ``goal`` pixel, never onto ``blocked``."""
     rows, cols = labels.shape
@@ -80,13 +85,13 @@ def test_the_search_agrees_with_the_bellman_fixed_point(mission, rows, cols, dat
         st.lists(st.integers(0, len(props)), min_size=rows * cols, max_size=rows * cols)
     )
     labels = np.array(cells, np.int16).reshape(rows, cols)
-    tables = build_tables(ldba, props)
+    tables = build_tables(ldba, _classes(props))
     assert np.array_equal(acceptance_distance(tables, labels), bellman_distance(tables, labels))
 
 
 def test_distance_is_the_shortest_path_round_the_wall_onto_the_goal():
     labels = reach_avoid_labels()  # 1 = g, 2 = u: a wall with a gap at the bottom
-    d = acceptance_distance(build_tables(reach_avoid_ldba(), ("g", "u")), labels)
+    d = acceptance_distance(build_tables(reach_avoid_ldba(), _classes(("g", "u"))), labels)
     assert np.array_equal(d[0], grid_bfs(labels, goal=1, blocked={2}))
     assert d[0, 0, 0] > abs(14 - 0) + 1  # the wall forces a detour (Chebyshev distance is 14)
     # the accepting loop pays every move that avoids u; the sink pays nothing ever
@@ -99,7 +104,7 @@ def test_melas_distance_goes_through_t1_then_t2_and_t2_is_blocked_before_t1():
     labels[2, 1] = 2  # t2 in the west
     labels[:, 5] = 3  # u: a full wall ...
     labels[4, 5] = 0  # ... with a gap in the bottom row
-    d = acceptance_distance(build_tables(melas_ldba(), ("t1", "t2", "u")), labels)
+    d = acceptance_distance(build_tables(melas_ldba(), _classes(("t1", "t2", "u"))), labels)
     q0, q1, loop = d[0], d[1], d[2]  # the fixture's states: 0, 1, the t2 loop 2, the sink 3
     assert loop[2, 1] == 1  # on t2 in the accepting loop, staying there pays at once
     assert q1[2, 2] == 1 and q1[2, 0] == 1  # next to t2
@@ -110,7 +115,7 @@ def test_melas_distance_goes_through_t1_then_t2_and_t2_is_blocked_before_t1():
 
 def test_a_jump_is_not_the_reward_staying_after_it_is():
     labels = np.array([[0, 0, 0, 1, 1]], np.int16)  # F G a: home (a) at the east end
-    d = acceptance_distance(build_tables(fga_ldba(), ("a",)), labels)
+    d = acceptance_distance(build_tables(fga_ldba(), _classes(("a",))), labels)
     # q0 reaches a paid move by walking to a and jumping there: distance to a's pixels + 1
     assert d[0, 0].tolist() == [3.0, 2.0, 1.0, 1.0, 1.0]
     assert d[1, 0, 3:].tolist() == [1.0, 1.0] and np.isinf(d[1, 0, 0])

@@ -10,9 +10,11 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from ltlsynth.cli import map_cmd
-from ltlsynth.env.maps import MapWarning, StartSpec, load_map
+from ltlsynth.env.maps import Binding, MapWarning, StartSpec, classify_pixels, load_map
 from ltlsynth.errors import MapError
 
 GOLDEN = Path(__file__).parent / "golden" / "env" / "legend_errors.txt"
@@ -95,6 +97,100 @@ def test_colour_tolerance_edges(tmp_path: Path) -> None:
     assert lm.labels[1, 0] == 1 and lm.labels[2:].sum() == 0
 
 
+def test_a_colour_listed_under_two_labels_gives_its_pixels_both(tmp_path: Path) -> None:
+    labels = (  # a sample site (b's colour) that is also on the slope (s lists it too)
+        'a = { colour = "#c81e1e" }\nb = { colour = "#1e1ec8" }\n'
+        's = { colours = ["#1ec81e", "#1e1ec8"], tolerance = 3 }'
+    )
+    lm = load_map(synthetic(tmp_path, labels=labels))
+    assert lm.classes == (
+        frozenset(),
+        frozenset("a"),
+        frozenset("b"),
+        frozenset("s"),
+        frozenset(("b", "s")),
+    )
+    _, rows, cols = RECTS["b"]
+    assert (lm.labels[rows, cols] == 4).all() and not (lm.labels == 2).any()
+    assert lm.class_name(4) == "b & s" and lm.class_name(0) == ""
+    assert lm.pixel_counts() == {"": 1869, "a": 136, "b": 0, "s": 220, "b & s": 175}
+    assert lm.exclusive == ("a",)  # b and s hold together; a never beside another
+    plain = load_map(synthetic(tmp_path))
+    assert plain.exclusive == ("a", "b", "c") and len(plain.classes) == 4
+
+
+def test_a_mission_reads_both_labels_of_a_shared_colour(tmp_path: Path) -> None:
+    from ltlsynth.cli.missions import load_mission
+    from ltlsynth.env.product import ProductEnv, build_tables
+
+    labels = 'b = { colour = "#1e1ec8" }\ns = { colours = ["#1ec81e", "#1e1ec8"] }'
+    legend = synthetic(tmp_path, labels=labels)
+    (tmp_path / "m.ltl").write_text("F(b & s)")  # unsatisfiable if b and s were exclusive
+    mission = load_mission(tmp_path / "m.ltl", legend, 10_000)
+    assert mission.ldba.alphabet.exclusive == frozenset()
+    delta = build_tables(mission.ldba, mission.lmap.classes).delta
+    ldba = mission.ldba
+    accepting = set().union(*ldba.acceptance)
+    assert [int(delta[ldba.initial, k]) in accepting for k in range(4)] == [0, 0, 0, 1]
+    env = ProductEnv(ldba, mission.lmap, num_envs=2, seed=0)
+    on_both, on_slope = [3.5, 20.5], [45.5, 25.5]  # b's rectangle; c's, the slope alone
+    _, q = env.reset(starts=np.array([on_both, on_slope]))
+    assert [int(x) in accepting for x in q] == [True, False]
+
+
+PALETTE = [(200, 30, 30), (30, 30, 200), (30, 200, 30), (205, 35, 30), (128, 128, 128)]
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    cells=st.lists(st.sampled_from(PALETTE), min_size=12, max_size=12),
+    spec=st.lists(
+        st.tuples(st.sets(st.sampled_from(PALETTE[:4]), min_size=1), st.sampled_from([0, 6])),
+        min_size=1,
+        max_size=3,
+    ),
+)
+def test_each_pixel_carries_exactly_the_labels_that_match_it(cells, spec) -> None:
+    """Either every pixel's class is the set of bindings matching it, each pair of them
+    through a colour both list, or the legend is refused."""
+    rgb = np.array(cells, np.uint8).reshape(3, 4, 3)
+    bindings = tuple(
+        Binding(f"p{i}", tuple(sorted(colours)), tol) for i, (colours, tol) in enumerate(spec)
+    )
+
+    def near(pixel, colour, tol) -> bool:
+        return all(abs(int(a) - b) <= tol for a, b in zip(pixel, colour, strict=True))
+
+    def shared(pixel, a: Binding, b: Binding) -> bool:
+        tol = min(a.tolerance, b.tolerance)
+        return any(near(pixel, c, tol) for c in a.colours if c in b.colours)
+
+    matching = [
+        [b for b in bindings if any(near(px, c, b.tolerance) for c in b.colours)]
+        for px in rgb.reshape(-1, 3)
+    ]
+    unused = any(
+        not any(near(px, c, b.tolerance) for px in rgb.reshape(-1, 3))
+        for b in bindings
+        for c in b.colours
+    )
+    clash = any(
+        not shared(px, a, b)
+        for px, found in zip(rgb.reshape(-1, 3), matching, strict=True)
+        for i, a in enumerate(found)
+        for b in found[i + 1 :]
+    )
+    if unused or clash:
+        with pytest.raises(MapError):
+            classify_pixels(rgb, bindings)
+        return
+    labels, classes = classify_pixels(rgb, bindings)
+    assert classes[: len(bindings) + 1] == (frozenset(), *(frozenset((b.name,)) for b in bindings))
+    assert len(set(classes)) == len(classes)
+    for k, found in zip(labels.ravel(), matching, strict=True):
+        assert classes[k] == {b.name for b in found}
+
+
 def _legend_cases(tmp: Path) -> list[tuple[str, Path]]:
     """Broken legends, each with one problem."""
     cases: list[tuple[str, Path]] = []
@@ -126,6 +222,11 @@ def _legend_cases(tmp: Path) -> list[tuple[str, Path]]:
     case(
         "overlapping_labels",
         labels='a = { colour = "#c81e1e", tolerance = 200 }\nb = { colour = "#1e1ec8" }',
+    )
+    case(  # a shares a's colour with b, but b's own colour lies within a's tolerance
+        "overlap_through_another_colour",
+        labels='a = { colour = "#c81e1e", tolerance = 200 }\n'
+        'b = { colours = ["#c81e1e", "#1e1ec8"] }',
     )
     case("start_outside", legend_extra='[start]\nkind = "point"\nat = [61, 5]')
     case("start_bad_kind", legend_extra='[start]\nkind = "anywhere"')

@@ -48,11 +48,12 @@ def stats_table(lmap: Any) -> str:
     unit = lmap.unit
     px_area = (lmap.width_m / cols) * (lmap.height_m / rows) / UNITS[unit] ** 2
     counts = lmap.pixel_counts()
-    colour = {
-        b.name: ", ".join("#{:02x}{:02x}{:02x}".format(*c) for c in b.colours)
-        for b in lmap.bindings
-    }
-    tol = {b.name: str(b.tolerance) for b in lmap.bindings}
+    colour, tol = {}, {}
+    for k in range(1, len(lmap.classes)):  # a combination: the colours all its labels list
+        bound = [b for b in lmap.bindings if b.name in lmap.classes[k]]
+        shared = [c for c in bound[0].colours if all(c in b.colours for b in bound)]
+        colour[lmap.class_name(k)] = ", ".join("#{:02x}{:02x}{:02x}".format(*c) for c in shared)
+        tol[lmap.class_name(k)] = str(min(b.tolerance for b in bound))
     lines = [
         f"{lmap.legend_path}: {cols} × {rows} px, {lmap.width_m / UNITS[unit]:g} × "
         f"{lmap.height_m / UNITS[unit]:g} {unit}, D = {lmap.step_length_m / UNITS[unit]:g} {unit}, "
@@ -82,15 +83,16 @@ def _show(lmap: Any, out: Path) -> None:
     from ltlsynth.cli.outputs import writing
     from ltlsynth.env.maps import read_rgb
     from ltlsynth.errors import MapError
+    from ltlsynth.learn.render import label_colour
 
     img = read_rgb(lmap.image_path)  # faded in place, in uint8: a big map costs a few bytes/px
     grey = cv2.cvtColor(cv2.cvtColor(img, cv2.COLOR_RGB2GRAY), cv2.COLOR_GRAY2RGB)
     cv2.addWeighted(img, 0.35, grey, 0.35, 60, dst=img)
     del grey
     mask = np.empty(lmap.labels.shape, np.uint8)
-    for k, b in enumerate(lmap.bindings, start=1):
+    for k in range(1, len(lmap.classes)):
         np.equal(lmap.labels, k, out=mask.view(bool))
-        img[mask.view(bool)] = b.colours[0]
+        img[mask.view(bool)] = label_colour(lmap, k)
         contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
         cv2.drawContours(img, contours, -1, (255, 255, 255), 1)
     scale = max(1, int(np.ceil(400 / max(img.shape[:2]))))
@@ -98,9 +100,10 @@ def _show(lmap: Any, out: Path) -> None:
         img = cv2.resize(img, None, fx=scale, fy=scale, interpolation=cv2.INTER_NEAREST)
     counts = lmap.pixel_counts()
     row_h, pad = 20, 8
-    panel_h = max(img.shape[0], pad * 2 + row_h * (len(lmap.bindings) + 1))
+    panel_h = max(img.shape[0], pad * 2 + row_h * len(lmap.classes))
     panel = np.full((panel_h, 190, 3), 255, np.uint8)
-    entries = [(b.name, b.colours[0]) for b in lmap.bindings] + [("(none)", None)]
+    entries = [(lmap.class_name(k), label_colour(lmap, k)) for k in range(1, len(lmap.classes))]
+    entries.append(("(none)", None))
     for i, (name, col) in enumerate(entries):
         y = pad + i * row_h
         if col is not None:

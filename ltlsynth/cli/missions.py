@@ -1,6 +1,6 @@
 """A mission ready to train: the spec file read (a formula or an HOA automaton), the map loaded
 and checked against the spec's propositions, and the spec made into an LDBA over the map's
-mutually exclusive labels."""
+letters: its labels that share no pixel with another are mutually exclusive."""
 
 from __future__ import annotations
 
@@ -60,7 +60,7 @@ def load_mission(spec: str | Path, map_path: str | Path, max_states: int) -> Mis
     atoms = set(hoa_propositions(text, where) if hoa else parse(text, where).atoms)
     lmap = load_map(map_path)
     lmap.check_propositions(sorted(atoms))
-    exclusive = tuple(name for name in lmap.propositions if name in atoms)
+    exclusive = tuple(name for name in lmap.exclusive if name in atoms)
     ldba = compile_text(text, where, hoa=hoa, exclusive=exclusive, max_states=max_states).ldba
     return Mission(text, ldba, lmap)
 

@@ -34,7 +34,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p = subparsers.add_parser(
         "synthesize",
         help="train a policy that satisfies an LTL mission (or an HOA automaton) on a labelled map",
-        description="Translate SPEC to an LDBA (the map's labels are mutually exclusive), then "
+        description="Translate SPEC to an LDBA (the map's labels that share no pixel are "
+        "mutually exclusive), then "
         "train modular DDPG (Algorithm 1: one actor/critic per automaton state) or the "
         "standard DDPG baseline on the product of the rover and the automaton. Writes a run "
         "folder with the spec, LDBA, resolved config, metrics.csv and checkpoints.",

@@ -132,7 +132,7 @@ def bound_grid(
     centre_r = np.minimum(np.arange(0, rows, f) + f // 2, rows - 1)
     centre_c = np.minimum(np.arange(0, cols, f) + f // 2, cols - 1)
     labels = lmap.labels.astype(np.int64)[np.ix_(centre_r, centre_c)]
-    tables = build_tables(ldba, lmap.propositions)
+    tables = build_tables(ldba, lmap.classes)
     n = ldba.num_states
     full = (1 << tables.num_sets) - 1
     starts = tables.delta[ldba.initial][np.unique(lmap.labels)]
@@ -373,7 +373,7 @@ def start_values(
 ) -> np.ndarray:
     """The ceiling of a rover starting at each of ``points`` [N, 2] (metres): the value of its
     cell in the state the start's label sends q0 to, as ``ProductEnv.reset`` reads it."""
-    delta = build_tables(ldba, lmap.propositions).delta
+    delta = build_tables(ldba, lmap.classes).delta
     q = delta[ldba.initial][lmap.label_at(points)]
     row, col = lmap.pixel_of(points)
     return value[q, row // factor, col // factor].astype(np.float64)
@@ -382,7 +382,7 @@ def start_values(
 def start_map(value: np.ndarray, factor: int, ldba: LDBA, lmap: LabelledMap) -> np.ndarray:
     """float [rows, cols]: the ceiling of a start at each pixel (its cell's value in
     Δ(q0, L(pixel))), NaN where that label sends q0 into a sink."""
-    tables = build_tables(ldba, lmap.propositions)
+    tables = build_tables(ldba, lmap.classes)
     q = tables.delta[ldba.initial][lmap.labels.astype(np.int64)]
     rows, cols = lmap.shape
     rr, cc = np.mgrid[0:rows, 0:cols]

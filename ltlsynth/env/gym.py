@@ -106,7 +106,7 @@ class RoverEnv(gymnasium.Env):
         label = int(st.info["label"][0])
         info = {
             "q": int(st.q[0]),
-            "label": self.product.map.propositions[label - 1] if label else "",
+            "label": self.product.map.class_name(label),
             "reset": bool(st.info["reset"][0]),
             "resets": int(st.info["resets"][0]),
             "cycles": int(st.info["cycles"][0]),

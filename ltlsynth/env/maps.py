@@ -3,9 +3,11 @@
 A map is the paper's "satellite image as the MDP": its area is the state space and
 the colour of the pixel under the rover gives the label L(s). The legend names the
 physical size of the image, the step length D, the start rule and the episode limit.
-Labels are mutually exclusive: every pixel matches at most one proposition (checked
-on load), so a label is one integer class per pixel — 0 = unlabelled, k = the k-th
-proposition of the legend.
+A label is one integer class per pixel: 0 = unlabelled, k = the k-th proposition of the
+legend alone, and, after those, the sets of several propositions that some pixels carry (a
+colour listed under two bindings: a sample site on a slope). Two bindings that match one
+pixel through different colours are an error (checked on load): overlapping tolerances are
+a slip, not a label.
 
 Coordinates are metres with the origin at the image's top-left corner, x along the
 columns (rightwards) and y along the rows (downwards). Pixel rule: the position
@@ -103,6 +105,25 @@ class LabelledMap:
     max_steps_given: bool = True
     """Whether the legend sets ``max_steps``; without it the commands that train plan one from
     the mission (``ltlsynth.env.horizon``) and ``max_steps`` is the plain default."""
+    classes: tuple[frozenset[str], ...] = ()
+    """The propositions of each label class: () for none, then each proposition alone, then
+    the combinations some pixels carry (left out: the propositions alone)."""
+
+    def __post_init__(self) -> None:
+        if not self.classes:
+            singles = tuple(frozenset((name,)) for name in self.propositions)
+            object.__setattr__(self, "classes", (frozenset(), *singles))
+
+    def class_name(self, k: int) -> str:
+        """Label class k as text: its propositions in legend order joined by ``&`` ("" for 0)."""
+        return " & ".join(name for name in self.propositions if name in self.classes[k])
+
+    @property
+    def exclusive(self) -> tuple[str, ...]:
+        """The propositions that share no pixel with another: at most one of them holds at a
+        time, the alphabet's constraint when a mission is translated for this map."""
+        shared = set().union(*(c for c in self.classes if len(c) > 1))
+        return tuple(name for name in self.propositions if name not in shared)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -118,12 +139,13 @@ class LabelledMap:
         return row, col
 
     def label_at(self, xy: np.ndarray) -> np.ndarray:
-        """Label class (0 = none, k = ``propositions[k-1]``) at positions ``xy[..., 2]`` (m)."""
+        """Label class (an index into ``classes``) at positions ``xy[..., 2]`` (m)."""
         row, col = self.pixel_of(xy)
         return self.labels[row, col].astype(np.int64)
 
     def label_index(self, name: str) -> int:
-        """Label class of proposition ``name`` (k ≥ 1); MapError if the legend does not bind it."""
+        """Label class of proposition ``name`` alone (k ≥ 1); MapError if the legend does not
+        bind it."""
         try:
             return self.propositions.index(name) + 1
         except ValueError:
@@ -133,12 +155,9 @@ class LabelledMap:
             ) from None
 
     def pixel_counts(self) -> dict[str, int]:
-        """Number of pixels per label class, with ``""`` for the unlabelled ones."""
-        counts = np.bincount(self.labels.ravel(), minlength=len(self.propositions) + 1)
-        out = {"": int(counts[0])}
-        for k, name in enumerate(self.propositions, start=1):
-            out[name] = int(counts[k])
-        return out
+        """Number of pixels per label class (``class_name``), ``""`` for the unlabelled ones."""
+        counts = np.bincount(self.labels.ravel(), minlength=len(self.classes))
+        return {self.class_name(k): int(counts[k]) for k in range(len(self.classes))}
 
     def check_propositions(self, aps: Iterable[str]) -> None:
         """MapError for a formula proposition the legend lacks; MapWarning per unused binding."""
@@ -178,16 +197,20 @@ def classify_pixels(
     where: str = "legend",
     image_name: str = "the image",
     clear: np.ndarray | None = None,
-) -> np.ndarray:
-    """Label class of every pixel of an RGB image: k when it matches binding k-1, else 0.
+) -> tuple[np.ndarray, tuple[frozenset[str], ...]]:
+    """The label class of every pixel of an RGB image and the propositions of each class
+    (``LabelledMap.classes``): k ≤ len(bindings) when it matches binding k-1 alone, 0 when
+    none, and a later class for the pixels that match several bindings, each through a colour
+    that both list (under the smaller tolerance).
 
     A pixel matches a colour when every channel differs by at most the tolerance; pixels in
     ``clear`` (fully transparent) match nothing. The result is uint8 (one byte per pixel;
-    uint16 beyond 255 bindings). Raises MapError when a binding's colour occurs on no pixel, or
-    when a pixel matches two bindings (labels must be mutually exclusive).
+    uint16 beyond 255 classes). Raises MapError when a binding's colour occurs on no pixel, or
+    when two bindings match a pixel through different colours.
     """
-    dtype = np.uint8 if len(bindings) < 256 else np.uint16
-    labels = np.zeros(rgb.shape[:2], dtype=dtype)
+    labels = np.zeros(rgb.shape[:2], dtype=np.uint8 if len(bindings) < 256 else np.uint16)
+    classes = [frozenset(), *(frozenset((b.name,)) for b in bindings)]
+    by_name = {b.name: b for b in bindings}
     channels = [rgb[..., i] for i in range(3)]
     for k, b in enumerate(bindings, start=1):
         hit = np.zeros(rgb.shape[:2], dtype=bool)
@@ -202,16 +225,44 @@ def classify_pixels(
                 )
             hit |= m
         clash = hit & (labels != 0)
-        if clash.any():
-            other = bindings[int(labels[clash][0]) - 1].name
-            r, c = (int(v[0]) for v in np.nonzero(clash))
-            raise MapError(
-                f"{where}: labels.{other} and labels.{b.name} both match {int(clash.sum())} "
-                f"pixel(s) (first at row {r}, column {c}); make their colours or tolerances "
-                "disjoint"
-            )
-        labels[hit] = k
-    return labels
+        labels[hit & ~clash] = k
+        if not clash.any():
+            continue
+        rows, cols = np.nonzero(clash)  # row-major: the first clash first
+        pixels = rgb[rows, cols]
+        before = labels[rows, cols]
+        after = np.empty_like(before)
+        for old in np.unique(before):
+            at = np.nonzero(before == old)[0]
+            for name in sorted(classes[old]):
+                bad = at[~_shared_match(pixels[at], by_name[name], b)]
+                if len(bad):
+                    raise MapError(
+                        f"{where}: labels.{name} and labels.{b.name} both match {len(bad)} "
+                        f"pixel(s) through different colours (first at row {rows[bad[0]]}, "
+                        f"column {cols[bad[0]]}); make their colours or tolerances disjoint, "
+                        "or list one colour under both to give its pixels both labels"
+                    )
+            joined = classes[old] | {b.name}
+            if joined not in classes:
+                classes.append(joined)
+            after[at] = classes.index(joined)
+        if len(classes) > np.iinfo(labels.dtype).max + 1:
+            labels = labels.astype(np.uint16)
+            after = after.astype(np.uint16)
+        labels[rows, cols] = after
+    return labels, tuple(classes)
+
+
+def _shared_match(pixels: np.ndarray, a: Binding, b: Binding) -> np.ndarray:
+    """Which of these RGB pixels (n, 3) match a colour that both bindings list, within the
+    smaller of their tolerances."""
+    tol = min(a.tolerance, b.tolerance)
+    ok = np.zeros(len(pixels), dtype=bool)
+    for c in a.colours:
+        if c in b.colours:
+            ok |= (np.abs(pixels.astype(np.int16) - np.array(c, np.int16)) <= tol).all(axis=1)
+    return ok
 
 
 def _matches(channels: list[np.ndarray], colour: tuple[int, int, int], tol: int) -> np.ndarray:
@@ -266,10 +317,11 @@ def load_map(toml_path: str | Path) -> LabelledMap:
     bindings = _bindings(raw, where)
     start = _start(raw.get("start", {"kind": "random-safe"}), where, scale, width, height, unit)
     rgb, clear = read_rgba(image_path, where)
-    labels = classify_pixels(rgb, bindings, where, image_path.name, clear)
+    labels, classes = classify_pixels(rgb, bindings, where, image_path.name, clear)
     del rgb
     return LabelledMap(
         labels=labels,
+        classes=classes,
         propositions=tuple(b.name for b in bindings),
         width_m=width,
         height_m=height,

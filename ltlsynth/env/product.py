@@ -11,12 +11,14 @@ needs is precomputed into flat numpy tables over the combined index z = q·|𝔽
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from ltlsynth.automata.analysis.graph import accepting_sccs
+from ltlsynth.automata.model.alphabet import Alphabet
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env import frontier
 from ltlsynth.env.config import EnvConfig
@@ -24,7 +26,14 @@ from ltlsynth.env.maps import LabelledMap
 from ltlsynth.env.rover import Rover, move, normalise_headings
 from ltlsynth.errors import MapError
 
-__all__ = ["ProductEnv", "ProductTables", "Step", "accepting_region", "build_tables"]
+__all__ = [
+    "ProductEnv",
+    "ProductTables",
+    "Step",
+    "accepting_region",
+    "build_tables",
+    "class_letters",
+]
 
 
 class Step(NamedTuple):
@@ -87,17 +96,17 @@ def accepting_region(ldba: LDBA) -> frozenset[int]:
     return frozenset().union(*accepting_sccs(ldba.automaton))
 
 
-def build_tables(ldba: LDBA, propositions: tuple[str, ...]) -> ProductTables:
-    """Compile the LDBA against the label classes 0..P (0 = none, k = ``propositions[k-1]``).
+def class_letters(alphabet: Alphabet, classes: Sequence[frozenset[str]]) -> list[int]:
+    """The letter of each label class (the propositions it carries); a legend proposition
+    the automaton does not read is left out of it."""
+    return [alphabet.index(tuple(name for name in alphabet.aps if name in c)) for c in classes]
 
-    A legend proposition the automaton does not read counts as the empty letter.
-    """
+
+def build_tables(ldba: LDBA, classes: Sequence[frozenset[str]]) -> ProductTables:
+    """Compile the LDBA against the map's label classes (``LabelledMap.classes``)."""
     n = ldba.num_states
-    alphabet = ldba.alphabet
-    num_classes = len(propositions) + 1
-    letters = [alphabet.index(())]
-    for name in propositions:
-        letters.append(alphabet.index((name,) if name in alphabet.aps else ()))
+    num_classes = len(classes)
+    letters = class_letters(ldba.alphabet, classes)
     delta = np.array([[ldba.delta(q, k) for k in letters] for q in range(n)], dtype=np.int64)
     eps = [ldba.epsilon_targets(q) for q in range(n)]
     epsilon_counts = np.array([len(t) for t in eps], dtype=np.int64)
@@ -196,7 +205,7 @@ class ProductEnv:
         self.map = lmap
         self.config = config
         self.num_envs = int(num_envs)
-        self.tables = t = build_tables(ldba, lmap.propositions)
+        self.tables = t = build_tables(ldba, lmap.classes)
         self.num_states = t.num_states
         self.epsilon_counts = t.epsilon_counts
         self.max_epsilon = int(t.epsilon_counts.max(initial=0))
@@ -414,7 +423,7 @@ class ProductEnv:
             if not self._safe_classes[c]:
                 raise MapError(
                     f"{lm.legend_path}: start point {lm.format_point(spec.point)} lies on label "
-                    f"{lm.propositions[c - 1]!r}, which sends the automaton to a non-accepting sink"
+                    f"{lm.class_name(c)!r}, which sends the automaton to a non-accepting sink"
                 )
             return None
         rows, cols = lm.shape

@@ -22,7 +22,7 @@ import torch
 from ltlsynth.automata.model.ldba import LDBA
 from ltlsynth.env.config import EnvConfig
 from ltlsynth.env.maps import UNITS, LabelledMap
-from ltlsynth.env.product import ProductEnv
+from ltlsynth.env.product import ProductEnv, class_letters
 from ltlsynth.env.table_policy import TablePolicy
 from ltlsynth.errors import ConfigError, MapError
 from ltlsynth.learn.policy import GreedyPolicy
@@ -57,13 +57,8 @@ class Rollout:
 
 def safe_classes(ldba: LDBA, lmap: LabelledMap) -> np.ndarray:
     """bool per label class: starting on it does not send q0 into a sink."""
-    al = ldba.alphabet
-    ok = []
-    for c in range(len(lmap.propositions) + 1):
-        name = lmap.propositions[c - 1] if c else None
-        letter = al.index((name,) if name in al.aps else ())
-        ok.append(ldba.delta(ldba.initial, letter) not in ldba.sinks)
-    return np.array(ok)
+    letters = class_letters(ldba.alphabet, lmap.classes)
+    return np.array([ldba.delta(ldba.initial, k) not in ldba.sinks for k in letters])
 
 
 def parse_point(text: str, lmap: LabelledMap) -> np.ndarray:

@@ -198,7 +198,7 @@ class DeployedPolicy(torch.nn.Module):
 
 def scripted(policy: GreedyPolicy, lmap: LabelledMap, ldba: LDBA) -> torch.jit.ScriptModule:
     """``DeployedPolicy`` of ``policy`` on ``lmap`` for ``ldba``, compiled by torch.jit.script."""
-    tables = build_tables(ldba, lmap.propositions)
+    tables = build_tables(ldba, lmap.classes)
     with warnings.catch_warnings():  # torch 2.13 deprecates TorchScript; robot stacks load it
         warnings.simplefilter("ignore", DeprecationWarning)
         return torch.jit.script(DeployedPolicy(policy, lmap, tables))
@@ -213,7 +213,7 @@ def geometry(lmap: LabelledMap) -> dict[str, object]:
         "unit_m": UNITS[lmap.unit],
         "step_length_m": lmap.step_length_m,
         "max_steps": lmap.max_steps,
-        "label_classes": ["", *lmap.propositions],
+        "label_classes": [lmap.class_name(k) for k in range(len(lmap.classes))],
         "label_grid": list(lmap.labels.shape),
         "position": "metres, origin top-left, y along the image rows",
         "heading": "(sin θ, cos θ), θ from +x towards +y",

@@ -84,7 +84,7 @@ def check_memory(
         parts["hidden"] = 0  # the networks live on the GPU
     if lmap is not None:
         rows, cols = lmap.shape
-        tables = build_tables(ldba, lmap.propositions)
+        tables = build_tables(ldba, lmap.classes)
         explorers = round(config.exploring_starts * config.num_envs) > 0
         parts["map"] = map_bytes(config, tables, rows * cols, explorers)
     total = sum(parts.values())

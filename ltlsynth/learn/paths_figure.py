@@ -65,7 +65,8 @@ def _label_classes(ax: Axes, lmap: LabelledMap, extent: tuple[float, float, floa
     xs = (np.arange(cols) + 0.5) * (extent[1] / cols)
     ys = (np.arange(rows) + 0.5) * (extent[2] / rows)
     handles = []
-    for k, name in enumerate(lmap.propositions, start=1):
+    for k in range(1, len(lmap.classes)):
+        name = lmap.class_name(k)
         inside = lmap.labels == k
         if inside.any() and not inside.all():
             ax.contour(

@@ -37,7 +37,7 @@ def map_digests(lmap: LabelledMap) -> dict[str, str]:
             repr(
                 (lmap.width_m, lmap.height_m, lmap.step_length_m, lmap.max_steps, lmap.unit)
             ).encode()
-            + repr((lmap.start, lmap.propositions)).encode()
+            + repr((lmap.start, [lmap.class_name(k) for k in range(len(lmap.classes))])).encode()
         )
     try:
         image = sha256(Path(lmap.image_path).read_bytes())

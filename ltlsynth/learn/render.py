@@ -48,10 +48,11 @@ def state_colour(q: int, sinks: np.ndarray) -> tuple[int, int, int]:
 
 
 def label_colour(lmap: LabelledMap, k: int) -> tuple[int, int, int]:
-    """RGB colour of label class k ≥ 1: its legend colour, or a stock one when unbound."""
-    for b in lmap.bindings:
-        if b.name == lmap.propositions[k - 1] and b.colours:
-            red, green, blue = b.colours[0]
+    """RGB colour of label class k ≥ 1: the first legend colour that every proposition of
+    the class lists, or a stock one when there is none."""
+    lists = [b.colours for b in lmap.bindings if b.name in lmap.classes[k]]
+    for red, green, blue in lists[0] if lists else ():
+        if all((red, green, blue) in colours for colours in lists):
             return (int(red), int(green), int(blue))
     blue, green, red = LABEL_COLOURS[(k - 1) % len(LABEL_COLOURS)]
     return (red, green, blue)
@@ -73,7 +74,7 @@ def map_image(lmap: LabelledMap) -> np.ndarray:
     if rgb is not None:
         return rgb
     img = np.full((*lmap.labels.shape, 3), 235, np.uint8)
-    for k in range(1, len(lmap.propositions) + 1):
+    for k in range(1, len(lmap.classes)):
         img[lmap.labels == k] = label_colour(lmap, k)
     return img
 
@@ -89,7 +90,7 @@ def map_canvas(lmap: LabelledMap, min_width: int = 800) -> tuple[np.ndarray, flo
     labels = cv2.resize(
         lmap.labels.astype(np.uint8), (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST
     )
-    for k in range(1, len(lmap.propositions) + 1):
+    for k in range(1, len(lmap.classes)):
         mask = (labels == k).astype(np.uint8)
         contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
         cv2.drawContours(big, contours, -1, (30, 30, 30), 1)
@@ -204,7 +205,7 @@ def draw_values(lmap: LabelledMap, start_value: np.ndarray, min_width: int = 800
     labels = cv2.resize(
         lmap.labels.astype(np.uint8), (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST
     )
-    for k in range(1, len(lmap.propositions) + 1):
+    for k in range(1, len(lmap.classes)):
         contours, _ = cv2.findContours(
             (labels == k).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE
         )
