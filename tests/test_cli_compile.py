@@ -102,10 +102,38 @@ def test_note_when_exclusive_is_not_used(capsys) -> None:
     assert code == 0 and "note: without --exclusive" in out
 
 
+def test_a_map_declares_exclusive_its_labels_that_share_no_pixel(capsys, tmp_path: Path) -> None:
+    import cv2
+    import numpy as np
+
+    rgb = np.zeros((4, 6, 3), np.uint8)
+    rgb[0, :2], rgb[1, :2], rgb[2, :2] = (200, 0, 0), (0, 0, 200), (0, 200, 0)
+    cv2.imwrite(str(tmp_path / "m.png"), rgb[:, :, ::-1])
+    (tmp_path / "m.toml").write_text(
+        'image = "m.png"\nwidth = 6\nheight = 4\nstep_length = 1\n[labels]\n'
+        'u = { colour = "#c80000" }\nb = { colour = "#0000c8" }\n'
+        's = { colours = ["#00c800", "#0000c8"] }\n'  # s also on b's pixels
+    )
+    code, out, _ = run(capsys, "-e", "F(b & s) & G !u", "--map", str(tmp_path / "m.toml"))
+    assert code == 0 and re.search(r"^exclusive +u$", out, re.MULTILINE)
+    assert "note: without --exclusive" not in out  # the map decided
+    code, out, _ = run(capsys, "-e", "F(b & s)", "--map", str(tmp_path / "m.toml"))
+    assert code == 0 and re.search(r"^exclusive +\(none\)$", out, re.MULTILINE)
+    assert "note: without --exclusive" not in out
+    code, out, err = run(capsys, "-e", "F zz", "--map", str(tmp_path / "m.toml"))
+    assert code == 1 and "'zz' is bound by no label" in err
+
+
+def test_map_and_exclusive_are_one_choice(capsys) -> None:
+    code, _, err = run(capsys, "-e", "F a", "--map", "m.toml", "--exclusive", "all")
+    assert code == 2 and "not allowed with" in err
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
         (["-e", "F (a &"], "<-e>:1:"),
+        (["-e", "F a", "--map", "no/such/map.toml"], "no/such/map.toml"),
         (["no/such/file.ltl"], "no/such/file.ltl: no such file"),
         (["-e", "F a", "--exclusive", "a,zz"], "--exclusive names zz, not a proposition"),
         (["-e", "F a", "--exclusive", ","], "--exclusive needs proposition names"),

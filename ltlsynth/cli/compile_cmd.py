@@ -45,11 +45,18 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         help="a .ltl mission file or an HOA automaton ('-' reads stdin)",
     )
     src.add_argument("-e", "--formula", metavar="FORMULA", help="the formula itself")
-    p.add_argument(
+    alphabet = p.add_mutually_exclusive_group()
+    alphabet.add_argument(
         "--exclusive",
         metavar="AP,AP|all",
         help="mutually exclusive propositions (at most one true at a time, e.g. map labels), "
         "comma-separated, or 'all'",
+    )
+    alphabet.add_argument(
+        "--map",
+        metavar="MAP.toml",
+        help="the map the mission is for: its labels that share no pixel are exclusive, as "
+        "under synthesize (the automaton synthesize trains)",
     )
     p.add_argument(
         "-o",
@@ -84,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     from ltlsynth.automata.io.files import write_atomic
     from ltlsynth.automata.io.hoa import to_hoa
     from ltlsynth.automata.io.summary import LISTED_EXITS, summarize
-    from ltlsynth.cli.missions import compile_text
+    from ltlsynth.cli.missions import compile_text, exclusive_on_map
     from ltlsynth.cli.outputs import output_file, writing
     from ltlsynth.cli.specs import is_hoa, read_source
     from ltlsynth.logic.printer import to_string
@@ -95,18 +102,26 @@ def run(args: argparse.Namespace) -> int:
     else:
         text, where = read_source(args.spec)
         hoa = is_hoa(args.spec, text)
+    exclusive = args.exclusive if args.exclusive is not None else ()
+    if args.map is not None:
+        from ltlsynth.env.maps import load_map
+
+        exclusive = exclusive_on_map(text, where, hoa, load_map(args.map))
     translation = compile_text(
         text,
         where,
         hoa=hoa,
-        exclusive=args.exclusive if args.exclusive is not None else (),
+        exclusive=exclusive,
         max_states=args.max_states,
         simplify=not args.no_simplify,
     )
     style = "unicode" if args.unicode else "spot"
     whole = args.json or any(p.suffix.lower() == ".json" for p in args.output)
     # the printed table lists what a person reads; the JSON has every sub-task and exit
-    summary = summarize(translation, style=style, listed=None if whole else LISTED_EXITS)
+    advise = args.map is None
+    summary = summarize(
+        translation, style=style, listed=None if whole else LISTED_EXITS, advise=advise
+    )
     formula = translation.formula
     name = formula if isinstance(formula, str) else to_string(formula)
     title = formula if isinstance(formula, str) else to_string(formula, unicode=args.unicode)
@@ -134,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
         print(summary.to_json())
     else:
         if whole:  # the JSON file has every exit; the table lists the first ones
-            summary = summarize(translation, style=style, listed=LISTED_EXITS)
+            summary = summarize(translation, style=style, listed=LISTED_EXITS, advise=advise)
         sys.stdout.write(summary.to_text(unicode=args.unicode))
     for path in written:
         print(f"wrote {path}", file=sys.stderr if args.json else sys.stdout)

@@ -57,12 +57,18 @@ def load_mission(spec: str | Path, map_path: str | Path, max_states: int) -> Mis
     MapError (a proposition the map lacks) or TooManyStatesError naming the file or the limit."""
     text, where = read_source(spec)
     hoa = is_hoa(spec, text)
-    atoms = set(hoa_propositions(text, where) if hoa else parse(text, where).atoms)
     lmap = load_map(map_path)
-    lmap.check_propositions(sorted(atoms))
-    exclusive = tuple(name for name in lmap.exclusive if name in atoms)
+    exclusive = exclusive_on_map(text, where, hoa, lmap)
     ldba = compile_text(text, where, hoa=hoa, exclusive=exclusive, max_states=max_states).ldba
     return Mission(text, ldba, lmap)
+
+
+def exclusive_on_map(text: str, where: str, hoa: bool, lmap: LabelledMap) -> tuple[str, ...]:
+    """The spec's propositions that the map makes mutually exclusive (those sharing no pixel
+    with another); MapError for one the legend does not bind, a warning per unused label."""
+    atoms = set(hoa_propositions(text, where) if hoa else parse(text, where).atoms)
+    lmap.check_propositions(sorted(atoms))
+    return tuple(name for name in lmap.exclusive if name in atoms)
 
 
 def planned_env_config(mission: Mission, config: EnvConfig, legend: str | Path) -> EnvConfig:

@@ -201,10 +201,13 @@ def _timings(raw: Any) -> tuple[tuple[tuple[str, float], ...], float]:
     return phases, float(total) if total is not None else sum(v for _, v in phases)
 
 
-def summarize(translation: Any, *, style: str = "spot", listed: int | None = None) -> Summary:
+def summarize(
+    translation: Any, *, style: str = "spot", listed: int | None = None, advise: bool = True
+) -> Summary:
     """The summary of a ``Translation`` (its LDBA, GBA, formula, times); guards in ``style``.
     With ``listed``, sub-tasks are listed in state order until that many exits are, and the
-    rest only counted: their guards are never printed (``LISTED_EXITS``)."""
+    rest only counted: their guards are never printed (``LISTED_EXITS``). ``advise=False``
+    leaves out ``EXCLUSIVE_NOTE`` (a map decided which labels are exclusive)."""
     ldba: LDBA = translation.ldba
     aut = ldba.automaton
     alph = aut.alphabet
@@ -246,7 +249,7 @@ def summarize(translation: Any, *, style: str = "spot", listed: int | None = Non
             )
         )
     notes = []
-    if not alph.exclusive and len(alph.aps) >= 2:
+    if advise and not alph.exclusive and len(alph.aps) >= 2:
         notes.append(EXCLUSIVE_NOTE.format(n=len(alph.aps)))
     phases, total = _timings(getattr(translation, "timings", ()))
     gba = getattr(translation, "gba", None)
