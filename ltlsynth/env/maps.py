@@ -226,42 +226,35 @@ def classify_pixels(
             hit |= m
         clash = hit & (labels != 0)
         labels[hit & ~clash] = k
-        if not clash.any():
-            continue
-        rows, cols = np.nonzero(clash)  # row-major: the first clash first
-        pixels = rgb[rows, cols]
-        before = labels[rows, cols]
-        after = np.empty_like(before)
-        for old in np.unique(before):
-            at = np.nonzero(before == old)[0]
+        for old in np.unique(labels[clash]):  # the classes b's pixels had: each gains b
+            mine = clash & (labels == old)
             for name in sorted(classes[old]):
-                bad = at[~_shared_match(pixels[at], by_name[name], b)]
-                if len(bad):
+                bad = mine & ~_shared_colours(channels, by_name[name], b)
+                if bad.any():
+                    r, c = (int(v[0]) for v in np.nonzero(bad))
                     raise MapError(
-                        f"{where}: labels.{name} and labels.{b.name} both match {len(bad)} "
-                        f"pixel(s) through different colours (first at row {rows[bad[0]]}, "
-                        f"column {cols[bad[0]]}); make their colours or tolerances disjoint, "
-                        "or list one colour under both to give its pixels both labels"
+                        f"{where}: labels.{name} and labels.{b.name} both match "
+                        f"{int(bad.sum())} pixel(s) through different colours (first at row "
+                        f"{r}, column {c}); make their colours or tolerances disjoint, or list "
+                        "one colour under both to give its pixels both labels"
                     )
             joined = classes[old] | {b.name}
             if joined not in classes:
                 classes.append(joined)
-            after[at] = classes.index(joined)
-        if len(classes) > np.iinfo(labels.dtype).max + 1:
-            labels = labels.astype(np.uint16)
-            after = after.astype(np.uint16)
-        labels[rows, cols] = after
+            if len(classes) > np.iinfo(labels.dtype).max + 1:
+                if labels.dtype == np.uint16:
+                    raise MapError(f"{where}: the labels combine into more than 65,536 classes")
+                labels = labels.astype(np.uint16)
+            labels[mine] = classes.index(joined)
     return labels, tuple(classes)
 
 
-def _shared_match(pixels: np.ndarray, a: Binding, b: Binding) -> np.ndarray:
-    """Which of these RGB pixels (n, 3) match a colour that both bindings list, within the
-    smaller of their tolerances."""
-    tol = min(a.tolerance, b.tolerance)
-    ok = np.zeros(len(pixels), dtype=bool)
+def _shared_colours(channels: list[np.ndarray], a: Binding, b: Binding) -> np.ndarray:
+    """The pixels that match a colour both bindings list, within the smaller tolerance."""
+    ok = np.zeros(channels[0].shape, dtype=bool)
     for c in a.colours:
         if c in b.colours:
-            ok |= (np.abs(pixels.astype(np.int16) - np.array(c, np.int16)) <= tol).all(axis=1)
+            ok |= _matches(channels, c, min(a.tolerance, b.tolerance))
     return ok
 
 
