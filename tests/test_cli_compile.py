@@ -124,6 +124,20 @@ def test_a_map_declares_exclusive_its_labels_that_share_no_pixel(capsys, tmp_pat
     assert code == 1 and "'zz' is bound by no label" in err
 
 
+def test_a_letter_count_past_a_billion_is_a_power_of_two(capsys) -> None:
+    translate_module()
+    many = " | ".join(f"p{i}" for i in range(40))
+    code, out, _ = run(capsys, "-e", many)
+    assert code == 0 and re.search(r"^letters +2\^40$", out, re.MULTILINE)
+    exclusive = ",".join(f"p{i}" for i in range(6))
+    code, out, _ = run(capsys, "-e", many, "--exclusive", exclusive)
+    assert code == 0 and re.search(r"^letters +7 × 2\^34$", out, re.MULTILINE)
+    code, out, _ = run(capsys, "-e", many, "--exclusive", "all")
+    assert code == 0 and re.search(r"^letters +41$", out, re.MULTILINE)
+    code, out, _ = run(capsys, "-e", many, "--json")
+    assert json.loads(out)["letters"] == 2**40  # the JSON keeps the number
+
+
 def test_map_and_exclusive_are_one_choice(capsys) -> None:
     code, _, err = run(capsys, "-e", "F a", "--map", "m.toml", "--exclusive", "all")
     assert code == 2 and "not allowed with" in err

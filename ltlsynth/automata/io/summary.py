@@ -125,7 +125,7 @@ class Summary:
             ("normalized", self.normalized),
             ("propositions", " ".join(self.propositions) or "(none)"),
             ("exclusive", " ".join(self.exclusive) or "(none)"),
-            ("letters", str(self.letters)),
+            ("letters", _count(self.letters)),
             ("GBA states", str(self.gba_states)),
             ("LDBA states", f"{self.states} (|Q_N| = {len(self.q_n)}, |Q_D| = {len(self.q_d)})"),
             ("edges", str(self.edges)),
@@ -199,6 +199,16 @@ def _timings(raw: Any) -> tuple[tuple[tuple[str, float], ...], float]:
     phases = tuple((str(k), float(v)) for k, v in items if str(k) != "total")
     total = dict(items).get("total")
     return phases, float(total) if total is not None else sum(v for _, v in phases)
+
+
+def _count(letters: int) -> str:
+    """A letter count as text: the number, or past a billion its power of two (``2^1000``,
+    ``41 × 2^60``: 30 digits say less than the exponent)."""
+    if letters < 10**9:
+        return str(letters)
+    twos = (letters & -letters).bit_length() - 1
+    odd = letters >> twos
+    return f"2^{twos}" if odd == 1 else f"{odd} × 2^{twos}"
 
 
 def summarize(
