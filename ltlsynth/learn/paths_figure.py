@@ -68,7 +68,9 @@ def _label_classes(ax: Axes, lmap: LabelledMap, extent: tuple[float, float, floa
     for k in range(1, len(lmap.classes)):
         name = lmap.class_name(k)
         inside = lmap.labels == k
-        if inside.any() and not inside.all():
+        if not inside.any():  # a label met only beside another (the site on the slope)
+            continue
+        if not inside.all():
             ax.contour(
                 xs, ys, inside.astype(np.float32), levels=[0.5], colors="#1e1e1e", linewidths=0.7
             )

@@ -88,7 +88,7 @@ def map_canvas(lmap: LabelledMap, min_width: int = 800) -> tuple[np.ndarray, flo
         img, (img.shape[1] * scale, img.shape[0] * scale), interpolation=cv2.INTER_NEAREST
     )
     labels = cv2.resize(
-        lmap.labels.astype(np.uint8), (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST
+        lmap.labels, (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST
     )
     for k in range(1, len(lmap.classes)):
         mask = (labels == k).astype(np.uint8)
@@ -203,7 +203,7 @@ def draw_values(lmap: LabelledMap, start_value: np.ndarray, min_width: int = 800
         img, (img.shape[1] * scale, img.shape[0] * scale), interpolation=cv2.INTER_NEAREST
     )
     labels = cv2.resize(
-        lmap.labels.astype(np.uint8), (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST
+        lmap.labels, (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST
     )
     for k in range(1, len(lmap.classes)):
         contours, _ = cv2.findContours(
