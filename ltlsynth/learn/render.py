@@ -87,9 +87,7 @@ def map_canvas(lmap: LabelledMap, min_width: int = 800) -> tuple[np.ndarray, flo
     big = cv2.resize(
         img, (img.shape[1] * scale, img.shape[0] * scale), interpolation=cv2.INTER_NEAREST
     )
-    labels = cv2.resize(
-        lmap.labels, (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST
-    )
+    labels = cv2.resize(lmap.labels, (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST)
     for k in range(1, len(lmap.classes)):
         mask = (labels == k).astype(np.uint8)
         contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
@@ -202,9 +200,7 @@ def draw_values(lmap: LabelledMap, start_value: np.ndarray, min_width: int = 800
     big = cv2.resize(
         img, (img.shape[1] * scale, img.shape[0] * scale), interpolation=cv2.INTER_NEAREST
     )
-    labels = cv2.resize(
-        lmap.labels, (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST
-    )
+    labels = cv2.resize(lmap.labels, (big.shape[1], big.shape[0]), interpolation=cv2.INTER_NEAREST)
     for k in range(1, len(lmap.classes)):
         contours, _ = cv2.findContours(
             (labels == k).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE
