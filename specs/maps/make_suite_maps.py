@@ -1,4 +1,4 @@
-"""Draw the seven maps of the benchmark suite (bench/suite.toml) with opencv.
+"""Draw the eight maps of the benchmark suite (bench/suite.toml) with opencv.
 
 Procedural like the shipped maps (``make_maps.py``, whose helpers this script imports), each
 made to stress one thing: ``corridor`` (small, a goal behind a narrow passage), ``rooms``
@@ -6,8 +6,9 @@ made to stress one thing: ``corridor`` (small, a goal behind a narrow passage), 
 unsafe lake), ``choice`` (a near target inside a breached crater against a far one on open
 ground, D about the targets' size), ``large`` (600 × 450 km, eight targets hundreds of
 rover-steps apart, unsafe blobs between them), ``outpost`` (a home region, two sites, a
-crevasse, a fixed start) and ``streaks`` (two targets thinner than a rover step, an unsafe
-slope between them, a fixed start). 1 px = 1 m (``large``: 1 px = 1 km). Run from anywhere:
+crevasse, a fixed start), ``streaks`` (two targets thinner than a rover step, an unsafe
+slope between them, a fixed start) and ``slopes`` (a sample site on a slope, whose pixels
+carry two labels, and one off it). 1 px = 1 m (``large``: 1 px = 1 km). Run from anywhere:
 
     .venv/bin/python specs/maps/make_suite_maps.py
 
@@ -77,15 +78,31 @@ class Drawn:
     start: tuple[float, float] | None = None  # a fixed start (pixel centre), else random-safe
     start_note: str = ""
     checks: list[str] = field(default_factory=list)
+    carries: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    """A painted region whose pixels carry several propositions (its colour is listed under
+    each, docs/maps.md): region -> those propositions. Any other region is its proposition."""
 
     @property
     def shape(self) -> tuple[int, int]:
         """(height, width) in pixels."""
         return self.image.shape[:2]
 
+    def props(self, region: str) -> tuple[str, ...]:
+        """The propositions the pixels of a painted region carry."""
+        return self.carries.get(region, (region,))
+
+    @property
+    def propositions(self) -> list[str]:
+        """The legend's propositions, in order of first appearance over the regions."""
+        return list(dict.fromkeys(p for region in self.labels for p in self.props(region)))
+
     def mask(self, name: str) -> np.ndarray:
-        """The boolean mask of label ``name``."""
-        return self.labels[name][0]
+        """The pixels of a region of ``carries``, or of every region carrying proposition
+        ``name``."""
+        if name in self.carries:
+            return self.labels[name][0]
+        regions = [m for region, (m, _) in self.labels.items() if name in self.props(region)]
+        return np.logical_or.reduce(regions)
 
 
 # --------------------------------------------------------------------------- drawing helpers
@@ -523,6 +540,48 @@ def make_streaks(rng: np.random.Generator) -> Drawn:
     )
 
 
+# --------------------------------------------------------------------------- slopes
+def make_slopes(rng: np.random.Generator) -> Drawn:
+    """300 × 200 m: a slope band from the north-west to the south-east, one sample site on
+    it (pixels that are both s and slope: one colour listed under both), one off it, and an
+    unsafe crater on the slope between them."""
+    h, w = 200, 300
+    e = terrain(rng, h, w)
+    img = shade(e, (150, 135, 120), (205, 190, 170))
+    band = polygon_mask((h, w), np.array([[0, 20], [0, 90], [300, 190], [300, 120]]))
+    on = disc((h, w), (70, 80), 9)  # the site on the slope
+    crater = polygon_mask((h, w), blob(rng, (170, 120), 22, aspect=1.3))
+    rocks = polygon_mask((h, w), blob(rng, (60, 165), 14))
+    labels = paint(
+        img,
+        {
+            "u": (crater | rocks, RED),
+            "slope_site": (on, PURPLE),
+            "flat_site": (disc((h, w), (245, 45), 9), YELLOW),
+            "slope": (band, GREEN),
+        },
+    )
+    return Drawn(
+        name="slopes",
+        title="Slopes: a sample site on a slope and one off it",
+        notes=[
+            "Green: a slope band from the north-west to the south-east. Purple: a sample site on",
+            "the slope in the west (s and slope: its colour is listed under both). Yellow s: a",
+            "site off the slope in the north-east. Red u: a crater on the band between them,",
+            "rocks in the south-west. 300 x 200 m, 1 px = 1 m, D = 4 m. Mission: sample.",
+        ],
+        image=img,
+        labels=labels,
+        unsafe="u",
+        unit="m",
+        step=4.0,
+        tour=["flat_site", "slope_site"],
+        tour_note="sample mission (the site off the slope, then the one on it)",
+        start_note="anywhere safe",
+        carries={"slope_site": ("s", "slope"), "flat_site": ("s",)},
+    )
+
+
 MAKERS: list[Callable[[np.random.Generator], Drawn]] = [
     make_corridor,
     make_rooms,
@@ -531,6 +590,7 @@ MAKERS: list[Callable[[np.random.Generator], Drawn]] = [
     make_large,
     make_outpost,
     make_streaks,
+    make_slopes,
 ]
 
 
@@ -562,12 +622,19 @@ def legend(m: Drawn, max_steps: int, steps: float) -> str:
     if m.start is not None:
         lines.append(f"at = [{m.start[0]:.1f}, {m.start[1]:.1f}]")
     lines += ["", "[labels]"]
-    lines += [legend_entry(name, c, TOLERANCE) for name, (_, c) in m.labels.items()]
+    for name in m.propositions:  # the colour of the proposition alone first
+        regions = sorted(m.labels, key=lambda region: len(m.props(region)))
+        colours = [m.labels[region][1] for region in regions if name in m.props(region)]
+        if len(colours) == 1:
+            lines.append(legend_entry(name, colours[0], TOLERANCE))
+        else:
+            listed = ", ".join('"#{:02x}{:02x}{:02x}"'.format(*c) for c in colours)
+            lines.append(f"{name} = {{ colours = [{listed}], tolerance = {TOLERANCE} }}")
     return "\n".join(lines) + "\n"
 
 
 def main() -> int:
-    """Draw the seven maps, write PNG + TOML, and verify the labels read back exactly."""
+    """Draw the eight maps, write PNG + TOML, and verify the labels read back exactly."""
     sys.path.insert(0, str(HERE.parents[1]))
     from ltlsynth.env.maps import load_map
 
@@ -578,10 +645,11 @@ def main() -> int:
         write_png(HERE / f"{m.name}.png", m.image)
         (HERE / f"{m.name}.toml").write_text(legend(m, max_steps, steps))
         lm = load_map(HERE / f"{m.name}.toml")
-        if list(lm.propositions) != list(m.labels):
-            raise SystemExit(f"{m.name}: legend binds {lm.propositions}, drew {list(m.labels)}")
-        for k, prop in enumerate(lm.propositions, start=1):
-            if not np.array_equal(lm.labels == k, m.mask(prop)):
+        if list(lm.propositions) != m.propositions:
+            raise SystemExit(f"{m.name}: legend binds {lm.propositions}, drew {m.propositions}")
+        for prop in lm.propositions:
+            carrying = [k for k, c in enumerate(lm.classes) if prop in c]
+            if not np.array_equal(np.isin(lm.labels, carrying), m.mask(prop)):
                 raise SystemExit(f"{m.name}: label {prop} does not read back as drawn")
         counts = ", ".join(f"{p or 'none'}={c}" for p, c in lm.pixel_counts().items())
         size = (HERE / f"{m.name}.png").stat().st_size
