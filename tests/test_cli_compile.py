@@ -230,6 +230,19 @@ def test_the_table_lists_a_large_automaton_in_part_and_the_json_wholly(
     assert code == 0 and json.loads(out)["unlisted_exits"] == 0
 
 
+def test_the_table_stops_listing_when_its_guards_fill_the_text_budget(capsys, monkeypatch) -> None:
+    import ltlsynth.automata.io.summary as summary_module
+
+    monkeypatch.setattr(summary_module, "LISTED_CHARS", 60)
+    chain = " U ".join(f"p{i}" for i in range(10))  # q0's exits: one literal longer each
+    code, out, err = run(capsys, "-e", chain)
+    assert code == 0, err
+    guards = re.findall(r"^      (.+) -> q\d+", out, re.MULTILINE)
+    assert sum(map(len, guards[:-1])) < 60 <= sum(map(len, guards))  # the last one overran
+    assert len(guards) == 3 and "      … 7 more exits" in out
+    assert "… 9 more sub-tasks and 51 exits in all not listed" in out
+
+
 def test_a_picture_too_large_to_draw_is_one_error_and_keeps_what_was_written(
     capsys, tmp_path: Path, monkeypatch
 ) -> None:

@@ -34,6 +34,10 @@ LISTED_EXITS = 1000
 the 1,000-term U chain has 500,500 edges, whose guards would print as 1.3 GB of text (the
 paper's Victoria mission without exclusive labels, the largest of specs/, has 691)."""
 
+LISTED_CHARS = 200_000
+"""... or until their guards fill this many characters: the U chain's first 1,000 exits
+alone, each guard one literal longer than the last, would print as 3.9 MB."""
+
 FORMULA_CHARS = 100_000
 """The formula and its normalized form are printed up to this many characters: the
 normalized form of ``p0 <-> (p1 <-> …)`` repeats each operand twice per level (30 levels:
@@ -215,15 +219,16 @@ def summarize(
     translation: Any, *, style: str = "spot", listed: int | None = None, advise: bool = True
 ) -> Summary:
     """The summary of a ``Translation`` (its LDBA, GBA, formula, times); guards in ``style``.
-    With ``listed``, sub-tasks are listed in state order until that many exits are, and the
-    rest only counted: their guards are never printed (``LISTED_EXITS``). ``advise=False``
-    leaves out ``EXCLUSIVE_NOTE`` (a map decided which labels are exclusive)."""
+    With ``listed``, sub-tasks are listed in state order until that many exits are, or their
+    guards fill ``LISTED_CHARS``, and the rest only counted: their guards are never printed.
+    ``advise=False`` leaves out ``EXCLUSIVE_NOTE`` (a map decided which labels are exclusive)."""
     ldba: LDBA = translation.ldba
     aut = ldba.automaton
     alph = aut.alphabet
     unicode = style == "unicode"
     sinks = frozenset(ldba.sinks)
     budget = sys.maxsize if listed is None else listed  # exits still to list
+    chars = sys.maxsize if listed is None else LISTED_CHARS  # guard text still to print
     subtasks = []
     modules = unlisted = 0
     for q in range(aut.num_states):
@@ -232,20 +237,20 @@ def summarize(
         modules += 1
         moves = [(e.dst in sinks, False, e.dst, e.guard) for e in aut.out(q) if e.dst != q]
         moves += [(d in sinks, True, d, None) for d in aut.epsilon_targets(q)]
-        if budget <= 0:  # past the listing: counted only
+        if budget <= 0 or chars <= 0:  # past the listing: counted only
             unlisted += len(moves)
             continue
         moves.sort(key=lambda m: m[:3])  # progress first, failure last
-        shown = moves[:budget]
-        budget -= len(shown)
-        unlisted += len(moves) - len(shown)
+        exits: list[Exit] = []
+        for sink, epsilon, d, g in moves:
+            if budget <= 0 or chars <= 0:
+                break
+            text = "ε" if epsilon else format_guard(g, alph, style)
+            exits.append(Exit(text, d, epsilon=epsilon, sink=sink))
+            budget -= 1
+            chars -= len(text)
+        unlisted += len(moves) - len(exits)
         loop = [e.guard for e in aut.out(q) if e.dst == q]
-        exits = tuple(
-            Exit("ε", d, epsilon=True, sink=sink)
-            if epsilon
-            else Exit(format_guard(g, alph, style), d, sink=sink)
-            for sink, epsilon, d, g in shown
-        )
         subtasks.append(
             SubTask(
                 state=q,
@@ -254,8 +259,8 @@ def summarize(
                 initial=q == ldba.initial,
                 accepting=tuple(j + 1 for j, f in enumerate(aut.acceptance) if q in f),
                 stay=format_guard(loop[0], alph, style) if loop else None,
-                exits=exits,
-                unlisted=len(moves) - len(shown),
+                exits=tuple(exits),
+                unlisted=len(moves) - len(exits),
             )
         )
     notes = []
