@@ -51,6 +51,35 @@ def test_direct_simulation_is_the_greatest_letterwise_simulation(aut):
     assert found == _letterwise_simulation(aut)
 
 
+@st.composite
+def preorders(draw: st.DrawFn) -> list[int]:
+    """A random preorder on up to 9 states as bitsets (``sim[q]``: the p with q ≤ p), as
+    direct simulation is: a random relation closed reflexively and transitively."""
+    n = draw(st.integers(1, 9))
+    rows = [draw(st.integers(0, (1 << n) - 1)) | 1 << q for q in range(n)]
+    for k in range(n):  # Warshall
+        for q in range(n):
+            if rows[q] >> k & 1:
+                rows[q] |= rows[k]
+    return rows
+
+
+@settings(max_examples=300, deadline=None)
+@given(preorders())
+def test_classes_and_strict_order_are_those_of_the_preorder(sim):
+    n = len(sim)
+    cls, reps = mutual_classes(sim)
+    mutual = [[sim[q] >> p & 1 and sim[p] >> q & 1 for p in range(n)] for q in range(n)]
+    assert all(cls[q] == cls[p] for q in range(n) for p in range(n) if mutual[q][p])
+    assert all(cls[q] != cls[p] for q in range(n) for p in range(n) if not mutual[q][p])
+    assert reps == sorted(reps) and [cls[q] for q in reps] == list(range(len(reps)))
+    assert all(min(p for p in range(n) if cls[p] == c) == q for c, q in enumerate(reps))
+    better = strictly_above(sim, reps)
+    for c, q in enumerate(reps):
+        expected = {d for d, p in enumerate(reps) if d != c and sim[q] >> p & 1}
+        assert {d for d in range(len(reps)) if better[c] >> d & 1} == expected
+
+
 def _reduced_by_definition(aut: Automaton) -> dict[tuple[int, int], set[int]]:
     """The edges (class → class: letters) of the simulation quotient without little brothers."""
     sim = direct_simulation(aut)
