@@ -115,6 +115,12 @@ def test_a_colour_listed_under_two_labels_gives_its_pixels_both(tmp_path: Path) 
     assert lm.class_name(4) == "b & s" and lm.class_name(0) == ""
     assert lm.pixel_counts() == {"": 1869, "a": 136, "b": 0, "s": 220, "b & s": 175}
     assert lm.exclusive == ("a",)  # b and s hold together; a never beside another
+    assert [lm.class_colours(k) for k in (1, 2, 3, 4)] == [
+        [RECTS["a"][0]],
+        [],
+        [RECTS["c"][0]],
+        [RECTS["b"][0]],
+    ]
     plain = load_map(synthetic(tmp_path))
     assert plain.exclusive == ("a", "b", "c") and len(plain.classes) == 4
 

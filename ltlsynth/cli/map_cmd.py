@@ -49,11 +49,11 @@ def stats_table(lmap: Any) -> str:
     px_area = (lmap.width_m / cols) * (lmap.height_m / rows) / UNITS[unit] ** 2
     counts = lmap.pixel_counts()
     colour, tol = {}, {}
-    for k in range(1, len(lmap.classes)):  # a combination: the colours all its labels list
-        bound = [b for b in lmap.bindings if b.name in lmap.classes[k]]
-        shared = [c for c in bound[0].colours if all(c in b.colours for b in bound)]
-        colour[lmap.class_name(k)] = ", ".join("#{:02x}{:02x}{:02x}".format(*c) for c in shared)
-        tol[lmap.class_name(k)] = str(min(b.tolerance for b in bound))
+    for k in range(1, len(lmap.classes)):  # the colours that paint the class
+        colours = lmap.class_colours(k)
+        colour[lmap.class_name(k)] = ", ".join("#{:02x}{:02x}{:02x}".format(*c) for c in colours)
+        tolerances = [b.tolerance for b in lmap.bindings if b.name in lmap.classes[k]]
+        tol[lmap.class_name(k)] = str(min(tolerances)) if tolerances else ""
     lines = [
         f"{lmap.legend_path}: {cols} × {rows} px, {lmap.width_m / UNITS[unit]:g} × "
         f"{lmap.height_m / UNITS[unit]:g} {unit}, D = {lmap.step_length_m / UNITS[unit]:g} {unit}, "

@@ -118,6 +118,15 @@ class LabelledMap:
         """Label class k as text: its propositions in legend order joined by ``&`` ("" for 0)."""
         return " & ".join(name for name in self.propositions if name in self.classes[k])
 
+    def class_colours(self, k: int) -> list[tuple[int, int, int]]:
+        """The legend colours that paint label class k ≥ 1: listed under each of its
+        propositions and under no other (a proposition's own colours, a combination's shared
+        one)."""
+        mine = [b.colours for b in self.bindings if b.name in self.classes[k]]
+        others = {c for b in self.bindings if b.name not in self.classes[k] for c in b.colours}
+        first = mine[0] if mine else ()
+        return [c for c in first if c not in others and all(c in cs for cs in mine)]
+
     @property
     def exclusive(self) -> tuple[str, ...]:
         """The propositions that share no pixel with another: at most one of them holds at a

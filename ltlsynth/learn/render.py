@@ -48,13 +48,11 @@ def state_colour(q: int, sinks: np.ndarray) -> tuple[int, int, int]:
 
 
 def label_colour(lmap: LabelledMap, k: int) -> tuple[int, int, int]:
-    """RGB colour of label class k ≥ 1: a legend colour listed by exactly its propositions
-    (the colour that paints it), else one they all list, else a stock one."""
-    mine = [b.colours for b in lmap.bindings if b.name in lmap.classes[k]]
-    others = {c for b in lmap.bindings if b.name not in lmap.classes[k] for c in b.colours}
-    shared = [c for c in mine[0] if all(c in colours for colours in mine)] if mine else []
-    if shared:
-        red, green, blue = min(shared, key=lambda c: c in others)  # first wins ties
+    """RGB colour of label class k ≥ 1: the first legend colour that paints it, or a stock one
+    (a map built without a legend)."""
+    colours = lmap.class_colours(k)
+    if colours:
+        red, green, blue = colours[0]
         return (int(red), int(green), int(blue))
     blue, green, red = LABEL_COLOURS[(k - 1) % len(LABEL_COLOURS)]
     return (red, green, blue)
