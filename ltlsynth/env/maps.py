@@ -106,8 +106,8 @@ class LabelledMap:
     """Whether the legend sets ``max_steps``; without it the commands that train plan one from
     the mission (``ltlsynth.env.horizon``) and ``max_steps`` is the plain default."""
     classes: tuple[frozenset[str], ...] = ()
-    """The propositions of each label class: () for none, then each proposition alone, then
-    the combinations some pixels carry (left out: the propositions alone)."""
+    """The propositions of each label class: the empty set for none, then each proposition alone,
+    then the combinations some pixels carry (left out: the propositions alone)."""
 
     def __post_init__(self) -> None:
         if not self.classes:
