@@ -52,8 +52,9 @@ def stats_table(lmap: Any) -> str:
     for k in range(1, len(lmap.classes)):  # the colours that paint the class
         colours = lmap.class_colours(k)
         colour[lmap.class_name(k)] = ", ".join("#{:02x}{:02x}{:02x}".format(*c) for c in colours)
-        tolerances = [b.tolerance for b in lmap.bindings if b.name in lmap.classes[k]]
-        tol[lmap.class_name(k)] = str(min(tolerances)) if tolerances else ""
+        tol[lmap.class_name(k)] = str(
+            min(b.tolerance for b in lmap.bindings if b.name in lmap.classes[k])
+        )
     lines = [
         f"{lmap.legend_path}: {cols} × {rows} px, {lmap.width_m / UNITS[unit]:g} × "
         f"{lmap.height_m / UNITS[unit]:g} {unit}, D = {lmap.step_length_m / UNITS[unit]:g} {unit}, "

@@ -111,8 +111,7 @@ class LabelledMap:
 
     def __post_init__(self) -> None:
         if not self.classes:
-            singles = tuple(frozenset((name,)) for name in self.propositions)
-            object.__setattr__(self, "classes", (frozenset(), *singles))
+            object.__setattr__(self, "classes", _single_classes(self.propositions))
 
     def class_name(self, k: int) -> str:
         """Label class k as text: its propositions in legend order joined by ``&`` ("" for 0)."""
@@ -218,7 +217,7 @@ def classify_pixels(
     when two bindings match a pixel through different colours.
     """
     labels = np.zeros(rgb.shape[:2], dtype=np.uint8 if len(bindings) < 256 else np.uint16)
-    classes = [frozenset(), *(frozenset((b.name,)) for b in bindings)]
+    classes = list(_single_classes([b.name for b in bindings]))
     by_name = {b.name: b for b in bindings}
     channels = [rgb[..., i] for i in range(3)]
     for k, b in enumerate(bindings, start=1):
@@ -256,6 +255,11 @@ def classify_pixels(
                 labels = labels.astype(np.uint16)
             labels[mine] = classes.index(joined)
     return labels, tuple(classes)
+
+
+def _single_classes(names: Iterable[str]) -> tuple[frozenset[str], ...]:
+    """The label classes of a legend whose bindings share no pixel: none, then each alone."""
+    return (frozenset(), *(frozenset((name,)) for name in names))
 
 
 def _shared_colours(channels: list[np.ndarray], a: Binding, b: Binding) -> np.ndarray:

@@ -178,11 +178,11 @@ def _without_little_brothers(
     taking the highest rank left and removing what lies above it."""
     rank, at = order.rank, order.at
     ranks = sorted(rank[d] for d in outs)
-    disj, diff = BDD.disj, BDD.diff
     if _one_chain(ranks, order):  # each move keeps the letters of no move before it
         targets = [at[r] for r in ranks]
         claimed = BDD.claims([outs[d] for d in targets])
         return [(d, g) for d, g in zip(targets, claimed, strict=True) if g != FALSE], True
+    disj, diff = BDD.disj, BDD.diff
     kept = []
     present = 0
     for r in ranks:
